@@ -28,7 +28,7 @@ og_add_stage(mapping DEPS og_perception og_io)
 og_add_stage(eval   DEPS og_io)
 og_add_stage(octree DEPS og_core)
 og_add_stage(graph  DEPS og_octree og_mapping og_io)
-og_add_stage(query  DEPS og_graph og_perception)
+og_add_stage(query  DEPS og_graph og_perception PkgConfig::HTTPLIB)
 og_add_stage(planning DEPS og_graph)
 
 add_library(octree_graph INTERFACE)
