@@ -1,8 +1,9 @@
 // octree-graph eval <kind>: score predictions with the papers' evaluation protocols.
-// Each kind is one row of evalKinds() below: a name, a summary and a setup function that adds
-// the kind's options and returns its action. Adding a protocol = one function + one row.
+// Each kind registers itself with an EvalRegistrar (command.hpp): the kinds here are semantic
+// and instance; other files add theirs (retrieval, planning).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -25,13 +26,6 @@ namespace og::cli {
 namespace {
 
 using Action = std::function<int()>;
-
-/// One evaluation protocol of `octree-graph eval`.
-struct EvalKind {
-  const char* name;
-  const char* summary;
-  std::function<Action(CLI::App&)> setup;
-};
 
 void writeJson(const std::string& file, const nlohmann::json& j) {
   writeFileAtomic(file, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
@@ -306,23 +300,22 @@ Action setupInstance(CLI::App& app) {
 
 // ---------------------------------------------------------------------------------------------
 
-/// The protocols of `octree-graph eval`, in --help order.
-const std::vector<EvalKind>& evalKinds() {
-  static const std::vector<EvalKind> kinds{
-      {"semantic", "Per-vertex semantic segmentation: mIoU, F-mIoU, mAcc (HOV-SG protocol)",
-       setupSemantic},
-      {"instance", "3D instance segmentation: AP, AP50, AP25 (ScanNet benchmark evaluator)",
-       setupInstance},
-  };
-  return kinds;
-}
+EvalRegistrar semanticKind{{"semantic",
+                            "Per-vertex semantic segmentation: mIoU, F-mIoU, mAcc (HOV-SG protocol)",
+                            10, [](CLI::App& app, const GlobalOptions&) { return setupSemantic(app); }}};
+EvalRegistrar instanceKind{{"instance",
+                            "3D instance segmentation: AP, AP50, AP25 (ScanNet benchmark evaluator)",
+                            20, [](CLI::App& app, const GlobalOptions&) { return setupInstance(app); }}};
 
-Action setupEval(CLI::App& app, const GlobalOptions&) {
+Action setupEval(CLI::App& app, const GlobalOptions& global) {
   app.require_subcommand(1);
   auto chosen = std::make_shared<Action>();
-  for (const EvalKind& kind : evalKinds()) {
+  std::vector<EvalKind> kinds = evalRegistry();
+  std::stable_sort(kinds.begin(), kinds.end(),
+                   [](const EvalKind& a, const EvalKind& b) { return a.order < b.order; });
+  for (const EvalKind& kind : kinds) {
     CLI::App* sub = app.add_subcommand(kind.name, kind.summary);
-    Action run = kind.setup(*sub);
+    Action run = kind.setup(*sub, global);
     sub->callback([chosen, run] { *chosen = run; });
   }
   return [chosen] { return *chosen ? (*chosen)() : 0; };

@@ -23,6 +23,21 @@ struct Command {
 
 std::vector<Command>& registry();
 
+/// One protocol of `octree-graph eval <kind>`, registered like a command:
+/// `static EvalRegistrar reg{{"planning", "summary", order, setup}};`.
+struct EvalKind {
+  std::string name;
+  std::string summary;
+  int order = 100;  ///< position in `eval --help`
+  std::function<std::function<int()>(CLI::App& app, const GlobalOptions& global)> setup;
+};
+
+std::vector<EvalKind>& evalRegistry();
+
+struct EvalRegistrar {
+  explicit EvalRegistrar(EvalKind kind) { evalRegistry().push_back(std::move(kind)); }
+};
+
 /// Registers a command at static-initialisation time: `static Registrar reg{{...}};`.
 struct Registrar {
   explicit Registrar(Command command) { registry().push_back(std::move(command)); }

@@ -12,6 +12,10 @@ std::vector<Command>& registry() {
   static std::vector<Command> commands;
   return commands;
 }
+std::vector<EvalKind>& evalRegistry() {
+  static std::vector<EvalKind> kinds;
+  return kinds;
+}
 }  // namespace og::cli
 
 int main(int argc, char** argv) {
