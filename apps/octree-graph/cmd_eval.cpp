@@ -198,7 +198,7 @@ Action setupInstance(CLI::App& app) {
                  "Class table: scannet200, scannet20, nyu40, replica or a .tsv file (default: the "
                  "ground truth's own table, else scannet200)");
   app.add_option("--exclude", a->exclude,
-                 "Classes left out (default wall,floor: ScanNet200 -> 198 classes)")
+                 "Classes left out (default wall,floor: ScanNet200 -> 198 classes; 'none' keeps all)")
       ->delimiter(',');
   app.add_flag("--class-agnostic", a->class_agnostic,
                "One class for every prediction and every annotated GT instance");
@@ -213,7 +213,8 @@ Action setupInstance(CLI::App& app) {
 
   return [a] {
     InstanceEvalConfig config = configFrom<InstanceEvalConfig>(a->config_file);
-    if (!a->exclude.empty()) config.exclude_classes = a->exclude;
+    if (a->exclude == std::vector<std::string>{"none"}) config.exclude_classes.clear();
+    else if (!a->exclude.empty()) config.exclude_classes = a->exclude;
     if (a->class_agnostic) config.class_agnostic = true;
     if (a->min_region_size) config.min_region_size = *a->min_region_size;
     try {

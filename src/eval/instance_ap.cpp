@@ -189,7 +189,14 @@ InstanceApResult evaluateInstances(std::span<const InstanceScene> scenes, const 
     for (const auto& [id, count] : counts) {
       std::optional<std::size_t> label;
       if (config.class_agnostic) {
+        // Every instance of an evaluated class (an unknown class counts): excluded ones are void.
         label = 0;
+        if (auto it = scene.gt_class.find(id); it != scene.gt_class.end() && table.contains(it->second)) {
+          const std::string name = table.nameOf(it->second);
+          if (std::find(config.exclude_classes.begin(), config.exclude_classes.end(), name) !=
+              config.exclude_classes.end())
+            label.reset();
+        }
       } else if (auto it = scene.gt_class.find(id); it != scene.gt_class.end()) {
         label = labelOf(it->second);
       }

@@ -156,7 +156,7 @@ TEST(InstanceAp, SecondMatchIsAFalsePositiveAndTheGtKeepsTheHigherScore) {
   EXPECT_NEAR(c.ap, 6.75 / 9.0, 1e-12);
 }
 
-TEST(InstanceAp, ClassAgnosticUsesEveryAnnotatedInstance) {
+TEST(InstanceAp, ClassAgnosticUsesEveryEvaluatedInstance) {
   InstanceScene s = baseScene();
   s.predictions = {{range(0, 150), 999, 1.0},
                    {range(150, 350), 7, 1.0},
@@ -167,8 +167,12 @@ TEST(InstanceAp, ClassAgnosticUsesEveryAnnotatedInstance) {
   const auto r = run(s, config);
   ASSERT_EQ(r.classes.size(), 1u);
   EXPECT_EQ(r.classes[0].name, "object");
-  EXPECT_EQ(r.classes[0].gt_instances, 3u);
+  EXPECT_EQ(r.classes[0].gt_instances, 2u);  // the wall instance is void
   EXPECT_DOUBLE_EQ(r.ap, 1.0);
+  config.exclude_classes.clear();
+  const auto all = run(s, config);
+  EXPECT_EQ(all.classes[0].gt_instances, 3u);
+  EXPECT_DOUBLE_EQ(all.ap, 1.0);
 }
 
 TEST(InstanceAp, ScenesArePooled) {

@@ -39,7 +39,8 @@ struct InstanceEvalConfig {
   /// Table classes left out of the evaluation (exact names): the benchmark drops wall and floor
   /// (ScanNet200: 198 classes; ScanNet: 18).
   std::vector<std::string> exclude_classes{"wall", "floor"};
-  /// Every prediction and every annotated GT instance (any class) as one class "object".
+  /// Every prediction and every annotated GT instance as one class "object"; GT instances of
+  /// excluded classes stay void (set exclude_classes to [] to count them too).
   bool class_agnostic = false;
 
   template <class V>
