@@ -2,7 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <atomic>
 #include <chrono>
+#include <cmath>
+#include <functional>
 #include <exception>
 #include <mutex>
 
@@ -31,6 +34,8 @@ void SynthScanConfig::validate() const {
   configCheck(cloud_spacing >= 0.005 && cloud_spacing <= 0.2, "cloud_spacing must be in [0.005, 0.2] m");
   configCheck(max_frames >= 0, "max_frames must be >= 0");
   configCheck(jpeg_quality >= 1 && jpeg_quality <= 100, "jpeg_quality must be in [1, 100]");
+  configCheck(observed_tolerance > 0 && observed_tolerance <= 0.5,
+              "observed_tolerance must be in (0, 0.5] m");
 }
 
 void CloudScanConfig::validate() const {
@@ -72,10 +77,14 @@ using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 /// Renders and writes the frames in parallel; returns the max per-instance pixel count.
+/// Called with every rendered view before depth noise (may be empty).
+using ViewObserver = std::function<void(const RenderedView&, const Pose&)>;
+
 template <class Render>
 std::vector<std::size_t> renderFrames(const fs::path& folder, const std::vector<Pose>& poses, std::size_t instances,
                                       const Intrinsics& K, const DepthNoiseConfig& noise, std::uint64_t seed,
-                                      int jpeg_quality, Progress* progress, Render&& render) {
+                                      int jpeg_quality, Progress* progress, Render&& render,
+                                      const ViewObserver& observe = {}) {
   std::vector<std::size_t> best(instances + 1, 0);
   std::mutex mutex;
   std::exception_ptr error;
@@ -89,6 +98,7 @@ std::vector<std::size_t> renderFrames(const fs::path& folder, const std::vector<
     }
     try {
       RenderedView view = render(poses[static_cast<std::size_t>(f)]);
+      if (observe) observe(view, poses[static_cast<std::size_t>(f)]);
       applyDepthNoise(view.depth, K, noise, deriveSeed(seed, static_cast<std::uint64_t>(f)));
       writeScanFrame(folder, static_cast<std::size_t>(f), view, poses[static_cast<std::size_t>(f)], jpeg_quality);
       std::vector<std::size_t> count(instances + 1, 0);
@@ -105,6 +115,40 @@ std::vector<std::size_t> renderFrames(const fs::path& folder, const std::vector<
   if (progress) progress->finish();
   if (error) std::rethrow_exception(error);
   return best;
+}
+
+/// Marks the points a view sees: in the image, in front of the camera and within `tolerance` of
+/// the rendered depth at their pixel.
+void markObserved(const PointCloud& cloud, const RenderedView& view, const Intrinsics& K, const Pose& pose,
+                  double tolerance, std::vector<std::atomic<std::uint8_t>>& observed) {
+  const Pose to_camera = pose.inverse();
+  const Eigen::Matrix3f R = to_camera.rotation().cast<float>();
+  const Eigen::Vector3f t = to_camera.translation().cast<float>();
+  const int w = view.depth.width(), h = view.depth.height();
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (observed[i].load(std::memory_order_relaxed)) continue;
+    const Eigen::Vector3f p = R * cloud.positions[i] + t;
+    if (p.z() <= 0) continue;
+    const int u = static_cast<int>(std::lround(K.fx * p.x() / p.z() + K.cx));
+    const int v = static_cast<int>(std::lround(K.fy * p.y() / p.z() + K.cy));
+    if (u < 0 || v < 0 || u >= w || v >= h) continue;
+    const float d = view.depth(u, v);
+    if (d > 0 && std::abs(p.z() - d) < tolerance) observed[i].store(1, std::memory_order_relaxed);
+  }
+}
+
+/// The points with a set flag, labels kept.
+LabelledCloud keepObserved(const LabelledCloud& cloud, const std::vector<std::atomic<std::uint8_t>>& observed) {
+  LabelledCloud out;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (!observed[i].load(std::memory_order_relaxed)) continue;
+    out.cloud.positions.push_back(cloud.cloud.positions[i]);
+    if (!cloud.cloud.colors.empty()) out.cloud.colors.push_back(cloud.cloud.colors[i]);
+    if (!cloud.cloud.normals.empty()) out.cloud.normals.push_back(cloud.cloud.normals[i]);
+    out.instance.push_back(cloud.instance[i]);
+    out.class_id.push_back(cloud.class_id[i]);
+  }
+  return out;
 }
 
 void fillSummary(ScanSummary& s, const std::vector<ScanObjectInfo>& objects, const std::vector<std::size_t>& best,
@@ -136,22 +180,16 @@ ScanSummary writeSynthScan(const SynthScanConfig& config, const fs::path& folder
 
   t = Clock::now();
   const RenderMesh mesh = sceneMesh(scene);
-  const LabelledCloud cloud = sampleSceneSurface(scene, config.cloud_spacing);
-  summary.vertices = cloud.size();
+  LabelledCloud cloud = sampleSceneSurface(scene, config.cloud_spacing);
   ScanGroundTruth gt;
   gt.scene = scene_name;
   gt.free_space = sceneFreeSpace(scene, config.free_space);
-  std::vector<std::size_t> vertex_count(scene.objects.size() + 1, 0);
-  for (auto id : cloud.instance) ++vertex_count[id];
-  for (const auto& o : scene.objects)
-    gt.objects.push_back({o.id, o.label, o.class_id, o.bounds(), o.supported_by, o.room, vertex_count[o.id]});
-  for (const auto& r : scene.rooms)
-    gt.rooms.push_back({r.id, r.type, Box3f(Eigen::Vector3f(r.min.x(), r.min.y(), 0.0f), Eigen::Vector3f(r.max.x(), r.max.y(), r.height))});
-  gt.source = {{"generator", "octree-graph synth"}, {"config", toJson(config)}, {"scene_name", scene.name}};
-  writeScanGroundTruth(folder, gt, cloud);
-  if (config.write_mesh) writePly(folder / "gt" / "mesh.ply", toPly(mesh));
   const Intrinsics K = config.camera.intrinsics();
   writeScanIntrinsics(folder, K);
+  if (config.write_mesh) {
+    fs::create_directories(folder / "gt");
+    writePly(folder / "gt" / "mesh.ply", toPly(mesh));
+  }
   summary.stage_seconds["ground truth"] = since(t);
 
   t = Clock::now();
@@ -162,10 +200,29 @@ ScanSummary writeSynthScan(const SynthScanConfig& config, const fs::path& folder
   for (auto i : evenSubset(all.size(), static_cast<std::size_t>(config.max_frames))) poses.push_back(all[i]);
   if (poses.empty()) throw InputError("no camera trajectory: the scene has no free floor");
 
+  std::vector<std::atomic<std::uint8_t>> observed(config.observed_only ? cloud.size() : 0);
+  ViewObserver observe;
+  if (config.observed_only)
+    observe = [&](const RenderedView& view, const Pose& pose) {
+      markObserved(cloud.cloud, view, K, pose, config.observed_tolerance, observed);
+    };
   const auto best = renderFrames(folder, poses, scene.objects.size(), K, config.noise, config.scene.seed, config.jpeg_quality,
-                                 progress, [&](const Pose& pose) { return rasterize(mesh, K, pose); });
+                                 progress, [&](const Pose& pose) { return rasterize(mesh, K, pose); }, observe);
   summary.stage_seconds["render"] = since(t);
   summary.frames = poses.size();
+
+  t = Clock::now();
+  if (config.observed_only) cloud = keepObserved(cloud, observed);
+  summary.vertices = cloud.size();
+  std::vector<std::size_t> vertex_count(scene.objects.size() + 1, 0);
+  for (auto id : cloud.instance) ++vertex_count[id];
+  for (const auto& o : scene.objects)
+    gt.objects.push_back({o.id, o.label, o.class_id, o.bounds(), o.supported_by, o.room, vertex_count[o.id]});
+  for (const auto& r : scene.rooms)
+    gt.rooms.push_back({r.id, r.type, Box3f(Eigen::Vector3f(r.min.x(), r.min.y(), 0.0f), Eigen::Vector3f(r.max.x(), r.max.y(), r.height))});
+  gt.source = {{"generator", "octree-graph synth"}, {"config", toJson(config)}, {"scene_name", scene.name}};
+  writeScanGroundTruth(folder, gt, cloud);
+  summary.stage_seconds["ground truth"] += since(t);
   fillSummary(summary, gt.objects, best, config.camera);
   summary.seconds = since(t0);
   return summary;

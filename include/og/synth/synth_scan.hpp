@@ -54,6 +54,10 @@ struct SynthScanConfig {
   int max_frames = 0;           ///< frames to write, spread over the trajectory (0 = all)
   int jpeg_quality = 95;
   bool write_mesh = true;       ///< gt/mesh.ply: triangles with a per-vertex "instance"
+  /// Keep only scene-cloud points that some frame sees (within observed_tolerance of the
+  /// rendered depth), as in a real reconstruction; false keeps every sampled surface point.
+  bool observed_only = true;
+  double observed_tolerance = 0.03;  ///< m
 
   template <class V>
   void fields(V& v) {
@@ -66,6 +70,8 @@ struct SynthScanConfig {
     v("max_frames", max_frames);
     v("jpeg_quality", jpeg_quality);
     v("write_mesh", write_mesh);
+    v("observed_only", observed_only);
+    v("observed_tolerance", observed_tolerance);
   }
   void validate() const;
 };
