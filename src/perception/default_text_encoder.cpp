@@ -29,4 +29,24 @@ std::unique_ptr<TextEncoder> makeTextEncoder(TextEncoderKind kind,
   return std::make_unique<TableTextEncoder>(TableTextEncoder::clipScanNet200(data_dir, options));
 }
 
+std::unique_ptr<TextEncoder> makeTextEncoderNamed(const std::string& name,
+                                                  const std::filesystem::path& data_dir) {
+  if (name.rfind("hash-", 0) == 0) {
+    const std::string digits = name.substr(5);
+    HashTextEncoderConfig config;
+    try {
+      std::size_t used = 0;
+      config.dim = std::stoul(digits, &used);
+      if (used != digits.size() || config.dim == 0) throw std::invalid_argument(name);
+    } catch (const std::exception&) {
+      throw InputError("unknown text encoder '" + name + "'");
+    }
+    return std::make_unique<HashTextEncoder>(config);
+  }
+  if (name == "table:scannet200_text_features_vitb")
+    return makeTextEncoder(TextEncoderKind::ClipTable, data_dir);
+  throw InputError("unknown text encoder '" + name +
+                   "' (this program has hash-<dim> and table:scannet200_text_features_vitb)");
+}
+
 }  // namespace og

@@ -1,0 +1,46 @@
+#include "og/core/resources.hpp"
+
+#include <sys/resource.h>
+
+#include <fstream>
+#include <string>
+
+namespace og {
+namespace {
+
+/// A "Name:   1234 kB" line of /proc/self/status, in bytes; 0 when absent.
+std::size_t statusKilobytes(const std::string& name) {
+  std::ifstream in("/proc/self/status");
+  std::string key;
+  while (in >> key) {
+    if (key == name + ":") {
+      std::size_t kb = 0;
+      in >> kb;
+      return kb * 1024;
+    }
+    std::string rest;
+    std::getline(in, rest);
+  }
+  return 0;
+}
+
+}  // namespace
+
+std::size_t residentBytes() { return statusKilobytes("VmRSS"); }
+
+std::size_t peakResidentBytes() {
+  if (const std::size_t hwm = statusKilobytes("VmHWM")) return hwm;
+  rusage usage{};
+  if (getrusage(RUSAGE_SELF, &usage) != 0) return 0;
+  return static_cast<std::size_t>(usage.ru_maxrss) * 1024;
+}
+
+bool resetPeakResident() {
+  std::ofstream out("/proc/self/clear_refs");
+  if (!out) return false;
+  out << "5";
+  out.flush();
+  return static_cast<bool>(out);
+}
+
+}  // namespace og
