@@ -1,0 +1,371 @@
+#include "build_pipeline.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <fstream>
+#include <memory>
+
+#include "og/core/config.hpp"
+#include "og/core/error.hpp"
+#include "og/core/progress.hpp"
+#include "og/core/resources.hpp"
+#include "og/eval/class_table.hpp"
+#include "og/eval/prediction_layout.hpp"
+#include "og/graph/export.hpp"
+#include "og/graph/from_instances.hpp"
+#include "og/graph/ogx.hpp"
+#include "og/io/atomic_output.hpp"
+#include "og/io/dataset.hpp"
+#include "og/io/npy.hpp"
+#include "og/io/ply.hpp"
+#include "og/mapping/instance_map_file.hpp"
+#include "og/mapping/labeling.hpp"
+#include "og/mapping/mapping.hpp"
+#include "og/perception/default_text_encoder.hpp"
+#include "og/perception/oracle.hpp"
+#include "og/perception/perception_directory.hpp"
+
+namespace fs = std::filesystem;
+
+namespace og::cli {
+namespace {
+
+/// The build config file's own keys (mapping and graph sections are read by their stages).
+struct BuildSettings {
+  int stride = 5;           ///< every stride-th frame (the official value)
+  int width = 0;            ///< image size the frames are read at; 0 = the dataset's own
+  int height = 0;
+  std::string vocabulary;   ///< see BuildRequest::vocabulary
+  std::string encoder;      ///< see BuildRequest::encoder
+
+  template <class V>
+  void fields(V& v) {
+    v("stride", stride);
+    v("width", width);
+    v("height", height);
+    v("vocabulary", vocabulary);
+    v("encoder", encoder);
+  }
+  void validate() const {
+    configCheck(stride >= 1, "stride must be >= 1");
+    configCheck(width >= 0 && height >= 0 && (width == 0) == (height == 0),
+                "width and height must both be 0 or both be positive");
+  }
+};
+
+struct Settings {
+  BuildSettings build;
+  MappingConfig mapping;
+  GraphConfig graph;
+};
+
+Settings loadSettings(const BuildRequest& r) {
+  Settings s;
+  nlohmann::json j = r.config_file.empty() ? nlohmann::json::object() : loadJsonFile(r.config_file);
+  const std::string where = r.config_file.empty() ? std::string("build options") : r.config_file;
+  if (!j.is_object()) throw InputError(where, "the build config must be a JSON object");
+  nlohmann::json mapping = j.contains("mapping") ? j["mapping"] : nlohmann::json::object();
+  nlohmann::json graph = j.contains("graph") ? j["graph"] : nlohmann::json::object();
+  j.erase("mapping");
+  j.erase("graph");
+  s.build = loadConfig<BuildSettings>(j, where);
+  if (!r.preset.empty()) mapping["preset"] = r.preset;
+  if (!mapping.is_object()) throw InputError(where, "'mapping' must be an object");
+  s.mapping = mappingConfigFromJson(mapping, where + ": mapping");
+  s.graph = loadConfig<GraphConfig>(graph, where + ": graph");
+  if (r.stride) s.build.stride = *r.stride;
+  if (!r.vocabulary.empty()) s.build.vocabulary = r.vocabulary;
+  if (!r.encoder.empty()) s.build.encoder = r.encoder;
+  if (s.build.vocabulary.empty())
+    s.build.vocabulary = s.mapping.preset == "replica" ? "replica" : "scannet200";
+  try {
+    s.build.validate();
+  } catch (const ConfigError& e) {
+    throw InputError(where, e.what());
+  }
+  return s;
+}
+
+/// Class names and ids of the vocabulary.
+struct VocabularyTable {
+  std::string source;
+  std::vector<std::string> names;
+  std::vector<std::uint32_t> ids;  ///< class id of each name (prediction files, eval)
+};
+
+VocabularyTable loadVocabulary(const std::string& spec) {
+  VocabularyTable v;
+  v.source = spec;
+  if (fs::path(spec).extension() == ".txt") {
+    std::ifstream in(spec);
+    if (!in) throw InputError(spec, "cannot read the vocabulary file");
+    std::string line;
+    while (std::getline(in, line)) {
+      while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+      if (line.empty()) continue;
+      v.names.push_back(line);
+      v.ids.push_back(static_cast<std::uint32_t>(v.names.size()));
+    }
+  } else {
+    const ClassTable table = classTableFromSpec(spec);
+    for (const ClassInfo& c : table.classes()) {
+      v.names.push_back(c.name);
+      v.ids.push_back(c.id);
+    }
+  }
+  if (v.names.empty()) throw InputError(spec, "the vocabulary has no class names");
+  return v;
+}
+
+/// The encoder recorded by the oracle that wrote a perception folder, if any.
+std::string recordedEncoder(const fs::path& perception_dir) {
+  const fs::path info = perception_dir / "oracle.json";
+  if (!fs::is_regular_file(info)) return {};
+  const nlohmann::json j = loadJsonFile(info);
+  if (j.contains("encoder") && j["encoder"].is_string()) return j["encoder"].get<std::string>();
+  return {};
+}
+
+OracleConfig oracleConfig(const std::string& spec, const fs::path& perception_dir) {
+  if (spec == "perfect") return OracleConfig::perfect();
+  if (!spec.empty()) return loadConfig<OracleConfig>(loadJsonFile(spec), spec);
+  const fs::path info = perception_dir / "oracle.json";
+  if (fs::is_regular_file(info)) {
+    const nlohmann::json j = loadJsonFile(info);
+    if (j.contains("config")) return loadConfig<OracleConfig>(j["config"], info.string());
+  }
+  return OracleConfig{};
+}
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// Per-stage wall time and peak resident memory.
+class StageClock {
+ public:
+  StageClock() { peak_windows_ = resetPeakResident(); }
+  template <class F>
+  auto run(const std::string& name, F&& work) {
+    resetPeakResident();
+    const auto t0 = std::chrono::steady_clock::now();
+    if constexpr (std::is_void_v<decltype(work())>) {
+      work();
+      record(name, since(t0));
+    } else {
+      auto result = work();
+      record(name, since(t0));
+      return result;
+    }
+  }
+  nlohmann::json json() const {
+    nlohmann::json j = nlohmann::json::array();
+    for (const auto& s : stages_) j.push_back(s);
+    return j;
+  }
+  double total() const {
+    double t = 0;
+    for (const auto& s : stages_) t += s["seconds"].get<double>();
+    return t;
+  }
+  bool perStagePeaks() const { return peak_windows_; }
+
+ private:
+  void record(const std::string& name, double seconds) {
+    stages_.push_back({{"stage", name},
+                       {"seconds", seconds},
+                       {"peak_rss_bytes", peakResidentBytes()},
+                       {"rss_bytes_after", residentBytes()}});
+  }
+  std::vector<nlohmann::json> stages_;
+  bool peak_windows_ = false;
+};
+
+std::string sceneNameOf(const fs::path& dataset) {
+  fs::path p = dataset.lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();
+  return p.filename().string();
+}
+
+}  // namespace
+
+BuildResult runBuild(const BuildRequest& r) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const Settings s = loadSettings(r);
+  const VocabularyTable vocabulary_table = loadVocabulary(s.build.vocabulary);
+  if (r.out.empty()) throw InputError("build needs --out");
+  StageClock clock;
+  Progress progress(Progress::Options{.quiet = r.quiet});
+
+  // Dataset and scene cloud.
+  DatasetOptions dataset_options;
+  dataset_options.stride = s.build.stride;
+  dataset_options.width = s.build.width;
+  dataset_options.height = s.build.height;
+  std::unique_ptr<Dataset> dataset = clock.run("open", [&] { return openDataset(r.dataset, dataset_options); });
+  if (dataset->frameCount() == 0) throw InputError(r.dataset, "the dataset has no frames");
+  const PointCloud& scene = clock.run("scene_cloud", [&]() -> const PointCloud& {
+    return dataset->sceneCloud(&progress);
+  });
+  if (scene.size() == 0) throw InputError(r.dataset, "the scene cloud is empty");
+
+  // Perception and text encoder.
+  const fs::path default_perception = r.dataset / "perception";
+  const bool live_oracle = r.perception == "oracle";
+  fs::path perception_dir = live_oracle || r.perception.empty() ? default_perception
+                                                                 : fs::path(r.perception);
+  if (!live_oracle && !fs::is_directory(perception_dir))
+    throw InputError(perception_dir, r.perception.empty()
+                                         ? "no perception folder in the dataset: give --perception "
+                                           "DIR (precomputed .npz) or --perception oracle"
+                                         : "perception folder not found");
+  std::string encoder_name = s.build.encoder;
+  std::unique_ptr<TextEncoder> encoder;
+  if (encoder_name.empty()) {
+    const std::string recorded = recordedEncoder(perception_dir);
+    encoder = recorded.empty() ? makeTextEncoder(TextEncoderKind::Auto, r.data_dir)
+                               : makeTextEncoderNamed(recorded, r.data_dir);
+  } else {
+    encoder = makeTextEncoder(parseTextEncoderKind(encoder_name), r.data_dir);
+  }
+  std::unique_ptr<PerceptionSource> perception;
+  if (live_oracle) {
+    perception = std::make_unique<OraclePerception>(OraclePerception::fromScan(
+        r.dataset, *encoder, oracleConfig(r.oracle_config, default_perception)));
+  } else {
+    if (!r.oracle_config.empty())
+      throw InputError("--oracle-config applies to --perception oracle only");
+    perception = std::make_unique<PerceptionDirectory>(perception_dir);
+  }
+
+  // Mapping: lifting + CGSM, then IFA, then labels.
+  DatasetFrames frames(*dataset);
+  MappingReport mapping_report;
+  MergedScan merged = clock.run("lift_merge", [&] {
+    return mergeScan(frames, scene, *perception, s.mapping, &progress, &mapping_report);
+  });
+  InstanceMap map = clock.run("ifa", [&] {
+    return aggregateInstances(std::move(merged), frames, scene, *perception, s.mapping, &progress,
+                              &mapping_report);
+  });
+  clock.run("labels", [&] {
+    if (!map.instances.empty() && map.instances[0].feature.size() != encoder->dim())
+      throw InputError(perception_dir, fmt::format("the perception's features have dimension {} "
+                                                   "but the text encoder {} gives {}: pick the "
+                                                   "encoder that made them (--encoder)",
+                                                   map.instances[0].feature.size(),
+                                                   encoder->name(), encoder->dim()));
+    labelInstances(map, Vocabulary::fromEncoder(vocabulary_table.names, *encoder),
+                   s.mapping.labels);
+  });
+
+  // The Octree-Graph.
+  OctreeGraph graph = clock.run("graph", [&] { return buildOctreeGraph(map, scene, s.graph); });
+  const std::string scene_name = sceneNameOf(r.dataset);
+  graph.metadata = nlohmann::json{{"scene", scene_name},
+                                  {"dataset", fs::absolute(r.dataset).lexically_normal().string()},
+                                  {"text_encoder", encoder->name()},
+                                  {"text_dim", encoder->dim()},
+                                  {"vocabulary", vocabulary_table.source},
+                                  {"graph_config", toJson(s.graph)}}
+                       .dump();
+
+  // Outputs, all inside one folder that appears whole.
+  AtomicDirectory out(r.out);
+  const std::vector<std::int32_t> painted_instances = paintInstances(map);
+  clock.run("write", [&] {
+    saveInstanceMap(map, out.path() / "instances.npz");
+    const std::vector<std::int32_t> painted_labels = paintLabels(map);
+    std::vector<std::int32_t> vertex_class(painted_labels.size(), 0);
+    std::vector<std::int32_t> vertex_instance(painted_instances.size(), 0);
+    for (std::size_t v = 0; v < painted_labels.size(); ++v) {
+      if (painted_labels[v] >= 0)
+        vertex_class[v] = static_cast<std::int32_t>(vocabulary_table.ids[painted_labels[v]]);
+      vertex_instance[v] = painted_instances[v] + 1;
+    }
+    writeNpy(out.path() / "vertex_labels.npy",
+             NpyArray::from<std::int32_t>(vertex_class, {vertex_class.size()}));
+    writeNpy(out.path() / "vertex_instances.npy",
+             NpyArray::from<std::int32_t>(vertex_instance, {vertex_instance.size()}));
+
+    PlyMesh mesh;
+    mesh.cloud.positions = scene.positions;
+    mesh.cloud.colors.resize(scene.size(), Rgb8{80, 80, 80});
+    for (std::size_t v = 0; v < painted_instances.size(); ++v)
+      if (painted_instances[v] >= 0)
+        mesh.cloud.colors[v] = nodeColour(static_cast<std::size_t>(painted_instances[v]));
+    mesh.vertex_labels["instance"].assign(vertex_instance.begin(), vertex_instance.end());
+    mesh.vertex_labels["label"].assign(vertex_class.begin(), vertex_class.end());
+    writePly(out.path() / "instances.ply", mesh);
+
+    std::vector<InstancePrediction> predictions;
+    for (const MapInstance& inst : map.instances) {
+      InstancePrediction p;
+      p.vertices = inst.vertices;
+      p.class_id = inst.label >= 0 ? vocabulary_table.ids[inst.label] : 0;
+      p.confidence = inst.confidence;
+      predictions.push_back(std::move(p));
+    }
+    writeInstancePredictions(out.path() / "pred", scene_name, predictions, scene.size());
+    saveOgx(graph, out.path() / "scene.ogx");
+  });
+
+  const OgxStorage storage = ogxStorage(graph);
+  std::size_t merges = 0;
+  for (const auto& h : mapping_report.heavy_merges)
+    for (const MergeLoopReport* loop : {&h.loop_centred, &h.loop_rest, &h.loop_all})
+      for (std::size_t m : loop->merged) merges += m;
+  nlohmann::json report{
+      {"scene", scene_name},
+      {"dataset", {{"path", r.dataset.string()},
+                   {"format", dataset->format()},
+                   {"frames", dataset->frameCount()},
+                   {"stride", s.build.stride},
+                   {"vertices", scene.size()},
+                   {"scene_cloud", dataset->hasSceneCloud() ? "given" : "fused from depth"}}},
+      {"perception", live_oracle ? "oracle (live, re-extracts features)" : perception->name()},
+      {"text_encoder", {{"name", encoder->name()}, {"dim", encoder->dim()}}},
+      {"vocabulary", {{"source", vocabulary_table.source}, {"classes", vocabulary_table.names.size()}}},
+      {"stages", clock.json()},
+      {"per_stage_peaks", clock.perStagePeaks()},
+      {"peak_rss_bytes", peakResidentBytes()},
+      {"mapping", mapping_report.toJson()},
+      {"counts", {{"segments", mapping_report.lift.segments},
+                  {"instances", map.instances.size()},
+                  {"heavy_merge_boundaries", mapping_report.heavy_merges.size()},
+                  {"loop_merges", merges},
+                  {"graph_nodes", graph.nodes.size()},
+                  {"graph_edges", graph.edges.size()}}},
+      {"storage_bytes", {{"ogx", storage.total()}, {"octrees", storage.octrees}}},
+      {"config", {{"build", toJson(s.build)}, {"mapping", toJson(s.mapping)}, {"graph", toJson(s.graph)}}},
+      {"outputs", {"instances.npz", "vertex_labels.npy", "vertex_instances.npy", "instances.ply",
+                   "pred/" + scene_name + ".txt", "scene.ogx", "report.json"}}};
+  report["seconds_total"] = since(t_start);
+  writeFileAtomic(out.path() / "report.json",
+                  [&](std::ostream& o) { o << report.dump(2) << "\n"; });
+  out.commit();
+
+  BuildResult result;
+  result.report = report;
+  std::string stages;
+  for (const auto& st : report["stages"])
+    stages += fmt::format("  {:<12} {:7.2f} s  peak {:6.0f} MB\n", st["stage"].get<std::string>(),
+                          st["seconds"].get<double>(),
+                          st["peak_rss_bytes"].get<double>() / (1024.0 * 1024.0));
+  result.summary = fmt::format(
+      "{}: {} frames (stride {}), {} vertices, perception {}\n"
+      "{} segments → {} instances ({} merges in {} heavy-merge boundaries), labelled against {} "
+      "({} classes, text encoder {})\n"
+      "Octree-Graph: {} nodes, {} edges, {} bytes\n{}"
+      "wrote {}: instances.npz, vertex_labels.npy, vertex_instances.npy, instances.ply, pred/, "
+      "scene.ogx, report.json\n",
+      scene_name, dataset->frameCount(), s.build.stride, scene.size(),
+      live_oracle ? "oracle (live)" : perception_dir.string(), mapping_report.lift.segments,
+      map.instances.size(), merges, mapping_report.heavy_merges.size(), vocabulary_table.source,
+      vocabulary_table.names.size(), encoder->name(), graph.nodes.size(), graph.edges.size(),
+      storage.total(), stages, r.out.string());
+  return result;
+}
+
+}  // namespace og::cli

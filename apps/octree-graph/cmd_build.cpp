@@ -1,0 +1,67 @@
+// octree-graph build: a posed RGB-D scan + 2D perception → 3D instances and the Octree-Graph.
+#include <cstdlib>
+#include <iostream>
+
+#include "build_pipeline.hpp"
+#include "command.hpp"
+
+namespace og::cli {
+namespace {
+
+std::string defaultDataDir() {
+  if (const char* env = std::getenv("OG_DATA_DIR")) return env;
+  return OG_DEFAULT_DATA_DIR;
+}
+
+Registrar reg{
+    {"build", "Build 3D instances and the Octree-Graph from a scan and its 2D perception", 10,
+     [](CLI::App& app, const GlobalOptions& global) {
+       auto r = std::make_shared<BuildRequest>();
+       auto data_dir = std::make_shared<std::string>(defaultDataDir());
+       auto stride = std::make_shared<int>(0);
+       app.add_option("dataset", r->dataset,
+                      "Scan folder in any layout `octree-graph info` reads (ScanNet, Replica, TUM, "
+                      "Redwood, HM3D, manifest)")
+           ->required();
+       app.add_option("--perception", r->perception,
+                      "Per-frame masks and features: a folder of .npz files "
+                      "(docs/perception-format.md), or 'oracle' for simulated perception from a "
+                      "synthetic scan's ground truth. Default: DATASET/perception");
+       app.add_option("--oracle-config", r->oracle_config,
+                      "With --perception oracle: 'perfect' (no errors) or a JSON error model; "
+                      "default: the one in DATASET/perception/oracle.json, else the defaults");
+       app.add_option("--preset", r->preset,
+                      "Mapping preset: scannet (official ScanNet behaviour) or replica");
+       app.add_option("--config", r->config_file,
+                      "JSON build config: stride, width, height, vocabulary, encoder, and "
+                      "'mapping' and 'graph' sections (docs/cli.md#build)");
+       app.add_option("--stride", *stride, "Use every n-th frame (default 5, the official value)");
+       app.add_option("--vocabulary", r->vocabulary,
+                      "Label vocabulary: scannet200 (default), scannet20, nyu40, replica, a "
+                      "class-table .tsv or a .txt with one class name per line");
+       app.add_option("--encoder", r->encoder,
+                      "Text encoder for the vocabulary: auto, table (CLIP ViT-B table) or hash. "
+                      "Default: the one recorded in the perception folder's oracle.json, else auto");
+       app.add_option("--data", *data_dir, "Shared data folder (the CLIP text table)")
+           ->capture_default_str();
+       app.add_option("--out", r->out,
+                      "Output folder (replaced whole on success, untouched on error)")
+           ->required();
+       app.footer(
+           "Writes OUT/instances.npz (the instance map), vertex_labels.npy and "
+           "vertex_instances.npy (per scene vertex), instances.ply (coloured by instance), "
+           "pred/ (ScanNet benchmark layout, for `octree-graph eval instance|semantic --pred`), "
+           "scene.ogx (the Octree-Graph) and report.json (per-stage time and peak memory, "
+           "counts). See docs/mapping.md.");
+       return [r, data_dir, stride, &global] {
+         r->data_dir = *data_dir;
+         if (*stride != 0) r->stride = *stride;
+         r->quiet = global.quiet;
+         const BuildResult result = runBuild(*r);
+         if (!global.quiet) std::cout << result.summary;
+         return 0;
+       };
+     }}};
+
+}  // namespace
+}  // namespace og::cli
