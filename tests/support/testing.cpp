@@ -1,6 +1,7 @@
 #include "testing.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -37,6 +38,36 @@ fs::path dataDir() {
 }
 
 bool haveData(const std::string& relative) { return fs::exists(dataDir() / relative); }
+
+fs::path sharedFixture(const std::string& name, const std::string& key,
+                       const std::function<void(const fs::path&)>& make) {
+  const fs::path cli = OG_CLI_PATH;
+  const fs::path base = cli.parent_path().parent_path().parent_path() / "test-fixtures";
+  fs::create_directories(base);
+  const std::string full_key =
+      key + "\nprogram " +
+      std::to_string(fs::last_write_time(cli).time_since_epoch().count());
+  const fs::path folder = base / name, key_file = base / (name + ".key");
+  const int lock = ::open((base / (name + ".lock")).c_str(), O_RDWR | O_CREAT, 0644);
+  if (lock < 0 || ::flock(lock, LOCK_EX) != 0) throw std::runtime_error("cannot lock " + name);
+  try {
+    if (!fs::is_directory(folder) || readFileBytes(key_file) != full_key) {
+      fs::remove_all(folder);
+      fs::remove(key_file);
+      const fs::path temp = base / (name + ".tmp-" + std::to_string(::getpid()));
+      fs::remove_all(temp);
+      fs::create_directories(temp);
+      make(temp);
+      fs::rename(temp, folder);
+      writeFileBytes(key_file, full_key);
+    }
+  } catch (...) {
+    ::close(lock);  // closing releases the lock
+    throw;
+  }
+  ::close(lock);
+  return folder;
+}
 
 std::string readFileBytes(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);

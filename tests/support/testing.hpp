@@ -1,6 +1,7 @@
 #pragma once
 // Helpers for every test executable.
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,13 @@ struct CliResult {
 };
 /// Runs the octree-graph program with the arguments (no shell); captures stdout and stderr.
 CliResult runCli(const std::vector<std::string>& args);
+
+/// A folder in the build tree that outlives the test process, so the CTest entries of one
+/// suite (one process each) share an expensive fixture. Made once, by `make` filling the folder
+/// it is given, under an exclusive lock; remade when `key` (what the content depends on)
+/// changes. The octree-graph program's modification time is part of the key.
+std::filesystem::path sharedFixture(const std::string& name, const std::string& key,
+                                    const std::function<void(const std::filesystem::path&)>& make);
 
 /// Whole file as bytes / text.
 std::string readFileBytes(const std::filesystem::path& file);

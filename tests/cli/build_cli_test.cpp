@@ -1,0 +1,253 @@
+// octree-graph build end to end: a synthetic scan → build → eval, on the files the commands write.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "og/graph/octree_graph.hpp"
+#include "og/io/npy.hpp"
+#include "og/mapping/instance_map.hpp"
+#include "og/mapping/instance_map_file.hpp"
+#include "testing.hpp"
+
+namespace og {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::runCli;
+
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+nlohmann::json readJson(const fs::path& file) {
+  return nlohmann::json::parse(testing::readFileBytes(file));
+}
+
+// One synthetic scan for the whole suite: the small preset, seed 1, 115 of its 230 frames
+// (≈ stride 2 of the full path), a 3 cm scene cloud; oracle perception with the default
+// error model in SCAN/perception.
+class BuildEndToEnd : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new testing::TempDir();
+    const std::string config =
+        R"({"cloud_spacing": 0.03, "write_mesh": false, "max_frames": 115})";
+    // Every CTest entry of the suite is its own process: generate the scan once for all.
+    scan_ = new fs::path(testing::sharedFixture(
+        "synth_small", config + testing::dataDir().string(), [&](const fs::path& folder) {
+          const fs::path config_file = dir() / "synth.json";
+          testing::writeFileBytes(config_file, config);
+          const auto r = runCli({"synth", "--preset", "small", "--seed", "1", "--config",
+                                 config_file.string(), "--data", testing::dataDir().string(),
+                                 "--out", (folder / "synth_small").string(), "-q"});
+          if (r.exit_code != 0) throw std::runtime_error("synth failed: " + r.err);
+        }) / "synth_small");
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    delete scan_;
+    dir_ = nullptr;
+    scan_ = nullptr;
+  }
+  static const fs::path& scan() { return *scan_; }
+  static fs::path dir() { return dir_->path(); }
+
+  /// Runs build with the extra arguments into OUT; asserts success.
+  static void build(const fs::path& out, std::vector<std::string> extra) {
+    std::vector<std::string> args{"build", scan().string(), "--stride", "1", "--data",
+                                  testing::dataDir().string(), "--out", out.string(), "-q"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto r = runCli(args);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+
+  /// eval instance / semantic through the CLI, as JSON.
+  static nlohmann::json evalInstance(const fs::path& out, bool agnostic) {
+    const fs::path json = out / (agnostic ? "ap_agnostic.json" : "ap.json");
+    std::vector<std::string> args{"eval", "instance", "--pred", (out / "pred").string(), "--gt",
+                                  scan().string(), "--json", json.string()};
+    if (agnostic) args.push_back("--class-agnostic");
+    const auto r = runCli(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return readJson(json);
+  }
+  static nlohmann::json evalSemantic(const fs::path& out, bool official) {
+    const fs::path json = out / (official ? "sem.json" : "sem_evaluated_only.json");
+    std::vector<std::string> args{"eval", "semantic", "--pred",
+                                  (out / "vertex_labels.npy").string(), "--gt", scan().string(),
+                                  "--json", json.string()};
+    if (!official) args.push_back("--exclude-ignored-pred");
+    const auto r = runCli(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return readJson(json);
+  }
+
+  static testing::TempDir* dir_;
+  static fs::path* scan_;
+};
+testing::TempDir* BuildEndToEnd::dir_ = nullptr;
+fs::path* BuildEndToEnd::scan_ = nullptr;
+
+TEST_F(BuildEndToEnd, NoiseFreeOracleFindsEveryObject) {
+  const fs::path out = dir() / "perfect";
+  build(out, {"--perception", "oracle", "--oracle-config", "perfect"});
+  const auto agnostic = evalInstance(out, true);
+  const auto aware = evalInstance(out, false);
+  const auto official = evalSemantic(out, true);
+  const auto evaluated_only = evalSemantic(out, false);
+  std::printf("[ measured ] noise-free oracle: class-agnostic AP %.3f AP50 %.3f AP25 %.3f; "
+              "ScanNet200 AP %.3f AP50 %.3f AP25 %.3f; mIoU %.3f F-mIoU %.3f mAcc %.3f (official "
+              "fill all), mIoU %.3f (predictions counted on evaluated GT only)\n",
+              agnostic["ap"].get<double>(), agnostic["ap50"].get<double>(),
+              agnostic["ap25"].get<double>(), aware["ap"].get<double>(),
+              aware["ap50"].get<double>(), aware["ap25"].get<double>(),
+              official["miou"].get<double>(), official["fmiou"].get<double>(),
+              official["macc"].get<double>(), evaluated_only["miou"].get<double>());
+  // Measured: 1.000 / 1.000 AP50, mIoU 0.882 official (wall points behind pictures and books
+  // pass the official 0.1 m depth test) and 0.910 with predictions counted on evaluated GT.
+  EXPECT_GE(agnostic["ap50"].get<double>(), 0.95);
+  EXPECT_GE(aware["ap50"].get<double>(), 0.95);
+  EXPECT_GE(agnostic["ap25"].get<double>(), 0.95);
+  EXPECT_GE(official["miou"].get<double>(), 0.86);
+  EXPECT_GE(evaluated_only["miou"].get<double>(), 0.9);
+  EXPECT_GE(official["macc"].get<double>(), 0.93);
+}
+
+TEST_F(BuildEndToEnd, DefaultErrorModelFigures) {
+  const fs::path out = dir() / "default";
+  build(out, {});  // SCAN/perception, the oracle's default error model
+  const auto agnostic = evalInstance(out, true);
+  const auto aware = evalInstance(out, false);
+  const auto official = evalSemantic(out, true);
+  std::printf("[ measured ] default error model: class-agnostic AP %.3f AP50 %.3f AP25 %.3f; "
+              "ScanNet200 AP %.3f AP50 %.3f AP25 %.3f; mIoU %.3f F-mIoU %.3f mAcc %.3f\n",
+              agnostic["ap"].get<double>(), agnostic["ap50"].get<double>(),
+              agnostic["ap25"].get<double>(), aware["ap"].get<double>(),
+              aware["ap50"].get<double>(), aware["ap25"].get<double>(),
+              official["miou"].get<double>(), official["fmiou"].get<double>(),
+              official["macc"].get<double>());
+  // Lower bounds a regression would break, a margin below what was measured.
+  // Measured: AP50 0.889 agnostic, 0.929 ScanNet200; mIoU 0.786, mAcc 0.882.
+  EXPECT_GE(agnostic["ap50"].get<double>(), 0.75);
+  EXPECT_GE(aware["ap50"].get<double>(), 0.80);
+  EXPECT_GE(official["miou"].get<double>(), 0.72);
+  EXPECT_GE(official["macc"].get<double>(), 0.82);
+}
+
+TEST_F(BuildEndToEnd, OutputsAgreeWithEachOther) {
+  const fs::path out = dir() / "outputs";
+  build(out, {});
+  for (const char* f : {"instances.npz", "vertex_labels.npy", "vertex_instances.npy",
+                        "instances.ply", "scene.ogx", "report.json", "pred/synth_small.txt"})
+    EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+
+  const InstanceMap map = loadInstanceMap(out / "instances.npz");
+  ASSERT_GT(map.instances.size(), 10u);
+  EXPECT_EQ(map.vocabulary.size(), 200u);  // scannet200
+  const auto vertex_instance = readNpy(out / "vertex_instances.npy").as<std::int32_t>();
+  ASSERT_EQ(vertex_instance.size(), map.vertex_count);
+  const std::vector<std::int32_t> painted = paintInstances(map);
+  for (std::size_t v = 0; v < painted.size(); ++v) ASSERT_EQ(vertex_instance[v], painted[v] + 1);
+  for (const MapInstance& inst : map.instances) {
+    EXPECT_GE(inst.label, 0);
+    EXPECT_EQ(inst.label_name, map.vocabulary[inst.label]);
+    EXPECT_GT(inst.confidence, 0.0f);
+    EXPECT_EQ(inst.feature.size(), 512u);
+  }
+
+  const OctreeGraph graph = OctreeGraph::load(out / "scene.ogx");
+  ASSERT_EQ(graph.nodes.size(), map.instances.size());
+  for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
+    EXPECT_EQ(graph.nodes[i].label, map.instances[i].label_name);
+    EXPECT_EQ(graph.nodes[i].vertex_count, map.instances[i].size());
+  }
+  const auto metadata = nlohmann::json::parse(graph.metadata);
+  EXPECT_EQ(metadata["text_encoder"], readJson(scan() / "perception/oracle.json")["encoder"]);
+  EXPECT_EQ(metadata["scene"], "synth_small");
+
+  const auto report = readJson(out / "report.json");
+  EXPECT_EQ(report["counts"]["instances"].get<std::size_t>(), map.instances.size());
+  EXPECT_GT(report["counts"]["segments"].get<std::size_t>(), map.instances.size());
+  EXPECT_EQ(report["dataset"]["frames"].get<std::size_t>(), 115u);
+  std::vector<std::string> stages;
+  for (const auto& s : report["stages"]) {
+    stages.push_back(s["stage"]);
+    EXPECT_GE(s["seconds"].get<double>(), 0.0);
+    EXPECT_GT(s["peak_rss_bytes"].get<std::size_t>(), 0u);
+  }
+  EXPECT_EQ(stages, (std::vector<std::string>{"open", "scene_cloud", "lift_merge", "ifa",
+                                              "labels", "graph", "write"}));
+  EXPECT_FALSE(report["mapping"]["heavy_merges"].empty());
+}
+
+TEST_F(BuildEndToEnd, InstanceMapFileRoundTrips) {
+  const fs::path out = dir() / "outputs_roundtrip";
+  const fs::path names = dir() / "names.txt";
+  testing::writeFileBytes(names, "chair\ntable\ncouch\n\nwall\r\nfloor\n");
+  build(out, {"--vocabulary", names.string()});
+  const InstanceMap map = loadInstanceMap(out / "instances.npz");
+  EXPECT_EQ(map.vocabulary, (std::vector<std::string>{"chair", "table", "couch", "wall", "floor"}));
+  saveInstanceMap(map, dir() / "again.npz");
+  const InstanceMap back = loadInstanceMap(dir() / "again.npz");
+  ASSERT_EQ(back.instances.size(), map.instances.size());
+  EXPECT_EQ(back.frame_ids, map.frame_ids);
+  for (std::size_t i = 0; i < map.instances.size(); ++i) {
+    EXPECT_EQ(back.instances[i].vertices, map.instances[i].vertices);
+    EXPECT_EQ(back.instances[i].detection_counts, map.instances[i].detection_counts);
+    EXPECT_EQ(back.instances[i].feature, map.instances[i].feature);
+    EXPECT_EQ(back.instances[i].caption, map.instances[i].caption);
+    EXPECT_EQ(back.instances[i].views, map.instances[i].views);
+    EXPECT_EQ(back.instances[i].label, map.instances[i].label);
+  }
+}
+
+TEST_F(BuildEndToEnd, BadInputExitsTwoAndWritesNothing) {
+  const fs::path out = dir() / "bad";
+  auto r = runCli({"build", "/nonexistent/scan", "--out", out.string(), "-q"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(contains(r.err, "/nonexistent/scan")) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+
+  r = runCli({"build", scan().string(), "--perception", (dir() / "nowhere").string(), "--out",
+              out.string(), "-q"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(contains(r.err, "perception folder not found")) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+
+  // Unknown config keys, in the build section and in the mapping section.
+  const fs::path config = dir() / "bad.json";
+  testing::writeFileBytes(config, R"({"strid": 2})");
+  r = runCli({"build", scan().string(), "--config", config.string(), "--out", out.string(), "-q"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(contains(r.err, "bad.json") && contains(r.err, "strid")) << r.err;
+  testing::writeFileBytes(config, R"({"mapping": {"cgsm": {"light_iouu": 0.3}}})");
+  r = runCli({"build", scan().string(), "--config", config.string(), "--out", out.string(), "-q"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(contains(r.err, "light_iouu")) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+
+  // The oracle error model only applies to the oracle; an unknown vocabulary.
+  r = runCli({"build", scan().string(), "--oracle-config", "perfect", "--out", out.string(), "-q"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(contains(r.err, "--perception oracle")) << r.err;
+  r = runCli({"build", scan().string(), "--vocabulary", "klingon", "--out", out.string(), "-q"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_FALSE(fs::exists(out));
+
+  // A perception file cut short.
+  const fs::path broken = dir() / "broken_perception";
+  fs::create_directories(broken);
+  for (const auto& e : fs::directory_iterator(scan() / "perception"))
+    fs::copy_file(e.path(), broken / e.path().filename());
+  const std::string bytes = testing::readFileBytes(broken / "0.npz");
+  testing::writeFileBytes(broken / "0.npz", bytes.substr(0, bytes.size() / 2));
+  r = runCli({"build", scan().string(), "--perception", broken.string(), "--stride", "1",
+              "--data", testing::dataDir().string(), "--out", out.string(), "-q"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(contains(r.err, "0.npz")) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
+}  // namespace og
