@@ -8,11 +8,6 @@
 namespace og::cli {
 namespace {
 
-std::string defaultDataDir() {
-  if (const char* env = std::getenv("OG_DATA_DIR")) return env;
-  return OG_DEFAULT_DATA_DIR;
-}
-
 Registrar reg{
     {"build", "Build 3D instances and the Octree-Graph from a scan and its 2D perception", 10,
      [](CLI::App& app, const GlobalOptions& global) {

@@ -21,11 +21,6 @@ namespace fs = std::filesystem;
 namespace og::cli {
 namespace {
 
-std::string defaultDataDir() {
-  if (const char* env = std::getenv("OG_DATA_DIR")) return env;
-  return "../shared/data";
-}
-
 struct OracleOptions {
   std::string scan, config_file, encoder = "auto", data_dir = defaultDataDir();
   std::optional<std::uint64_t> seed;

@@ -23,6 +23,10 @@ struct Command {
 
 std::vector<Command>& registry();
 
+/// The shared data folder (CLIP table, ScanNet samples): $OG_DATA_DIR, else the one the
+/// program was built with.
+std::string defaultDataDir();
+
 /// One protocol of `octree-graph eval <kind>`, registered like a command:
 /// `static EvalRegistrar reg{{"planning", "summary", order, setup}};`.
 struct EvalKind {

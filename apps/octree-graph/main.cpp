@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <iostream>
 
 #include "command.hpp"
@@ -11,6 +12,10 @@ namespace og::cli {
 std::vector<Command>& registry() {
   static std::vector<Command> commands;
   return commands;
+}
+std::string defaultDataDir() {
+  if (const char* env = std::getenv("OG_DATA_DIR")) return env;
+  return OG_DEFAULT_DATA_DIR;
 }
 std::vector<EvalKind>& evalRegistry() {
   static std::vector<EvalKind> kinds;

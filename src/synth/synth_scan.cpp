@@ -228,26 +228,20 @@ ScanSummary writeSynthScan(const SynthScanConfig& config, const fs::path& folder
   return summary;
 }
 
-ScanSummary writeCloudScan(const LabelledCloud& cloud, const CloudScanConfig& config, const fs::path& folder,
+ScanSummary writeCloudScan(const LabelledCloud& input, const CloudScanConfig& config, const fs::path& folder,
                            const std::string& scene_name, Progress* progress) {
   validateConfig(config);
   const auto t0 = Clock::now();
   ScanSummary summary;
   summary.scene = scene_name;
   summary.rooms = 1;
-  summary.vertices = cloud.size();
-  if (cloud.size() == 0) throw InputError("the cloud has no points");
+  if (input.size() == 0) throw InputError("the cloud has no points");
 
   auto t = Clock::now();
   ScanGroundTruth gt;
   gt.scene = scene_name;
-  gt.objects = objectsFromCloud(cloud);
-  gt.free_space = cloudFreeSpace(cloud, config.free_space);
+  gt.free_space = cloudFreeSpace(input, config.free_space);
   if (gt.free_space.freeCount() == 0) throw InputError("no free floor found in the cloud (is class 3 = floor labelled?)");
-  const Box3f b = cloud.cloud.bounds();
-  gt.rooms.push_back({0, "room", b});
-  gt.source = {{"generator", "octree-graph render-cloud"}, {"config", toJson(config)}};
-  writeScanGroundTruth(folder, gt, cloud);
   const Intrinsics K = config.camera.intrinsics();
   writeScanIntrinsics(folder, K);
   summary.stage_seconds["ground truth"] = since(t);
@@ -261,14 +255,38 @@ ScanSummary writeCloudScan(const LabelledCloud& cloud, const CloudScanConfig& co
         hi = hi.cwiseMax(gt.free_space.center(x, y));
       }
   std::vector<Pose> all = planTrajectory(gt.free_space, {{lo, hi}}, config.trajectory, config.seed);
-  const std::vector<float> radii = splatRadii(cloud.cloud, config.splat);
+  const std::vector<float> radii = splatRadii(input.cloud, config.splat);
   std::vector<Pose> poses;
   for (auto i : evenSubset(all.size(), static_cast<std::size_t>(config.max_frames))) poses.push_back(all[i]);
   if (poses.empty()) throw InputError("no camera trajectory through the cloud's free floor");
-  const auto best = renderFrames(folder, poses, gt.objects.size(), K, config.noise, config.seed, config.jpeg_quality,
-                                 progress, [&](const Pose& pose) { return splatPoints(cloud, K, pose, config.splat, radii); });
+  const std::size_t instances = objectsFromCloud(input).size();
+  std::vector<std::atomic<std::uint8_t>> observed(config.observed_only ? input.size() : 0);
+  ViewObserver observe;
+  if (config.observed_only)
+    observe = [&](const RenderedView& view, const Pose& pose) {
+      markObserved(input.cloud, view, K, pose, config.observed_tolerance, observed);
+    };
+  const auto best = renderFrames(folder, poses, instances, K, config.noise, config.seed, config.jpeg_quality, progress,
+                                 [&](const Pose& pose) { return splatPoints(input, K, pose, config.splat, radii); },
+                                 observe);
   summary.stage_seconds["render"] = since(t);
   summary.frames = poses.size();
+
+  t = Clock::now();
+  const LabelledCloud cloud = config.observed_only ? keepObserved(input, observed) : input;
+  if (cloud.size() == 0) throw InputError("no point of the cloud is seen by any frame");
+  summary.vertices = cloud.size();
+  gt.objects = objectsFromCloud(input);  // labels and boxes of the whole objects
+  for (auto& o : gt.objects) o.vertices = 0;
+  for (auto id : cloud.instance)
+    if (id) ++gt.objects[id - 1].vertices;  // what the scan holds of them
+  gt.rooms.push_back({0, "room", input.cloud.bounds()});
+  gt.source = {{"generator", "octree-graph render-cloud"},
+               {"config", toJson(config)},
+               {"input_points", input.size()},
+               {"observed_points", cloud.size()}};
+  writeScanGroundTruth(folder, gt, cloud);
+  summary.stage_seconds["ground truth"] += since(t);
   fillSummary(summary, gt.objects, best, config.camera);
   summary.seconds = since(t0);
   return summary;

@@ -86,6 +86,10 @@ struct CloudScanConfig {
   std::uint64_t seed = 0;
   int max_frames = 0;
   int jpeg_quality = 95;
+  /// Keep only input points that some frame sees (within observed_tolerance of the splatted
+  /// depth): the scan's cloud and ground truth then hold what its frames can show.
+  bool observed_only = true;
+  double observed_tolerance = 0.05;  ///< m
 
   template <class V>
   void fields(V& v) {
@@ -97,6 +101,8 @@ struct CloudScanConfig {
     v("seed", seed);
     v("max_frames", max_frames);
     v("jpeg_quality", jpeg_quality);
+    v("observed_only", observed_only);
+    v("observed_tolerance", observed_tolerance);
   }
   void validate() const;
 };
