@@ -249,5 +249,57 @@ TEST_F(BuildEndToEnd, BadInputExitsTwoAndWritesNothing) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+// The ScanNet scene0000_00 mesh rendered by render-cloud, oracle perception with the default
+// error model and CLIP ViT-B text features; the vocabulary is ScanNet200 through the CLIP table.
+TEST(BuildScanNetRender, QualityWithClipVocabulary) {
+  OG_REQUIRE_DATA("scannet-scene0000/scene0000_00_vert_all.npy");
+  OG_REQUIRE_DATA("clip/scannet200_text_features_vitb.npy");
+  const fs::path scan =
+      testing::sharedFixture("scene0000_00_render", testing::dataDir().string(),
+                             [](const fs::path& folder) {
+                               const auto r = runCli(
+                                   {"render-cloud",
+                                    (testing::dataDir() /
+                                     "scannet-scene0000/scene0000_00_vert_all.npy")
+                                        .string(),
+                                    "--data", testing::dataDir().string(), "--out",
+                                    (folder / "scene0000_00").string(), "-q"});
+                               if (r.exit_code != 0)
+                                 throw std::runtime_error("render-cloud failed: " + r.err);
+                             }) /
+      "scene0000_00";
+  testing::TempDir dir;
+  const fs::path out = dir / "build";
+  auto r = runCli({"build", scan.string(), "--stride", "1", "--data", testing::dataDir().string(),
+                   "--out", out.string(), "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto report = readJson(out / "report.json");
+  EXPECT_EQ(report["text_encoder"]["name"], "table:scannet200_text_features_vitb");
+  double ap50[2] = {0, 0};
+  for (int agnostic = 0; agnostic < 2; ++agnostic) {
+    const fs::path json = dir / "ap.json";
+    std::vector<std::string> args{"eval", "instance", "--pred", (out / "pred").string(), "--gt",
+                                  scan.string(), "--json", json.string()};
+    if (agnostic) args.push_back("--class-agnostic");
+    r = runCli(args);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    ap50[agnostic] = readJson(json)["ap50"].get<double>();
+  }
+  const fs::path sem_json = dir / "sem.json";
+  r = runCli({"eval", "semantic", "--pred", (out / "vertex_labels.npy").string(), "--gt",
+              scan.string(), "--json", sem_json.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto sem = readJson(sem_json);
+  std::printf("[ measured ] scene0000_00 render, default error model: ScanNet200 AP50 %.3f, "
+              "class-agnostic AP50 %.3f, mIoU %.3f F-mIoU %.3f mAcc %.3f\n",
+              ap50[0], ap50[1], sem["miou"].get<double>(), sem["fmiou"].get<double>(),
+              sem["macc"].get<double>());
+  // Measured: 0.467, 0.347, mIoU 0.508, mAcc 0.676.
+  EXPECT_GE(ap50[0], 0.38);
+  EXPECT_GE(ap50[1], 0.27);
+  EXPECT_GE(sem["miou"].get<double>(), 0.43);
+  EXPECT_GE(sem["macc"].get<double>(), 0.58);
+}
+
 }  // namespace
 }  // namespace og
