@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "og/core/error.hpp"
+#include "og/io/file_bytes.hpp"
 #include "og/io/npy.hpp"
 #include "og/io/ply.hpp"
 
@@ -49,11 +50,7 @@ bool isIntegerType(DType t) {
 }
 
 std::vector<std::int64_t> readTextValues(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file, fs::exists(file) ? "cannot open file" : "file not found");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const std::string text = ss.str();
+  const std::string text = readTextFile(file);
   std::vector<std::int64_t> values;
   std::size_t line = 0;
   const char* p = text.data();

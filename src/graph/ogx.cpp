@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "og/core/error.hpp"
+#include "og/io/file_bytes.hpp"
 #include "og/io/atomic_output.hpp"
 #include "og/io/npy.hpp"
 #include "og/octree/codec.hpp"
@@ -355,16 +356,7 @@ void saveOgx(const OctreeGraph& graph, const std::filesystem::path& file,
 }
 
 OctreeGraph loadOgx(const std::filesystem::path& file) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec)) throw InputError(file, "no such file");
-  std::ifstream in(file, std::ios::binary | std::ios::ate);
-  if (!in) throw InputError(file, "cannot open file");
-  const std::streamoff size = in.tellg();
-  if (size < 0) throw InputError(file, "cannot read file");
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
-  in.seekg(0);
-  if (!in.read(reinterpret_cast<char*>(bytes.data()), size))
-    throw InputError(file, "read failed");
+  const std::vector<std::uint8_t> bytes = readFileBytes<std::uint8_t>(file);
   return parseOgx(bytes, file);
 }
 

@@ -17,18 +17,13 @@
 #include "og/core/image.hpp"
 #include "og/io/image_io.hpp"
 #include "og/io/npy.hpp"
+#include "og/io/file_bytes.hpp"
 #include "og/io/ply.hpp"
 
 namespace og {
 namespace detail {
 
-std::string readTextFile(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file, fs::exists(file) ? "cannot read file" : "no such file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string readTextFile(const fs::path& file) { return og::readTextFile(file); }
 
 std::vector<double> parseNumbers(std::string_view text, const fs::path& file) {
   std::vector<double> out;

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "og/core/error.hpp"
+#include "og/io/file_bytes.hpp"
 #include "og/io/atomic_output.hpp"
 
 namespace fs = std::filesystem;
@@ -30,17 +31,7 @@ namespace {
 
 constexpr std::size_t kMaxPixels = std::size_t{1} << 28;
 
-std::vector<unsigned char> readFile(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary | std::ios::ate);
-  if (!in) throw InputError(file, fs::exists(file) ? "cannot open file" : "file not found");
-  const std::streamoff size = in.tellg();
-  if (size < 0) throw InputError(file, "cannot read file");
-  std::vector<unsigned char> bytes(static_cast<std::size_t>(size));
-  in.seekg(0);
-  if (!bytes.empty() && !in.read(reinterpret_cast<char*>(bytes.data()), size))
-    throw InputError(file, "cannot read file");
-  return bytes;
-}
+std::vector<unsigned char> readFile(const fs::path& file) { return readFileBytes<unsigned char>(file); }
 
 void writeBytes(const fs::path& file, const unsigned char* data, std::size_t size) {
   writeFileAtomic(file, [&](std::ostream& out) {

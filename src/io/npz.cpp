@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "og/core/error.hpp"
+#include "og/io/file_bytes.hpp"
 #include "og/io/atomic_output.hpp"
 
 namespace fs = std::filesystem;
@@ -280,14 +281,7 @@ NpzArchive parseArchive(const std::vector<std::byte>& bytes, const fs::path& fil
 }  // namespace
 
 NpzArchive readNpz(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary | std::ios::ate);
-  if (!in) throw InputError(file, fs::exists(file) ? "cannot open file" : "file not found");
-  const std::streamoff size = in.tellg();
-  if (size < 0) throw InputError(file, "cannot read file");
-  std::vector<std::byte> bytes(static_cast<std::size_t>(size));
-  in.seekg(0);
-  if (!bytes.empty() && !in.read(reinterpret_cast<char*>(bytes.data()), size))
-    throw InputError(file, "cannot read file");
+  std::vector<std::byte> bytes = readFileBytes<std::byte>(file);
   return parseArchive(bytes, file);
 }
 

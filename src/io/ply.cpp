@@ -15,6 +15,7 @@
 #include <string_view>
 
 #include "og/core/error.hpp"
+#include "og/io/file_bytes.hpp"
 #include "og/io/atomic_output.hpp"
 
 namespace fs = std::filesystem;
@@ -489,14 +490,7 @@ void readBody(Source& src, const Header& h, const fs::path& file, PlyMesh& mesh)
 }  // namespace
 
 PlyMesh readPly(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary | std::ios::ate);
-  if (!in) throw InputError(file, fs::exists(file) ? "cannot open file" : "file not found");
-  const std::streamoff size = in.tellg();
-  if (size < 0) throw InputError(file, "cannot read file");
-  std::vector<std::byte> bytes(static_cast<std::size_t>(size));
-  in.seekg(0);
-  if (!bytes.empty() && !in.read(reinterpret_cast<char*>(bytes.data()), size))
-    throw InputError(file, "cannot read file");
+  std::vector<std::byte> bytes = readFileBytes<std::byte>(file);
 
   const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   const Header h = parseHeader(text, file);
