@@ -132,6 +132,42 @@ TEST(SynthScan, InstanceImagesAgreeWithVertexLabelsAndTheReaderReadsIt) {
   EXPECT_EQ(ids["wall"], 1u);
 }
 
+TEST(SynthScan, CloudHoldsOnlyPointsSomeFrameSees) {
+  og::testing::TempDir dir;
+  SynthScanConfig config = smallConfig(2, 8);
+  config.camera.width = 320;
+  config.camera.height = 240;
+  const auto seen = writeSynthScan(config, dir / "seen", "s");
+  config.observed_only = false;
+  const auto all = writeSynthScan(config, dir / "all", "s");
+  EXPECT_LT(seen.vertices, all.vertices);  // eight frames cannot see every surface
+  EXPECT_GT(seen.vertices, all.vertices / 4);
+
+  const PlyMesh cloud = readPly(dir / "seen" / "s_vh_clean_2.ply");
+  ASSERT_EQ(cloud.cloud.size(), seen.vertices);
+  const Intrinsics K = config.camera.intrinsics();
+  std::vector<char> observed(cloud.cloud.size(), 0);
+  for (std::size_t f = 0; f < seen.frames; ++f) {
+    const std::string id = std::to_string(f);
+    const auto depth = readPng16(dir / "seen" / "depth" / (id + ".png"));
+    const Pose pose = readPose(dir / "seen" / "pose" / (id + ".txt"));
+    const Eigen::Matrix3d Rt = pose.rotation().transpose();
+    const Eigen::Vector3d t = pose.translation();
+    for (std::size_t i = 0; i < cloud.cloud.size(); ++i) {
+      const Eigen::Vector3d p = Rt * (cloud.cloud.positions[i].cast<double>() - t);
+      if (p.z() <= 0) continue;
+      const int x = static_cast<int>(std::lround(K.fx * p.x() / p.z() + K.cx));
+      const int y = static_cast<int>(std::lround(K.fy * p.y() / p.z() + K.cy));
+      if (!depth.contains(x, y) || depth(x, y) == 0) continue;
+      // Depth is stored in millimetres: allow the rounding on top of the tolerance.
+      if (std::abs(depth(x, y) / 1000.0 - p.z()) < config.observed_tolerance + 0.001) observed[i] = 1;
+    }
+  }
+  std::size_t unseen = 0;
+  for (char o : observed) unseen += !o;
+  EXPECT_EQ(unseen, 0u);
+}
+
 TEST(SynthScan, TrajectoryWalksAtHeadHeightThroughFreeSpace) {
   SceneConfig sc;
   sc.preset = "medium";
