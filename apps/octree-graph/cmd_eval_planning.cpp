@@ -1,0 +1,125 @@
+// octree-graph eval planning SCENE.ogx --gt SCAN_DIR: the path-planning success-rate protocol
+// (ALGORITHM.md §7) on the Octree-Graph and on the dense point-cloud grid of the same scan.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "command.hpp"
+#include "og/core/config.hpp"
+#include "og/core/error.hpp"
+#include "og/io/atomic_output.hpp"
+#include "og/io/ply.hpp"
+#include "og/planning/protocol.hpp"
+
+namespace fs = std::filesystem;
+
+namespace og::cli {
+namespace {
+
+struct EvalPlanningArgs {
+  std::string scene, gt, cloud, config_file, json;
+  std::optional<int> pairs;
+  std::optional<std::uint64_t> seed;
+  std::optional<double> resolution, radius, dense_voxel;
+  bool no_cloud = false;
+};
+
+/// The scan's scene cloud: <scene>_vh_clean_2.ply in the folder (first by name), if any.
+fs::path findSceneCloud(const fs::path& dir) {
+  std::vector<fs::path> found;
+  if (fs::is_directory(dir))
+    for (const auto& e : fs::directory_iterator(dir)) {
+      const std::string name = e.path().filename().string();
+      if (e.is_regular_file() && name.size() > 15 && name.ends_with("_vh_clean_2.ply")) found.push_back(e.path());
+    }
+  std::sort(found.begin(), found.end());
+  return found.empty() ? fs::path{} : found.front();
+}
+
+const PlanningScore* findScore(const PlanningEvaluation& ev, const std::string& rep, const std::string& algo) {
+  for (const auto& s : ev.scores)
+    if (s.representation == rep && s.algorithm == algo) return &s;
+  return nullptr;
+}
+
+int runEvalPlanning(const EvalPlanningArgs& a) {
+  PlanningProtocolConfig cfg = a.config_file.empty()
+                                   ? PlanningProtocolConfig{}
+                                   : loadConfig<PlanningProtocolConfig>(loadJsonFile(a.config_file), a.config_file);
+  if (a.pairs) cfg.pairs = *a.pairs;
+  if (a.seed) cfg.seed = *a.seed;
+  if (a.resolution) cfg.planner.resolution = *a.resolution;
+  if (a.radius) cfg.planner.agent_radius = *a.radius;
+  if (a.dense_voxel) cfg.dense_voxel = *a.dense_voxel;
+  try {
+    cfg.validate();
+  } catch (const ConfigError& e) {
+    throw InputError(e.what());
+  }
+
+  const OctreeGraph graph = OctreeGraph::load(a.scene);
+  const GroundTruthSpace gt = loadGroundTruthSpace(a.gt);
+  fs::path cloud_file;
+  if (!a.no_cloud) cloud_file = a.cloud.empty() ? findSceneCloud(a.gt) : fs::path(a.cloud);
+  PointCloud cloud;
+  if (!cloud_file.empty()) cloud = readPly(cloud_file).cloud;
+
+  const PlanningEvaluation ev = evaluatePlanning(graph, gt, cloud.positions, cfg);
+  const std::uintmax_t ogx_bytes = fs::file_size(a.scene);
+  std::cout << ev.text();
+  std::cout << fmt::format("  .ogx file      {:>12} B (whole graph: octrees, features, captions, edges)\n", ogx_bytes);
+  if (cloud_file.empty()) std::cout << "  no scene cloud: the point-cloud baseline was not run\n";
+
+  nlohmann::json j = ev.toJson();
+  j["scene"] = a.scene;
+  j["gt"] = a.gt;
+  j["ogx_bytes"] = ogx_bytes;
+  j["cloud"] = cloud_file.string();
+  const PlanningScore* g = findScore(ev, "octree-graph", "astar");
+  const PlanningScore* c = findScore(ev, "point-cloud", "astar");
+  if (g && c && ev.representations.size() == 2 && g->mean_seconds > 0) {
+    const double time_ratio = c->mean_seconds / g->mean_seconds;
+    const double storage_ratio =
+        double(ev.representations[1].storage_bytes) / double(std::max<std::size_t>(ev.representations[0].storage_bytes, 1));
+    std::cout << fmt::format(
+        "  point cloud / octree-graph: A* time x{:.1f} (paper 2.154 / 0.032 s = x67.3), storage x{:.1f} "
+        "(paper 71 MB / 268 KB = x265)\n",
+        time_ratio, storage_ratio);
+    j["ratios"] = {{"astar_time", time_ratio}, {"storage", storage_ratio}};
+  }
+  if (!a.json.empty())
+    writeFileAtomic(a.json, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
+  return 0;
+}
+
+std::function<int()> setupEvalPlanning(CLI::App& app) {
+  auto a = std::make_shared<EvalPlanningArgs>();
+  app.add_option("scene", a->scene, "Octree-Graph file (.ogx) of the scan")->required();
+  app.add_option("--gt", a->gt, "Scan folder with gt/free_space.json (from `octree-graph synth` or `render-cloud`)")
+      ->required();
+  app.add_option("--pairs", a->pairs, "Random start/goal pairs (default 100)");
+  app.add_option("--seed", a->seed, "Seed of the pairs (default 1)");
+  app.add_option("--cloud", a->cloud, "Scene point cloud (PLY) for the dense baseline (default: the scan's *_vh_clean_2.ply)");
+  app.add_flag("--no-cloud", a->no_cloud, "Score the Octree-Graph only");
+  app.add_option("--resolution", a->resolution, "Octree-Graph grid cell size in metres (default 0.05)");
+  app.add_option("--dense-voxel", a->dense_voxel, "Point-cloud grid cell size in metres (default 0.02)");
+  app.add_option("--radius", a->radius, "Agent radius in metres (default 0.25)");
+  app.add_option("--config", a->config_file, "JSON file with og::PlanningProtocolConfig fields (pairs, seed, planner, ...)");
+  app.add_option("--json", a->json, "Write the results as JSON to this file");
+  app.footer(
+      "Pairs are drawn in ground-truth free floor with the agent's clearance; a plan succeeds at s when the path "
+      "ends within s = 1.0 / 0.5 / 0.25 m of the goal and crosses no ground-truth obstacle cell. Reports SR per "
+      "threshold, mean time per plan and nodes expanded for A* and JPS, and storage. See docs/planning.md.");
+  return [a] { return runEvalPlanning(*a); };
+}
+
+EvalRegistrar planningKind{{"planning",
+                            "Path planning: success rate at 1.0 / 0.5 / 0.25 m, time and storage (HOV-SG protocol)",
+                            40, [](CLI::App& app, const GlobalOptions&) { return setupEvalPlanning(app); }}};
+
+}  // namespace
+}  // namespace og::cli

@@ -1,0 +1,174 @@
+// octree-graph plan SCENE.ogx --from X,Y,Z (--to X,Y,Z | --to-node ID): a collision-free path on
+// the Octree-Graph (A* or Jump Point Search on its occupancy grid).
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+
+#include "command.hpp"
+#include "og/core/config.hpp"
+#include "og/core/error.hpp"
+#include "og/graph/octree_graph.hpp"
+#include "og/io/atomic_output.hpp"
+#include "og/planning/planner.hpp"
+
+namespace og::cli {
+namespace {
+
+struct PlanArgs {
+  std::string scene, from, to, config_file, agent, algo, ply;
+  std::optional<std::uint32_t> to_node;
+  std::optional<double> resolution, radius, snap;
+  bool json = false, no_shorten = false;
+};
+
+Eigen::Vector3d parsePoint(const std::string& text, const std::string& option) {
+  Eigen::Vector3d p;
+  std::stringstream in(text);
+  std::string part;
+  int n = 0;
+  while (std::getline(in, part, ',')) {
+    if (n == 3) break;
+    try {
+      std::size_t used = 0;
+      p[n] = std::stod(part, &used);
+      while (used < part.size() && part[used] == ' ') ++used;
+      if (used != part.size()) throw std::invalid_argument(part);
+    } catch (const std::exception&) {
+      throw InputError(fmt::format("{} must be X,Y,Z in metres (got '{}')", option, text));
+    }
+    ++n;
+  }
+  if (n != 3 || std::count(text.begin(), text.end(), ',') != 2 || !p.allFinite())
+    throw InputError(fmt::format("{} must be X,Y,Z in metres (got '{}')", option, text));
+  return p;
+}
+
+PlannerConfig plannerConfig(const PlanArgs& a) {
+  PlannerConfig cfg = a.config_file.empty() ? PlannerConfig{}
+                                            : loadConfig<PlannerConfig>(loadJsonFile(a.config_file), a.config_file);
+  if (!a.agent.empty()) cfg.agent = a.agent;
+  if (!a.algo.empty()) cfg.algorithm = a.algo;
+  if (a.resolution) cfg.resolution = *a.resolution;
+  if (a.radius) cfg.agent_radius = *a.radius;
+  if (a.snap) cfg.snap_limit = *a.snap;
+  if (a.no_shorten) cfg.shorten = false;
+  try {
+    cfg.validate();
+  } catch (const ConfigError& e) {
+    throw InputError(e.what());
+  }
+  return cfg;
+}
+
+/// The node the path should end next to: --to-node (an id) now; a text query resolves here too.
+std::optional<std::uint32_t> goalNodeIndex(const PlanArgs& a, const OctreeGraph& graph) {
+  if (!a.to_node) return std::nullopt;
+  const auto index = graph.findNode(*a.to_node);
+  if (!index) throw InputError(a.scene, fmt::format("no node with id {} (the graph has {} nodes)", *a.to_node, graph.nodes.size()));
+  return index;
+}
+
+nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+/// ASCII PLY: the waypoints as vertices, consecutive ones joined by edges.
+void writePolylinePly(const std::string& file, const std::vector<Eigen::Vector3d>& pts) {
+  writeFileAtomic(file, [&](std::ostream& out) {
+    out << "ply\nformat ascii 1.0\ncomment octree-graph plan: path polyline\n";
+    out << "element vertex " << pts.size() << "\nproperty float x\nproperty float y\nproperty float z\n";
+    out << "element edge " << (pts.empty() ? 0 : pts.size() - 1) << "\nproperty int vertex1\nproperty int vertex2\n";
+    out << "end_header\n";
+    for (const auto& p : pts) out << fmt::format("{:.5f} {:.5f} {:.5f}\n", p.x(), p.y(), p.z());
+    for (std::size_t i = 1; i < pts.size(); ++i) out << (i - 1) << " " << i << "\n";
+  });
+}
+
+int runPlan(const PlanArgs& a) {
+  const PlannerConfig cfg = plannerConfig(a);
+  const Eigen::Vector3d from = parsePoint(a.from, "--from");
+  std::optional<Eigen::Vector3d> to;
+  if (!a.to.empty()) to = parsePoint(a.to, "--to");
+  const OctreeGraph graph = OctreeGraph::load(a.scene);
+  const std::optional<std::uint32_t> node = goalNodeIndex(a, graph);
+  if (!to && !node) throw InputError("plan needs a goal: --to X,Y,Z or --to-node ID");
+
+  GridPlanner planner = GridPlanner::fromGraph(graph, cfg);
+  const PlanResult r = node ? planToNode(planner, graph, from, *node) : planner.plan(from, *to);
+  const OccupancyGrid& grid = planner.grid();
+
+  if (a.json) {
+    nlohmann::json j;
+    j["success"] = r.success;
+    j["reason"] = r.reason;
+    j["algorithm"] = r.algorithm;
+    j["agent"] = cfg.agent;
+    j["length"] = r.length;
+    j["grid_cost"] = r.grid_cost;
+    j["seconds"] = r.seconds;
+    j["nodes_expanded"] = r.nodes_expanded;
+    j["start"] = vec(r.start);
+    j["goal"] = vec(r.goal);
+    j["start_snapped"] = r.start_snapped;
+    j["goal_snapped"] = r.goal_snapped;
+    j["waypoints"] = nlohmann::json::array();
+    for (const auto& w : r.waypoints) j["waypoints"].push_back(vec(w));
+    if (node) j["goal_node"] = {{"index", *node}, {"id", graph.nodes[*node].id}, {"label", graph.nodes[*node].label}};
+    j["grid"] = {{"resolution", grid.resolution},
+                 {"size", {grid.size.x(), grid.size.y(), grid.size.z()}},
+                 {"free_cells", grid.freeCount()},
+                 {"floor_z", grid.plane_z},
+                 {"build_seconds", planner.buildSeconds()}};
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << fmt::format("grid: {} x {} x {} cells at {} m ({} free), built in {:.3f} s\n", grid.size.x(),
+                             grid.size.y(), grid.size.z(), grid.resolution, grid.freeCount(), planner.buildSeconds());
+    if (node)
+      std::cout << fmt::format("goal: next to node {} ({})\n", graph.nodes[*node].id, graph.nodes[*node].label);
+    if (!r.success) {
+      std::cout << "no path: " << r.reason << "\n";
+    } else {
+      std::cout << fmt::format("path: {:.3f} m, {} waypoints, {} expanded {} nodes in {:.6f} s{}{}\n", r.length,
+                               r.waypoints.size(), r.algorithm == "jps" ? "JPS" : "A*", r.nodes_expanded, r.seconds,
+                               r.start_snapped ? ", start snapped to free space" : "",
+                               r.goal_snapped ? ", goal snapped to free space" : "");
+      for (const auto& w : r.waypoints) std::cout << fmt::format("  {:.3f} {:.3f} {:.3f}\n", w.x(), w.y(), w.z());
+    }
+  }
+  if (!a.ply.empty() && r.success) writePolylinePly(a.ply, r.waypoints);
+  if (!a.ply.empty() && !r.success) std::cerr << "no path, so " << a.ply << " was not written\n";
+  return r.success ? 0 : 3;
+}
+
+std::function<int()> setupPlan(CLI::App& app, const GlobalOptions&) {
+  auto a = std::make_shared<PlanArgs>();
+  app.add_option("scene", a->scene, "Octree-Graph file (.ogx)")->required();
+  app.add_option("--from", a->from, "Start X,Y,Z in metres (world frame)")->required();
+  auto* to = app.add_option("--to", a->to, "Goal X,Y,Z in metres");
+  auto* node = app.add_option("--to-node", a->to_node, "Goal: the free cell nearest to the node with this id");
+  to->excludes(node);
+  app.add_option("--agent", a->agent, "ground (floor plane, default) or drone (3D)")
+      ->check(CLI::IsMember({"ground", "drone"}));
+  app.add_option("--algo", a->algo, "astar (default) or jps (Jump Point Search)")->check(CLI::IsMember({"astar", "jps"}));
+  app.add_option("--resolution", a->resolution, "Grid cell size in metres (default 0.05)");
+  app.add_option("--radius", a->radius, "Agent radius in metres: obstacles are inflated by it (default 0.25)");
+  app.add_option("--snap", a->snap, "Start/goal in an obstacle move to a free cell this near, metres (default 0.5)");
+  app.add_flag("--no-shorten", a->no_shorten, "Keep the grid path (no line-of-sight shortening)");
+  app.add_option("--config", a->config_file, "JSON file with planner settings (og::PlannerConfig fields)");
+  app.add_flag("--json", a->json, "Print the result as JSON");
+  app.add_option("--ply", a->ply, "Write the path as a PLY polyline (vertices + edges)");
+  app.footer(
+      "The ground agent plans on the floor plane: obstacles are graph nodes reaching into 0.05-1.9 m above the "
+      "floor, and the path must lie over a floor node (or, without one, inside the graph bounds). The drone "
+      "plans in 3D. Exit status: 0 path found, 3 no path (the reason is printed), 2 bad input. See "
+      "docs/planning.md.");
+  return [a] { return runPlan(*a); };
+}
+
+Registrar reg{{"plan", "Plan a collision-free path on an Octree-Graph (A* or Jump Point Search)", 64, setupPlan}};
+
+}  // namespace
+}  // namespace og::cli

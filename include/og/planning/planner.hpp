@@ -1,0 +1,91 @@
+#pragma once
+// Planning between world points on a grid: snapping, reachability, search, shortening.
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "og/graph/octree_graph.hpp"
+#include "og/planning/grid_search.hpp"
+#include "og/planning/map_grids.hpp"
+#include "og/planning/occupancy_grid.hpp"
+#include "og/planning/planner_config.hpp"
+
+namespace og {
+
+/// The outcome of one plan.
+struct PlanResult {
+  bool success = false;
+  std::string reason;  ///< why it failed (empty on success)
+  std::string algorithm;
+  /// World points from start to goal (z = floor height for a ground agent); every segment is
+  /// free on the grid that was planned on.
+  std::vector<Eigen::Vector3d> waypoints;
+  double length = 0.0;          ///< metres along the waypoints
+  double grid_cost = 0.0;       ///< metres along the grid path before shortening
+  std::size_t nodes_expanded = 0;
+  double seconds = 0.0;         ///< snapping, search and shortening (not building the grid)
+  Eigen::Vector3d start = Eigen::Vector3d::Zero(), goal = Eigen::Vector3d::Zero();  ///< as asked
+  bool start_snapped = false, goal_snapped = false;  ///< moved to the nearest free cell
+};
+
+/// A planner over one grid. plan() reuses search memory, so one GridPlanner serves one thread.
+class GridPlanner {
+ public:
+  /// `grid` is planned on as is (already inflated); config gives the algorithm, snapping and
+  /// shortening. Throws ConfigError for an invalid config.
+  GridPlanner(OccupancyGrid grid, PlannerConfig config);
+  /// The Octree-Graph grid (graphGrid) for config.
+  static GridPlanner fromGraph(const OctreeGraph& graph, const PlannerConfig& config);
+  /// The dense point-cloud grid (cloudGrid) at `voxel` metres.
+  static GridPlanner fromCloud(std::span<const Eigen::Vector3f> points,
+                               const PlannerConfig& config, double voxel);
+
+  /// Plans from `from` to `to` with config().searchAlgorithm() or `algorithm`. Start or goal in
+  /// a blocked cell snap to the nearest free cell within snap_limit; different free components
+  /// fail at once with the reason.
+  PlanResult plan(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                  std::optional<SearchAlgorithm> algorithm = std::nullopt);
+
+  /// The free cell nearest to p (its own when free) within `limit` metres; ties: lowest index.
+  std::optional<Eigen::Vector3i> snap(const Eigen::Vector3d& p, double limit) const;
+  /// Free component of a cell (−1 when blocked or outside).
+  std::int32_t component(const Eigen::Vector3i& cell) const;
+
+  const OccupancyGrid& grid() const noexcept { return grid_; }
+  const PlannerConfig& config() const noexcept { return config_; }
+  double floorZ() const noexcept { return grid_.plane_z; }
+  double buildSeconds() const noexcept { return build_seconds_; }
+
+ private:
+  OccupancyGrid grid_;
+  PlannerConfig config_;
+  GridComponents components_;
+  SearchWorkspace workspace_;
+  double build_seconds_ = 0.0;
+};
+
+/// Greedy line-of-sight shortening: from each kept waypoint, the farthest following one it
+/// sees along free segments. Endpoints are kept; the result is free whenever the input is.
+std::vector<Eigen::Vector3d> shortenPath(const OccupancyGrid& grid,
+                                         const std::vector<Eigen::Vector3d>& path);
+
+/// Length of a polyline.
+double polylineLength(const std::vector<Eigen::Vector3d>& path);
+
+/// A goal next to graph node `node_index`: the centre of the free cell nearest to the node's
+/// box (horizontal distance for a planar grid; ties: nearer the node centre, then lowest index).
+/// With `from`, only cells reachable from it (after snapping) count. nullopt when none is.
+std::optional<Eigen::Vector3d> goalNearNode(const GridPlanner& planner, const OctreeGraph& graph,
+                                            std::uint32_t node_index,
+                                            const std::optional<Eigen::Vector3d>& from = {});
+
+/// Plans from `from` to goalNearNode(planner, graph, node_index, from) (fails with a reason
+/// when there is no reachable free cell near the node). Throws std::out_of_range for a bad
+/// index.
+PlanResult planToNode(GridPlanner& planner, const OctreeGraph& graph,
+                      const Eigen::Vector3d& from, std::uint32_t node_index,
+                      std::optional<SearchAlgorithm> algorithm = std::nullopt);
+
+}  // namespace og

@@ -1,0 +1,71 @@
+#pragma once
+// Settings of the path planner on an occupancy grid (ALGORITHM.md §7).
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "og/core/config.hpp"
+
+namespace og {
+
+/// Which agent the grid is built for.
+enum class AgentKind {
+  Ground,  ///< plans on the floor plane: obstacles from a height band, floor support required
+  Drone    ///< plans in 3D: every occupied cell is an obstacle
+};
+
+/// Which search runs on the grid.
+enum class SearchAlgorithm {
+  AStar,  ///< A*, 8-connected (2D) / 26-connected (3D), octile heuristic
+  Jps     ///< Jump Point Search: same path cost as A* on the same grid
+};
+
+/// Planner settings. Defaults: a ground robot of radius 0.25 m on a 5 cm grid (the resolution
+/// of the ground-truth free-space grids), obstacles 0.05–1.9 m above the floor.
+struct PlannerConfig {
+  std::string agent = "ground";     ///< "ground" or "drone"
+  std::string algorithm = "astar";  ///< "astar" or "jps"
+  double resolution = 0.05;         ///< grid cell size, metres
+  double agent_radius = 0.25;       ///< obstacles are inflated by this, metres
+  double min_height = 0.05;         ///< ground: parts entirely below floor + this are walkable
+  double max_height = 1.9;          ///< ground: parts entirely above floor + this do not block
+  double margin = 0.1;              ///< the grid spans the scene bounds grown by this, metres
+  double snap_limit = 0.5;  ///< start/goal in an obstacle move to the nearest free cell this near
+  bool shorten = true;      ///< line-of-sight shortening of the grid path (stays collision-free)
+  std::optional<double> floor_z;  ///< floor height; default: estimated from the map
+  bool floor_support = true;      ///< ground: a cell must lie over the floor to be walkable
+  /// Node labels (lower case) that count as floor: walkable, and the floor support of the grid.
+  std::vector<std::string> floor_labels = {"floor", "carpet", "rug", "mat", "floor mat"};
+  double cloud_floor_tolerance = 0.1;  ///< point clouds: floor points lie within this below floor
+  std::size_t max_cells = 20'000'000;  ///< refuse grids larger than this (search memory: 17 B per cell)
+
+  AgentKind agentKind() const { return agent == "drone" ? AgentKind::Drone : AgentKind::Ground; }
+  SearchAlgorithm searchAlgorithm() const {
+    return algorithm == "jps" ? SearchAlgorithm::Jps : SearchAlgorithm::AStar;
+  }
+
+  template <class V>
+  void fields(V& v) {
+    v("agent", agent);
+    v("algorithm", algorithm);
+    v("resolution", resolution);
+    v("agent_radius", agent_radius);
+    v("min_height", min_height);
+    v("max_height", max_height);
+    v("margin", margin);
+    v("snap_limit", snap_limit);
+    v("shorten", shorten);
+    v("floor_z", floor_z);
+    v("floor_support", floor_support);
+    v("floor_labels", floor_labels);
+    v("cloud_floor_tolerance", cloud_floor_tolerance);
+    v("max_cells", max_cells);
+  }
+  void validate() const;
+};
+
+/// Name of an algorithm ("astar", "jps").
+std::string algorithmName(SearchAlgorithm algorithm);
+
+}  // namespace og

@@ -1,0 +1,197 @@
+#include "og/planning/planner.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace og {
+
+namespace {
+
+std::string pointText(const Eigen::Vector3d& p) { return fmt::format("({:.3f}, {:.3f}, {:.3f})", p.x(), p.y(), p.z()); }
+
+}  // namespace
+
+GridPlanner::GridPlanner(OccupancyGrid grid, PlannerConfig config)
+    : grid_(std::move(grid)), config_(std::move(config)) {
+  config_.validate();
+  if (grid_.blocked.size() != static_cast<std::size_t>(grid_.size.prod()) ||
+      (grid_.planar && grid_.size.z() != 1) || !(grid_.resolution > 0))
+    throw std::invalid_argument("GridPlanner: inconsistent occupancy grid");
+  components_ = freeComponents(grid_);
+}
+
+GridPlanner GridPlanner::fromGraph(const OctreeGraph& graph, const PlannerConfig& config) {
+  MapGrid m = graphGrid(graph, config);
+  GridPlanner planner(std::move(m.grid), config);
+  planner.build_seconds_ = m.build_seconds;
+  return planner;
+}
+
+GridPlanner GridPlanner::fromCloud(std::span<const Eigen::Vector3f> points, const PlannerConfig& config,
+                                   double voxel) {
+  MapGrid m = cloudGrid(points, config, voxel);
+  GridPlanner planner(std::move(m.grid), config);
+  planner.build_seconds_ = m.build_seconds;
+  return planner;
+}
+
+std::int32_t GridPlanner::component(const Eigen::Vector3i& cell) const {
+  return grid_.inside(cell) ? components_.label[grid_.index(cell)] : -1;
+}
+
+std::optional<Eigen::Vector3i> GridPlanner::snap(const Eigen::Vector3d& p, double limit) const {
+  if (!p.allFinite()) return std::nullopt;
+  const Eigen::Vector3i c = grid_.cellOf(p);
+  if (grid_.free(c)) return c;
+  const int r = static_cast<int>(std::ceil(limit / grid_.resolution)) + 1;
+  Eigen::Vector3i lo = c - Eigen::Vector3i::Constant(r), hi = c + Eigen::Vector3i::Constant(r);
+  if (grid_.planar) lo.z() = hi.z() = 0;
+  lo = lo.cwiseMax(Eigen::Vector3i::Zero());
+  hi = hi.cwiseMin(grid_.size - Eigen::Vector3i::Ones());
+  std::optional<Eigen::Vector3i> best;
+  double best_d = limit + 1e-9;
+  for (int z = lo.z(); z <= hi.z(); ++z)
+    for (int y = lo.y(); y <= hi.y(); ++y)
+      for (int x = lo.x(); x <= hi.x(); ++x) {
+        const Eigen::Vector3i q(x, y, z);
+        if (grid_.blocked[grid_.index(q)]) continue;
+        Eigen::Vector3d d = grid_.centre(q) - p;
+        if (grid_.planar) d.z() = 0;
+        const double dist = d.norm();
+        if (dist < best_d) best_d = dist, best = q;  // scan order = index order: ties keep the lowest
+      }
+  return best;
+}
+
+PlanResult GridPlanner::plan(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+                             std::optional<SearchAlgorithm> algorithm) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const SearchAlgorithm algo = algorithm.value_or(config_.searchAlgorithm());
+  PlanResult r;
+  r.algorithm = algorithmName(algo);
+  r.start = from;
+  r.goal = to;
+  const auto done = [&](std::string reason) {
+    r.success = reason.empty();
+    r.reason = std::move(reason);
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+  };
+  if (!from.allFinite()) return done("the start is not a finite point");
+  if (!to.allFinite()) return done("the goal is not a finite point");
+  Eigen::Vector3d a = from, b = to;
+  if (grid_.planar) a.z() = b.z() = grid_.plane_z;
+
+  const auto s = snap(a, config_.snap_limit);
+  if (!s)
+    return done(fmt::format("the start {} is in an obstacle or outside the map and no free cell lies "
+                            "within snap_limit = {} m",
+                            pointText(from), config_.snap_limit));
+  const auto g = snap(b, config_.snap_limit);
+  if (!g)
+    return done(fmt::format("the goal {} is in an obstacle or outside the map and no free cell lies "
+                            "within snap_limit = {} m",
+                            pointText(to), config_.snap_limit));
+  r.start_snapped = *s != grid_.cellOf(a);
+  r.goal_snapped = *g != grid_.cellOf(b);
+  if (component(*s) != component(*g))
+    return done("the goal is not reachable from the start: they lie in different free regions of the map");
+
+  const auto path = searchGrid(algo, grid_, *s, *g, workspace_);
+  if (!path) return done("the search found no path");
+  r.nodes_expanded = path->expanded;
+  r.grid_cost = path->cost * grid_.resolution;
+
+  std::vector<Eigen::Vector3d> pts;
+  pts.reserve(path->cells.size() + 2);
+  pts.push_back(r.start_snapped ? grid_.centre(path->cells.front()) : a);
+  for (std::size_t i = 1; i + 1 < path->cells.size(); ++i) pts.push_back(grid_.centre(path->cells[i]));
+  pts.push_back(r.goal_snapped ? grid_.centre(path->cells.back()) : b);
+  if (!pathFree(grid_, pts)) {  // an endpoint exactly on a cell face: use the cell centres
+    pts.front() = grid_.centre(path->cells.front());
+    pts.back() = grid_.centre(path->cells.back());
+  }
+  if (config_.shorten) pts = shortenPath(grid_, pts);
+  r.waypoints = std::move(pts);
+  r.length = polylineLength(r.waypoints);
+  return done("");
+}
+
+std::vector<Eigen::Vector3d> shortenPath(const OccupancyGrid& grid, const std::vector<Eigen::Vector3d>& path) {
+  if (path.size() <= 2) return path;
+  std::vector<Eigen::Vector3d> out{path.front()};
+  std::size_t i = 0;
+  while (i + 1 < path.size()) {
+    std::size_t j = i + 1;
+    while (j + 1 < path.size() && segmentFree(grid, path[i], path[j + 1])) ++j;
+    out.push_back(path[j]);
+    i = j;
+  }
+  return out;
+}
+
+double polylineLength(const std::vector<Eigen::Vector3d>& path) {
+  double length = 0;
+  for (std::size_t i = 1; i < path.size(); ++i) length += (path[i] - path[i - 1]).norm();
+  return length;
+}
+
+std::optional<Eigen::Vector3d> goalNearNode(const GridPlanner& planner, const OctreeGraph& graph,
+                                            std::uint32_t node_index,
+                                            const std::optional<Eigen::Vector3d>& from) {
+  const GraphNode& node = graph.nodes.at(node_index);
+  const OccupancyGrid& grid = planner.grid();
+  std::int32_t want = -1;
+  if (from) {
+    Eigen::Vector3d a = *from;
+    if (grid.planar) a.z() = grid.plane_z;
+    if (const auto s = planner.snap(a, planner.config().snap_limit)) want = planner.component(*s);
+  }
+  Box3f box = node.bbox;
+  if (box.isEmpty()) box = Box3f(node.centre, node.centre);
+  Eigen::Vector3d lo = box.min().cast<double>(), hi = box.max().cast<double>();
+  Eigen::Vector3d centre = node.centre.cast<double>();
+  if (grid.planar) {
+    lo.z() = hi.z() = centre.z() = grid.plane_z;
+  }
+  std::optional<std::size_t> best;
+  double best_d = std::numeric_limits<double>::infinity(), best_c = best_d;
+  for (std::size_t i = 0; i < grid.cellCount(); ++i) {
+    if (grid.blocked[i]) continue;
+    const Eigen::Vector3i c = grid.cell(i);
+    if (want >= 0 && planner.component(c) != want) continue;
+    const Eigen::Vector3d p = grid.centre(c);
+    const double d = (p - p.cwiseMax(lo).cwiseMin(hi)).norm();
+    const double dc = (p - centre).norm();
+    if (d < best_d - 1e-12 || (d <= best_d + 1e-12 && dc < best_c - 1e-12)) {
+      best = i;
+      best_d = d;
+      best_c = dc;
+    }
+  }
+  if (!best) return std::nullopt;
+  return grid.centre(grid.cell(*best));
+}
+
+PlanResult planToNode(GridPlanner& planner, const OctreeGraph& graph, const Eigen::Vector3d& from,
+                      std::uint32_t node_index, std::optional<SearchAlgorithm> algorithm) {
+  if (node_index >= graph.nodes.size())
+    throw std::out_of_range(fmt::format("planToNode: node index {} of {}", node_index, graph.nodes.size()));
+  const auto goal = goalNearNode(planner, graph, node_index, from);
+  if (!goal) {
+    PlanResult r;
+    r.algorithm = algorithmName(algorithm.value_or(planner.config().searchAlgorithm()));
+    r.start = from;
+    const GraphNode& node = graph.nodes[node_index];
+    r.goal = node.centre.cast<double>();
+    r.reason = fmt::format("no free cell reachable from the start lies near node {} ({})", node.id, node.label);
+    return r;
+  }
+  return planner.plan(from, *goal, algorithm);
+}
+
+}  // namespace og

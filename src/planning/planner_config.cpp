@@ -1,0 +1,32 @@
+#include "og/planning/planner_config.hpp"
+
+#include <cmath>
+
+namespace og {
+
+void PlannerConfig::validate() const {
+  configCheck(agent == "ground" || agent == "drone", "planner.agent must be \"ground\" or \"drone\"");
+  configCheck(algorithm == "astar" || algorithm == "jps",
+              "planner.algorithm must be \"astar\" or \"jps\"");
+  configCheck(std::isfinite(resolution) && resolution >= 0.005 && resolution <= 2.0,
+              "planner.resolution must be in [0.005, 2] m");
+  configCheck(std::isfinite(agent_radius) && agent_radius >= 0 && agent_radius <= 5.0,
+              "planner.agent_radius must be in [0, 5] m");
+  configCheck(std::isfinite(min_height) && std::isfinite(max_height) && min_height >= 0 &&
+                  max_height > min_height,
+              "planner heights must satisfy 0 <= min_height < max_height");
+  configCheck(std::isfinite(margin) && margin >= 0 && margin <= 10.0,
+              "planner.margin must be in [0, 10] m");
+  configCheck(std::isfinite(snap_limit) && snap_limit >= 0 && snap_limit <= 10.0,
+              "planner.snap_limit must be in [0, 10] m");
+  configCheck(!floor_z || std::isfinite(*floor_z), "planner.floor_z must be finite");
+  configCheck(std::isfinite(cloud_floor_tolerance) && cloud_floor_tolerance >= 0,
+              "planner.cloud_floor_tolerance must be >= 0");
+  configCheck(max_cells >= 1, "planner.max_cells must be >= 1");
+}
+
+std::string algorithmName(SearchAlgorithm algorithm) {
+  return algorithm == SearchAlgorithm::Jps ? "jps" : "astar";
+}
+
+}  // namespace og

@@ -1,0 +1,213 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "og/core/error.hpp"
+#include "og/graph/scene_occupancy.hpp"
+#include "og/planning/map_grids.hpp"
+#include "og/planning/planner.hpp"
+#include "planning_fixtures.hpp"
+
+namespace og {
+namespace {
+
+using plantest::boxNode;
+using plantest::roomInputs;
+
+bool blockedAt(const OccupancyGrid& g, double x, double y, double z = 0) {
+  return !g.free(g.cellOf({x, y, z}));
+}
+
+std::vector<Eigen::Vector3f> allPoints(const std::vector<NodeInput>& inputs) {
+  std::vector<Eigen::Vector3f> pts;
+  for (const auto& in : inputs) pts.insert(pts.end(), in.points.begin(), in.points.end());
+  return pts;
+}
+
+PlannerConfig groundConfig() {
+  PlannerConfig c;
+  c.agent_radius = 0.2;
+  return c;
+}
+
+TEST(GraphGrid, GroundObstaclesBandSupportAndInflation) {
+  auto inputs = roomInputs();
+  inputs.push_back(boxNode("ceiling light", {3.0f, 2.0f, 2.2f}, {3.4f, 2.4f, 2.3f}));
+  inputs.push_back(boxNode("book", {0.8f, 2.0f, 0}, {1.0f, 2.2f, 0.03f}));
+  const OctreeGraph graph = buildOctreeGraph(inputs);
+  const MapGrid m = graphGrid(graph, groundConfig());
+  EXPECT_TRUE(m.grid.planar);
+  EXPECT_NEAR(m.floor_z, 0.0, 1e-3);
+  EXPECT_DOUBLE_EQ(m.grid.plane_z, m.floor_z);
+  EXPECT_DOUBLE_EQ(m.grid.resolution, 0.05);
+  // The grid spans the bounds (walls: −0.1 .. 4.1, −0.1 .. 3.1) plus the 0.1 m margin.
+  EXPECT_NEAR(m.grid.origin.x(), -0.2, 1e-6);
+  EXPECT_NEAR(m.grid.size.x(), 88, 1);
+  EXPECT_NEAR(m.grid.size.y(), 68, 1);
+
+  EXPECT_TRUE(blockedAt(m.obstacles, 2.0, 1.5));    // the box
+  EXPECT_TRUE(blockedAt(m.obstacles, -0.05, 1.5));  // a wall
+  EXPECT_FALSE(blockedAt(m.obstacles, 1.0, 0.5));
+  EXPECT_FALSE(blockedAt(m.obstacles, 3.2, 2.2));   // the light is above the band
+  EXPECT_FALSE(blockedAt(m.obstacles, 0.9, 2.1));   // the book is below it
+  EXPECT_FALSE(blockedAt(m.grid, 0.9, 2.1));
+  // Inflation by 0.2 m around the box (x from 1.5) and the wall (x up to 0).
+  EXPECT_TRUE(blockedAt(m.grid, 1.42, 1.5));
+  EXPECT_FALSE(blockedAt(m.grid, 1.22, 1.5));
+  EXPECT_TRUE(blockedAt(m.grid, 0.12, 1.5));
+  EXPECT_FALSE(blockedAt(m.grid, 0.32, 1.5));
+  // Outside the floor: no support (the margin beyond the wall is not an obstacle itself).
+  EXPECT_FALSE(blockedAt(m.obstacles, -0.17, 1.5));
+  EXPECT_TRUE(blockedAt(m.grid, -0.17, 1.5));
+}
+
+TEST(GraphGrid, WithoutAFloorNodeTheBoundsFootprintIsSupport) {
+  auto inputs = roomInputs();
+  inputs.erase(inputs.begin());  // no floor
+  PlannerConfig cfg = groundConfig();
+  cfg.agent_radius = 0;
+  const MapGrid m = graphGrid(buildOctreeGraph(inputs), cfg);
+  EXPECT_NEAR(m.floor_z, 0.0, 1e-6);  // bottom of the bounds
+  EXPECT_FALSE(blockedAt(m.grid, 1.0, 0.5));
+  EXPECT_TRUE(blockedAt(m.grid, -0.17, 1.5));  // margin, outside the bounds
+  cfg.floor_support = false;
+  EXPECT_FALSE(blockedAt(graphGrid(buildOctreeGraph(inputs), cfg).grid, -0.17, 1.5));
+}
+
+TEST(GraphGrid, MatchesSceneOccupancyCellByCell) {
+  auto inputs = roomInputs();
+  inputs.push_back(boxNode("chair", {0.61f, 2.13f, 0}, {1.07f, 2.58f, 0.93f}));
+  const OctreeGraph graph = buildOctreeGraph(inputs);
+  PlannerConfig cfg;
+  cfg.agent = "drone";
+  cfg.resolution = 0.1;
+  const MapGrid m = graphGrid(graph, cfg);
+  ASSERT_FALSE(m.obstacles.planar);
+  const SceneOccupancy occ(graph);
+  plantest::TestRng rng{3};
+  int blocked = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const Eigen::Vector3i c(rng.below(m.obstacles.size.x()), rng.below(m.obstacles.size.y()),
+                            rng.below(m.obstacles.size.z()));
+    const Eigen::Vector3d lo = m.obstacles.origin + 0.1 * c.cast<double>();
+    const Eigen::Vector3f shrink = Eigen::Vector3f::Constant(2e-6f);
+    const Box3f cell(lo.cast<float>() + shrink, (lo + Eigen::Vector3d::Constant(0.1)).cast<float>() - shrink);
+    const bool want = occ.overlaps(cell);
+    blocked += want;
+    ASSERT_EQ(m.obstacles.blocked[m.obstacles.index(c)] != 0, want) << c.transpose();
+  }
+  EXPECT_GT(blocked, 50);
+}
+
+TEST(GraphGrid, PlansAroundTheBoxAndToANode) {
+  const OctreeGraph graph = buildOctreeGraph(roomInputs());
+  for (const char* algo : {"astar", "jps"}) {
+    PlannerConfig cfg = groundConfig();
+    cfg.algorithm = algo;
+    GridPlanner planner = GridPlanner::fromGraph(graph, cfg);
+    const PlanResult r = planner.plan({0.6, 1.5, 0.7}, {3.4, 1.5, 0.0});
+    ASSERT_TRUE(r.success) << r.reason;
+    EXPECT_TRUE(pathFree(planner.grid(), r.waypoints));
+    EXPECT_GT(r.length, 3.0);  // the straight line crosses the box
+    EXPECT_LT(r.length, 4.2);
+    for (std::size_t i = 1; i < r.waypoints.size(); ++i)  // sample the segments against the box
+      for (double t = 0; t <= 1.0; t += 0.01) {
+        const Eigen::Vector3d p = r.waypoints[i - 1] + t * (r.waypoints[i] - r.waypoints[i - 1]);
+        const double dx = std::max({1.5 - p.x(), 0.0, p.x() - 2.5}), dy = std::max({1.0 - p.y(), 0.0, p.y() - 2.0});
+        EXPECT_GT(std::hypot(dx, dy), 0.2 - 0.05 * std::sqrt(2.0));
+      }
+
+    const std::uint32_t box = 5;
+    ASSERT_EQ(graph.nodes[box].label, "box");
+    const auto goal = goalNearNode(planner, graph, box, Eigen::Vector3d(0.6, 1.5, 0));
+    ASSERT_TRUE(goal);
+    EXPECT_TRUE(planner.grid().free(planner.grid().cellOf(*goal)));
+    const double dx = std::max({1.5 - goal->x(), 0.0, goal->x() - 2.5});
+    const double dy = std::max({1.0 - goal->y(), 0.0, goal->y() - 2.0});
+    // Inflation measures between cell centres: clearance >= radius - half a cell diagonal.
+    EXPECT_GT(std::hypot(dx, dy), 0.2 - 0.05 * std::sqrt(0.5));
+    EXPECT_LT(std::hypot(dx, dy), 0.2 + 0.05);
+    const PlanResult to = planToNode(planner, graph, {0.6, 0.4, 0}, box);
+    ASSERT_TRUE(to.success) << to.reason;
+    EXPECT_TRUE(to.waypoints.back().isApprox(*goal));
+    EXPECT_THROW(planToNode(planner, graph, {0.6, 0.4, 0}, 99), std::out_of_range);
+  }
+}
+
+TEST(GraphGrid, DroneFliesOverAWallTheGroundRobotCannotPass) {
+  auto inputs = roomInputs();
+  inputs.pop_back();  // no box
+  inputs.push_back(boxNode("ceiling", {0, 0, 2.5f}, {4, 3, 2.5f}, 0.05f));
+  inputs.push_back(boxNode("wall", {1.9f, 0, 0}, {2.1f, 3, 1.0f}));
+  const OctreeGraph graph = buildOctreeGraph(inputs);
+
+  GridPlanner ground = GridPlanner::fromGraph(graph, groundConfig());
+  const PlanResult g = ground.plan({0.5, 1.5, 0}, {3.5, 1.5, 0});
+  EXPECT_FALSE(g.success);
+  EXPECT_NE(g.reason.find("not reachable"), std::string::npos) << g.reason;
+
+  for (const char* algo : {"astar", "jps"}) {
+    PlannerConfig cfg;
+    cfg.agent = "drone";
+    cfg.algorithm = algo;
+    cfg.resolution = 0.1;
+    cfg.agent_radius = 0.2;
+    GridPlanner drone = GridPlanner::fromGraph(graph, cfg);
+    EXPECT_FALSE(drone.grid().planar);
+    const PlanResult r = drone.plan({0.5, 1.5, 0.6}, {3.5, 1.5, 0.6});
+    ASSERT_TRUE(r.success) << r.reason;
+    EXPECT_TRUE(pathFree(drone.grid(), r.waypoints));
+    double top = 0;
+    for (const auto& w : r.waypoints) top = std::max(top, w.z());
+    EXPECT_GT(top, 1.0 + 0.2);
+    EXPECT_LT(top, 2.5 - 0.2);
+    EXPECT_GT(r.length, 2 * std::hypot(1.5, 0.6));
+  }
+}
+
+TEST(CloudGrid, DenseBaselineFromPoints) {
+  const auto inputs = roomInputs();
+  const auto points = allPoints(inputs);
+  const MapGrid m = cloudGrid(points, groundConfig(), 0.02);
+  EXPECT_DOUBLE_EQ(m.grid.resolution, 0.02);
+  EXPECT_NEAR(m.floor_z, 0.0, 1e-6);
+  EXPECT_TRUE(blockedAt(m.obstacles, 2.0, 1.5));
+  EXPECT_TRUE(blockedAt(m.obstacles, 1.53, 1.5));
+  EXPECT_FALSE(blockedAt(m.grid, 1.0, 0.5));
+  EXPECT_TRUE(blockedAt(m.grid, 1.35, 1.5));
+  EXPECT_FALSE(blockedAt(m.grid, 1.25, 1.5));
+  EXPECT_TRUE(blockedAt(m.grid, -0.15, 1.5));
+  GridPlanner dense = GridPlanner::fromCloud(points, groundConfig(), 0.02);
+  const PlanResult r = dense.plan({0.6, 1.5, 0}, {3.4, 1.5, 0});
+  ASSERT_TRUE(r.success) << r.reason;
+  EXPECT_TRUE(pathFree(dense.grid(), r.waypoints));
+  const std::size_t graph_cells = graphGrid(buildOctreeGraph(inputs), groundConfig()).grid.cellCount();
+  EXPECT_GT(dense.grid().cellCount(), 5 * graph_cells);
+
+  PlannerConfig drone;
+  drone.agent = "drone";
+  drone.agent_radius = 0;
+  const MapGrid v = cloudGrid(points, drone, 0.1);
+  EXPECT_FALSE(v.grid.planar);
+  EXPECT_TRUE(blockedAt(v.grid, 2.0, 1.5, 0.81));
+  EXPECT_FALSE(blockedAt(v.grid, 2.0, 1.5, 0.4));
+}
+
+TEST(MapGrids, BadInput) {
+  EXPECT_THROW(graphGrid(OctreeGraph{}, PlannerConfig{}), InputError);
+  EXPECT_THROW(cloudGrid({}, PlannerConfig{}, 0.02), InputError);
+  PlannerConfig tiny;
+  tiny.max_cells = 100;
+  try {
+    graphGrid(buildOctreeGraph(roomInputs()), tiny);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("max_cells"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(cloudGrid(allPoints(roomInputs()), PlannerConfig{}, 0.0), InputError);
+  EXPECT_EQ(graphOccupancyBytes(OctreeGraph{}), 0u);
+  EXPECT_GT(graphOccupancyBytes(buildOctreeGraph(roomInputs())), 100u);
+}
+
+}  // namespace
+}  // namespace og
