@@ -14,6 +14,7 @@
 #include "og/core/error.hpp"
 #include "og/graph/octree_graph.hpp"
 #include "og/io/atomic_output.hpp"
+#include "og/planning/path_file.hpp"
 #include "og/planning/planner.hpp"
 
 namespace og::cli {
@@ -75,18 +76,6 @@ std::optional<std::uint32_t> goalNodeIndex(const PlanArgs& a, const OctreeGraph&
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-/// ASCII PLY: the waypoints as vertices, consecutive ones joined by edges.
-void writePolylinePly(const std::string& file, const std::vector<Eigen::Vector3d>& pts) {
-  writeFileAtomic(file, [&](std::ostream& out) {
-    out << "ply\nformat ascii 1.0\ncomment octree-graph plan: path polyline\n";
-    out << "element vertex " << pts.size() << "\nproperty float x\nproperty float y\nproperty float z\n";
-    out << "element edge " << (pts.empty() ? 0 : pts.size() - 1) << "\nproperty int vertex1\nproperty int vertex2\n";
-    out << "end_header\n";
-    for (const auto& p : pts) out << fmt::format("{:.5f} {:.5f} {:.5f}\n", p.x(), p.y(), p.z());
-    for (std::size_t i = 1; i < pts.size(); ++i) out << (i - 1) << " " << i << "\n";
-  });
-}
-
 int runPlan(const PlanArgs& a) {
   const PlannerConfig cfg = plannerConfig(a);
   const Eigen::Vector3d from = parsePoint(a.from, "--from");
@@ -138,7 +127,7 @@ int runPlan(const PlanArgs& a) {
       for (const auto& w : r.waypoints) std::cout << fmt::format("  {:.3f} {:.3f} {:.3f}\n", w.x(), w.y(), w.z());
     }
   }
-  if (!a.ply.empty() && r.success) writePolylinePly(a.ply, r.waypoints);
+  if (!a.ply.empty() && r.success) writePathPly(a.ply, r.waypoints);
   if (!a.ply.empty() && !r.success) std::cerr << "no path, so " << a.ply << " was not written\n";
   return r.success ? 0 : 3;
 }
