@@ -1,0 +1,137 @@
+// octree-graph query scene.ogx "<utterance>": the objects of a graph that a text describes.
+#include <fmt/format.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+
+#include "command.hpp"
+#include "og/core/config.hpp"
+#include "og/core/error.hpp"
+#include "og/graph/ogx.hpp"
+#include "og/query/graph_encoder.hpp"
+#include "og/query/retrieval.hpp"
+
+namespace fs = std::filesystem;
+
+namespace og::cli {
+namespace {
+
+struct QueryOptions {
+  std::string file;
+  std::string utterance;
+  std::string plan_file;
+  std::string encoder = "auto";
+  std::string data;
+  std::string config_file;
+  std::size_t top = 5;
+  bool json = false;
+  bool explain = false;
+};
+
+fs::path dataFolder(const std::string& data) {
+  if (!data.empty()) return data;
+  if (const char* env = std::getenv("OG_DATA_DIR")) return env;
+  return OG_DEFAULT_DATA_DIR;
+}
+
+std::string box(const Box3f& b) {
+  return fmt::format("({:.2f}, {:.2f}, {:.2f}) – ({:.2f}, {:.2f}, {:.2f})", b.min().x(), b.min().y(),
+                     b.min().z(), b.max().x(), b.max().y(), b.max().z());
+}
+
+int notUnderstood(const QueryOptions& o, const std::string& reason) {
+  if (o.json)
+    std::cout << nlohmann::json{{"understood", false}, {"reason", reason}}.dump(2) << "\n";
+  std::cerr << "not understood: " << reason << "\n";
+  return 1;
+}
+
+int runQuery(const QueryOptions& o) {
+  if (o.utterance.empty() == o.plan_file.empty())
+    throw InputError("give either an utterance or --plan FILE");
+  const OctreeGraph graph = loadOgx(o.file);
+  const RetrievalConfig config =
+      o.config_file.empty() ? RetrievalConfig{}
+                            : loadConfig<RetrievalConfig>(loadJsonFile(o.config_file), o.config_file);
+  const GraphEncoder encoder =
+      textEncoderForGraph(graph, parseTextEncoderKind(o.encoder), dataFolder(o.data));
+  const Retriever retriever(graph, *encoder.encoder, config);
+
+  Answer answer;
+  if (!o.plan_file.empty()) {
+    QueryPlan plan;
+    try {
+      plan = planFromJson(loadJsonFile(o.plan_file));
+    } catch (const InvalidPlan& e) {
+      throw InputError(o.plan_file, e.what());
+    }
+    answer = retriever.execute(plan);
+  } else {
+    const QueryOutcome outcome = retriever.query(o.utterance);
+    if (!outcome.ok()) return notUnderstood(o, outcome.failure().reason);
+    answer = outcome.answer();
+  }
+
+  if (o.json) {
+    nlohmann::json j = toJson(answer, o.top);
+    j["understood"] = true;
+    j["encoder"] = {{"name", encoder.encoder->name()}, {"reason", encoder.reason}};
+    if (!o.explain) j.erase("steps");
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::cout << "plan: " << formatPlan(answer.plan) << "\n"
+            << fmt::format("encoder: {} ({}); scores: {}\n", encoder.encoder->name(), encoder.reason,
+                           answer.features);
+  if (o.explain) {
+    std::cout << "steps:\n";
+    for (const auto& s : answer.steps) std::cout << "  " << s << "\n";
+  }
+  if (answer.empty()) {
+    std::cout << "no answer\n";
+  } else {
+    std::cout << "rank    id  label                 score    fit  holds  bbox min – max (m)\n";
+    const std::size_t n = o.top == 0 ? answer.ranked.size() : std::min(o.top, answer.ranked.size());
+    for (std::size_t k = 0; k < n; ++k) {
+      const RankedNode& r = answer.ranked[k];
+      std::cout << fmt::format("{:4} {:5}  {:<20} {:6.3f} {:6.3f}  {:<5}  {}\n", k + 1, r.id,
+                               r.label.empty() ? "?" : r.label, r.score, r.fit,
+                               r.holds ? "yes" : "no", box(r.bbox));
+    }
+  }
+  for (const auto& note : answer.notes) std::cout << "note: " << note << "\n";
+  return 0;
+}
+
+Registrar reg{{"query", "Find the objects of an .ogx graph that a text query describes", 62,
+               [](CLI::App& app, const GlobalOptions&) {
+                 auto o = std::make_shared<QueryOptions>();
+                 app.add_option("file", o->file, "The .ogx Octree-Graph")->required();
+                 app.add_option("utterance", o->utterance,
+                                "The query, quoted: \"the lamp on the nightstand closest to the bed\"");
+                 app.add_option("--plan", o->plan_file,
+                                "Execute a JSON query plan (docs/query-language.md) instead of an "
+                                "utterance");
+                 app.add_flag("--json", o->json, "Print the plan and the answers as JSON");
+                 app.add_flag("--explain", o->explain, "Show each step: candidates, fits, frames");
+                 app.add_option("--top", o->top, "Answers to print (0 = all)")->capture_default_str();
+                 app.add_option("--encoder", o->encoder,
+                                "Text encoder: auto (the one the graph records, else the one its "
+                                "features agree with), clip (the CLIP table), hash")
+                     ->capture_default_str();
+                 app.add_option("--data", o->data,
+                                "Shared data folder with the CLIP table (default $OG_DATA_DIR or "
+                                "../shared/data)");
+                 app.add_option("--config", o->config_file, "JSON file with retrieval settings");
+                 app.footer(
+                     "Parses the utterance (as `octree-graph parse` does, with the graph's labels "
+                     "as vocabulary), scores\nevery node against the text (0.7 visual + 0.3 "
+                     "caption cosine) and resolves relations on the\ngraph's edges and octrees. "
+                     "Exit codes: 0 answered, 1 not understood (reason on stderr),\n2 bad input "
+                     "(unreadable graph, encoder of another dimension). See docs/retrieval.md.");
+                 return [o] { return runQuery(*o); };
+               }}};
+
+}  // namespace
+}  // namespace og::cli

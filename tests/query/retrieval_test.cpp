@@ -1,0 +1,385 @@
+#include "og/query/retrieval.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "og/core/error.hpp"
+#include "og/perception/hash_text_encoder.hpp"
+#include "og/query/graph_encoder.hpp"
+#include "retrieval_scenes.hpp"
+#include "testing.hpp"
+
+namespace og {
+namespace {
+
+using retrieval_test::labelledInputs;
+using retrieval_test::studyObjects;
+using ::testing::HasSubstr;
+
+class StudyTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    encoder_ = new HashTextEncoder();
+    graph_ = new OctreeGraph(buildOctreeGraph(labelledInputs(studyObjects(), *encoder_)));
+  }
+  static void TearDownTestSuite() {
+    delete graph_;
+    delete encoder_;
+  }
+  static std::uint32_t bestId(const Retriever& r, const std::string& utterance) {
+    const QueryOutcome o = r.query(utterance);
+    EXPECT_TRUE(o.ok()) << utterance << ": " << (o.ok() ? "" : o.failure().reason);
+    if (!o.ok() || o.answer().empty()) return 0;
+    return o.answer().best().id;
+  }
+  static HashTextEncoder* encoder_;
+  static OctreeGraph* graph_;
+};
+HashTextEncoder* StudyTest::encoder_ = nullptr;
+OctreeGraph* StudyTest::graph_ = nullptr;
+
+TEST_F(StudyTest, TargetQueryRanksTheLabelMatchesFirst) {
+  const Retriever r(*graph_, *encoder_);
+  EXPECT_EQ(r.featureSource(), "0.7 visual + 0.3 caption");
+  const QueryOutcome o = r.query("the chair");
+  ASSERT_TRUE(o.ok());
+  const Answer& a = o.answer();
+  ASSERT_EQ(a.ranked.size(), graph_->nodes.size());
+  std::set<std::uint32_t> first;
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(a.ranked[k].label, "chair");
+    EXPECT_TRUE(a.ranked[k].candidate);
+    EXPECT_NEAR(a.ranked[k].score, 1.0f, 1e-5f);  // features are the label's embedding
+    first.insert(a.ranked[k].id);
+  }
+  EXPECT_EQ(first, (std::set<std::uint32_t>{2, 3, 4, 5}));
+  for (std::size_t k = 4; k < a.ranked.size(); ++k) {
+    EXPECT_FALSE(a.ranked[k].candidate);
+    EXPECT_LT(a.ranked[k].score, 0.95f);
+    if (k > 4) {
+      EXPECT_LE(a.ranked[k].score, a.ranked[k - 1].score);
+    }
+  }
+  EXPECT_EQ(a.ranked[0].bbox.min(), graph_->nodes[*graph_->findNode(a.ranked[0].id)].bbox.min());
+}
+
+TEST_F(StudyTest, UnlabelledNounUsesTheTopScores) {
+  const Retriever r(*graph_, *encoder_);
+  // No node is labelled "office chair": the top scores within the margin are the chairs.
+  const Answer a = r.execute(targetPlan("office chair"));
+  ASSERT_GE(a.ranked.size(), 4u);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(a.ranked[k].label, "chair");
+    EXPECT_TRUE(a.ranked[k].candidate);
+  }
+  EXPECT_FALSE(a.ranked[4].candidate);
+  EXPECT_THAT(a.steps[0], HasSubstr("no node labelled 'office chair'"));
+  // The score is the cosine of the text with 0.7 visual + 0.3 caption.
+  const TextFeatures f = r.encodeNouns(targetPlan("office chair"));
+  const auto& t = f.at("office chair");
+  const GraphNode& chair = graph_->nodes[*graph_->findNode(a.ranked[0].id)];
+  EXPECT_NEAR(a.ranked[0].score,
+              0.7f * cosine(t, chair.visual_feature) + 0.3f * cosine(t, chair.caption_feature), 1e-5f);
+}
+
+TEST_F(StudyTest, EveryRelationHasItsKnownAnswer) {
+  const Retriever r(*graph_, *encoder_);
+  EXPECT_EQ(bestId(r, "the chair closest to the door"), 3u);
+  EXPECT_EQ(bestId(r, "find the chair that is farthest from the door"), 2u);
+  EXPECT_EQ(bestId(r, "choose the chair between the desk and the bookshelf"), 2u);
+  EXPECT_EQ(bestId(r, "the cup on the table"), 13u);
+  EXPECT_EQ(bestId(r, "select the cup on the desk"), 15u);
+  EXPECT_EQ(bestId(r, "the table supporting the laptop"), 11u);
+  EXPECT_EQ(bestId(r, "the table under the laptop"), 11u);
+  EXPECT_EQ(bestId(r, "the ceiling light above the desk"), 16u);
+  EXPECT_EQ(bestId(r, "the book below the ceiling light"), 10u);
+  EXPECT_EQ(bestId(r, "the chair to the left of the desk"), 2u);
+  EXPECT_EQ(bestId(r, "the chair to the right of the desk"), 3u);
+  EXPECT_EQ(bestId(r, "the chair in front of the desk"), 4u);
+  EXPECT_EQ(bestId(r, "the chair behind the desk"), 5u);
+  EXPECT_EQ(bestId(r, "the cup next to the laptop"), 13u);
+  EXPECT_EQ(bestId(r, "the book inside the bookshelf"), 9u);
+  EXPECT_EQ(bestId(r, "the bookshelf that contains the book"), 7u);
+}
+
+TEST_F(StudyTest, ChainsResolveTheAnchorFirst) {
+  const Retriever r(*graph_, *encoder_);
+  EXPECT_EQ(bestId(r, "the cup on the table closest to the door"), 13u);
+  EXPECT_EQ(bestId(r, "the cup on the table supporting the laptop"), 13u);
+  const Answer a = r.query("the cup on the table closest to the door").answer();
+  ASSERT_FALSE(a.empty());
+  ASSERT_EQ(a.best().anchors.size(), 1u);
+  EXPECT_EQ(graph_->nodes[a.best().anchors[0]].id, 11u);
+  EXPECT_TRUE(a.best().holds);
+  EXPECT_FLOAT_EQ(a.best().fit, 1.0f);
+}
+
+TEST_F(StudyTest, RelationalScoresAndExplanation) {
+  const Retriever r(*graph_, *encoder_);
+  const Answer a = r.query("the chair closest to the door").answer();
+  ASSERT_EQ(a.ranked.size(), 4u);  // the chair candidates only
+  EXPECT_FLOAT_EQ(a.ranked[0].fit, 1.0f);
+  EXPECT_TRUE(a.ranked[0].holds);
+  for (std::size_t k = 1; k < a.ranked.size(); ++k) {
+    EXPECT_LT(a.ranked[k].score, a.ranked[k - 1].score);
+    EXPECT_FALSE(a.ranked[k].holds);
+  }
+  // Fit = exp(−(d − d_best) / distance_scale) with centre distances.
+  const auto& n = graph_->nodes;
+  const auto door = *graph_->findNode(6);
+  const float d0 = (n[a.ranked[0].index].centre - n[door].centre).norm();
+  const float d1 = (n[a.ranked[1].index].centre - n[door].centre).norm();
+  EXPECT_NEAR(a.ranked[1].fit, std::exp(-(d1 - d0) / 0.5f), 1e-4f);
+  ASSERT_EQ(a.steps.size(), 3u);
+  EXPECT_THAT(a.steps[0], HasSubstr("'chair': 4 nodes labelled 'chair'"));
+  EXPECT_THAT(a.steps[1], HasSubstr("anchor 'door': 1 node labelled 'door'"));
+  EXPECT_THAT(a.steps[2], HasSubstr("'chair' closest: #3 chair score 1.000"));
+  EXPECT_TRUE(a.notes.empty());
+}
+
+TEST_F(StudyTest, WorldFrameIsStatedAndFacingFallsBackWithANote) {
+  const Retriever r(*graph_, *encoder_);
+  const Answer world = r.query("the chair to the left of the desk").answer();
+  EXPECT_THAT(world.steps.back(), HasSubstr("left"));
+  bool stated = false;
+  for (const auto& s : world.steps) stated |= s.find("frame: world") != std::string::npos;
+  EXPECT_TRUE(stated);
+  EXPECT_TRUE(world.notes.empty());
+  const Answer facing = r.query("facing the front of the desk, pick the chair to its right").answer();
+  EXPECT_EQ(facing.best().id, 3u);  // world right
+  ASSERT_EQ(facing.notes.size(), 1u);
+  EXPECT_THAT(facing.notes[0], HasSubstr("records no front for #1 desk"));
+}
+
+TEST_F(StudyTest, FacingUsesTheRecordedFront) {
+  OctreeGraph g = *graph_;
+  g.metadata = R"({"node_fronts": {"1": [1, 0, 0]}})";  // the desk faces +x
+  const Retriever r(g, *encoder_);
+  ASSERT_TRUE(r.frontOf(*g.findNode(1)).has_value());
+  // The viewer stands at +x looking −x: their right is +y.
+  EXPECT_EQ(bestId(r, "facing the front of the desk, pick the chair to its right"), 5u);
+  EXPECT_EQ(bestId(r, "facing the front of the desk, pick the chair to its left"), 4u);
+  EXPECT_EQ(bestId(r, "facing the front of the desk, the chair in front of it"), 3u);
+  EXPECT_EQ(bestId(r, "facing the front of the desk, the chair behind it"), 2u);
+  const Answer a = r.query("facing the front of the desk, pick the chair to its right").answer();
+  EXPECT_TRUE(a.notes.empty());
+  EXPECT_TRUE(a.best().holds);
+}
+
+TEST_F(StudyTest, UnsatisfiedRelationIsSaid) {
+  const Retriever r(*graph_, *encoder_);
+  const Answer a = r.query("the chair on the laptop").answer();
+  ASSERT_FALSE(a.empty());
+  EXPECT_FALSE(a.best().holds);
+  EXPECT_LT(a.best().fit, 0.5f);
+  ASSERT_EQ(a.notes.size(), 1u);
+  EXPECT_THAT(a.notes[0], HasSubstr("no 'chair' candidate satisfies 'on'"));
+}
+
+TEST_F(StudyTest, NotUnderstoodAndInvalidPlans) {
+  const Retriever r(*graph_, *encoder_);
+  const QueryOutcome o = r.query("the chair the desk");
+  ASSERT_FALSE(o.ok());
+  EXPECT_EQ(o.failure().reason, "no relation word found between 'chair' and 'desk'");
+  EXPECT_THROW(o.answer(), std::logic_error);
+  QueryPlan bad = relationPlan("chair", QueryRelation::Between, {targetPlan("desk")});
+  try {
+    r.execute(bad);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'between' needs 2 anchors"));
+  }
+}
+
+TEST_F(StudyTest, PreEncodedFeaturesGiveTheSameAnswer) {
+  const Retriever r(*graph_, *encoder_);
+  const QueryPlan plan = r.parser().parse("the cup on the table closest to the door").plan();
+  const TextFeatures f = r.encodeNouns(plan);
+  EXPECT_EQ(f.size(), 3u);  // cup, table, door
+  const Answer a = r.execute(plan, f), b = r.execute(plan);
+  ASSERT_EQ(a.ranked.size(), b.ranked.size());
+  for (std::size_t k = 0; k < a.ranked.size(); ++k) {
+    EXPECT_EQ(a.ranked[k].id, b.ranked[k].id);
+    EXPECT_EQ(a.ranked[k].score, b.ranked[k].score);
+  }
+  const nlohmann::json j = toJson(a, 1);
+  EXPECT_EQ(j["answers"].size(), 1u);
+  EXPECT_EQ(j["answers"][0]["id"], 13);
+  EXPECT_EQ(j["answers"][0]["anchor_ids"], nlohmann::json::array({11}));
+  EXPECT_EQ(j["answers"][0]["anchors"], nlohmann::json::array({*graph_->findNode(11)}));
+  EXPECT_EQ(j["plan"], toJson(plan));
+  EXPECT_EQ(j["answers"][0]["bbox"]["min"][2], 0.75);
+}
+
+TEST(Retrieval, CaptionWeightAndVisualOnly) {
+  HashTextEncoder enc;
+  auto feature = [&](const std::string& t) {
+    const FeatureMatrix m = enc.encode({t});
+    return std::vector<float>(m.row(0).begin(), m.row(0).end());
+  };
+  std::vector<NodeInput> inputs{staged::object("chair", {0, 0, 0}, {1, 1, 1})};
+  inputs[0].visual_feature = feature("chair");
+  inputs[0].caption_feature = feature("a wooden table");
+  const OctreeGraph g = buildOctreeGraph(inputs);
+  const Retriever r(g, enc);
+  const auto t = feature("chair");
+  const float expected = 0.7f + 0.3f * cosine(t, feature("a wooden table"));
+  EXPECT_NEAR(r.scores(t)[0], expected, 1e-5f);
+  RetrievalConfig c;
+  c.visual_weight = 1.0;
+  EXPECT_NEAR(Retriever(g, enc, c).scores(t)[0], 1.0f, 1e-5f);
+
+  inputs[0].caption_feature.clear();
+  const OctreeGraph visual_only = buildOctreeGraph(inputs);
+  const Retriever v(visual_only, enc);
+  EXPECT_EQ(v.featureSource(), "visual (the graph has no caption features)");
+  EXPECT_NEAR(v.scores(t)[0], 1.0f, 1e-5f);
+}
+
+TEST(Retrieval, GraphWithoutFeaturesScoresLabels) {
+  HashTextEncoder enc;
+  std::vector<NodeInput> inputs{staged::object("lamp", {0, 0, 0}, {1, 1, 1}),
+                                staged::object("bed", {2, 0, 0}, {3, 1, 1})};
+  const OctreeGraph g = buildOctreeGraph(inputs);
+  const Retriever r(g, enc);
+  EXPECT_EQ(r.featureSource(), "label embeddings (the graph has no features)");
+  const Answer a = r.execute(targetPlan("lamps"));  // plural matches the label
+  EXPECT_EQ(a.best().label, "lamp");
+  EXPECT_NEAR(a.best().score, 1.0f, 1e-5f);
+}
+
+TEST(Retrieval, DimensionMismatchIsAClearError) {
+  HashTextEncoder enc;  // 512-d
+  std::vector<NodeInput> inputs{staged::object("lamp", {0, 0, 0}, {1, 1, 1}, 16, 1)};
+  const OctreeGraph g = buildOctreeGraph(inputs);
+  try {
+    Retriever r(g, enc);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("visual features are 16-d but the text encoder 'hash-512' "
+                                    "gives 512-d"));
+  }
+}
+
+TEST(Retrieval, ConfigValidation) {
+  RetrievalConfig c;
+  EXPECT_NO_THROW(c.validate());
+  c.distance = "manhattan";
+  EXPECT_THROW(c.validate(), ConfigError);
+  c = {};
+  c.visual_weight = 1.5;
+  EXPECT_THROW(c.validate(), ConfigError);
+  const auto loaded = loadConfig<RetrievalConfig>(nlohmann::json{{"max_candidates", 3}}, "x.json");
+  EXPECT_EQ(loaded.max_candidates, 3);
+  EXPECT_THROW(loadConfig<RetrievalConfig>(nlohmann::json{{"nope", 1}}, "x.json"), InputError);
+  HashTextEncoder enc;
+  const OctreeGraph empty;
+  c = {};
+  c.max_candidates = 0;
+  EXPECT_THROW(Retriever(empty, enc, c), InputError);
+}
+
+TEST(Retrieval, EmptyGraphAnswersNothing) {
+  HashTextEncoder enc;
+  const OctreeGraph empty;
+  const Retriever r(empty, enc);
+  const Answer a = r.query("the lamp next to the bed").answer();
+  EXPECT_TRUE(a.empty());
+  EXPECT_THROW(a.best(), std::logic_error);
+  EXPECT_THAT(a.notes, ::testing::Contains(std::string("the graph has no nodes")));
+}
+
+TEST(Retrieval, SplitAnchorCountsAsOne) {
+  // A bed split in two nodes: "closest to the bed" is closest to either part.
+  HashTextEncoder enc;
+  const std::vector<retrieval_test::StagedObject> objects{
+      {1, "bed", {0, 0, 0}, {1, 2, 0.5f}},
+      {2, "bed", {1, 0, 0}, {2, 2, 0.5f}},
+      {3, "lamp", {2.2f, 0, 0}, {2.4f, 0.2f, 1}},
+      {4, "lamp", {-1.5f, 0, 0}, {-1.3f, 0.2f, 1}},
+  };
+  const OctreeGraph g = buildOctreeGraph(labelledInputs(objects, enc));
+  const Retriever r(g, enc);
+  const Answer a = r.query("the lamp closest to the bed").answer();
+  EXPECT_EQ(a.best().id, 3u);
+  ASSERT_EQ(a.best().anchors.size(), 1u);
+  EXPECT_EQ(g.nodes[a.best().anchors[0]].id, 2u);
+}
+
+TEST(Retrieval, CanonicalNoun) {
+  EXPECT_EQ(canonicalNoun("Office Chairs"), "office chair");
+  EXPECT_EQ(canonicalNoun("  book-shelves "), "book shelf");
+  EXPECT_EQ(canonicalNoun(""), "");
+}
+
+TEST(GraphEncoder, RecordedNameAndKinds) {
+  OctreeGraph g;
+  EXPECT_EQ(recordedEncoderName(g), "");
+  g.metadata = R"({"encoder": "hash-64"})";
+  EXPECT_EQ(recordedEncoderName(g), "hash-64");
+  g.metadata = R"({"perception": {"text_encoder": "table:scannet200_text_features_vitb"}})";
+  EXPECT_EQ(recordedEncoderName(g), "table:scannet200_text_features_vitb");
+  EXPECT_EQ(encoderKindFromName("hash-512"), TextEncoderKind::Hash);
+  EXPECT_EQ(encoderKindFromName("table:scannet200_text_features_vitb"), TextEncoderKind::ClipTable);
+  EXPECT_EQ(encoderKindFromName("torchscript:ViT-H"), std::nullopt);
+
+  // A recorded hash-64 builds a 64-d hash encoder that fits 64-d features.
+  HashTextEncoder e64(HashTextEncoderConfig{.dim = 64});
+  std::vector<NodeInput> in{staged::object("lamp", {0, 0, 0}, {1, 1, 1})};
+  const FeatureMatrix f = e64.encode({"lamp"});
+  in[0].visual_feature.assign(f.row(0).begin(), f.row(0).end());
+  OctreeGraph graph = buildOctreeGraph(in);
+  graph.metadata = R"({"encoder": "hash-64"})";
+  const GraphEncoder chosen = textEncoderForGraph(graph, TextEncoderKind::Auto, "/nonexistent");
+  EXPECT_EQ(chosen.encoder->name(), "hash-64");
+  EXPECT_EQ(chosen.reason, "recorded in the graph metadata");
+  // Not recorded: no 64-d candidate.
+  graph.metadata = "{}";
+  EXPECT_THROW(textEncoderForGraph(graph, TextEncoderKind::Auto, "/nonexistent"), InputError);
+  // Asked for a 512-d encoder on 64-d features.
+  try {
+    textEncoderForGraph(graph, TextEncoderKind::Hash, "/nonexistent");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("node features are 64-d but the text encoder 'hash-512'"));
+  }
+  graph.metadata = R"({"encoder": "torchscript:ViT-H"})";
+  EXPECT_THROW(textEncoderForGraph(graph, TextEncoderKind::Auto, "/nonexistent"), InputError);
+}
+
+TEST(GraphEncoder, AutoPicksTheEncoderTheFeaturesAgreeWith) {
+  OG_REQUIRE_DATA("clip/scannet200_text_features_vitb.npy");
+  const auto clip = makeTextEncoder(TextEncoderKind::ClipTable, testing::dataDir());
+  HashTextEncoder hash;
+  for (const TextEncoder* enc : {static_cast<const TextEncoder*>(clip.get()),
+                                 static_cast<const TextEncoder*>(&hash)}) {
+    const OctreeGraph g = buildOctreeGraph(labelledInputs(studyObjects(), *enc));
+    const GraphEncoder chosen = textEncoderForGraph(g, TextEncoderKind::Auto, testing::dataDir());
+    EXPECT_EQ(chosen.encoder->name(), enc->name());
+    EXPECT_THAT(chosen.reason, HasSubstr("agree best"));
+  }
+}
+
+TEST(Retrieval, ClipTableSynonymsMatchLabels) {
+  OG_REQUIRE_DATA("clip/scannet200_text_features_vitb.npy");
+  const auto clip = makeTextEncoder(TextEncoderKind::ClipTable, testing::dataDir());
+  const std::vector<retrieval_test::StagedObject> objects{
+      {1, "couch", {0, 0, 0}, {2, 1, 0.8f}},
+      {2, "couch", {4, 0, 0}, {6, 1, 0.8f}},
+      {3, "tv", {5, 3, 0.5f}, {6, 3.1f, 1.2f}},
+  };
+  const OctreeGraph g = buildOctreeGraph(labelledInputs(objects, *clip));
+  const Retriever r(g, *clip);
+  // "sofa" is the table's alias of "couch": both couches are candidates by label.
+  const Answer a = r.query("the sofa closest to the television").answer();
+  EXPECT_EQ(a.best().id, 2u);
+  EXPECT_THAT(a.steps[0], HasSubstr("2 nodes labelled 'sofa'"));
+  const QueryOutcome unknown = r.query("the banana next to the tv");
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_THAT(unknown.failure().reason, HasSubstr("banana"));
+}
+
+}  // namespace
+}  // namespace og
