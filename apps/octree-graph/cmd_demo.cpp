@@ -1,17 +1,28 @@
-// octree-graph demo: runs the stages that exist on the default data and says what it did.
+// octree-graph demo: the whole pipeline on data it makes itself — a synthetic scan, the build,
+// the evaluation against its ground truth, text queries and a path to a queried object.
 #include <fmt/format.h>
 
 #include <chrono>
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
-#include <map>
 
+#include "build_pipeline.hpp"
 #include "command.hpp"
+#include "demo_steps.hpp"
 #include "og/core/error.hpp"
-#include "og/graph/ogx.hpp"
+#include "og/core/progress.hpp"
+#include "og/eval/class_table.hpp"
+#include "og/eval/ground_truth_input.hpp"
+#include "og/eval/instance_ap.hpp"
+#include "og/eval/prediction_layout.hpp"
+#include "og/eval/semantic.hpp"
+#include "og/graph/octree_graph.hpp"
+#include "og/io/atomic_output.hpp"
+#include "og/io/dataset.hpp"
 #include "og/io/npy.hpp"
-#include "og/query/parser.hpp"
+#include "og/perception/default_text_encoder.hpp"
+#include "og/perception/oracle.hpp"
+#include "og/synth/synth_scan.hpp"
 
 namespace fs = std::filesystem;
 
@@ -19,95 +30,128 @@ namespace og::cli {
 namespace {
 
 struct DemoOptions {
-  std::string data;
+  std::string data = defaultDataDir();
   std::string out = "out/demo";
+  std::string preset = "small";
+  std::uint64_t seed = 1;
 };
-
-fs::path dataFolder(const DemoOptions& o) {
-  if (!o.data.empty()) return o.data;
-  if (const char* env = std::getenv("OG_DATA_DIR")) return env;
-  return OG_DEFAULT_DATA_DIR;
-}
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Step 1: the query language on a few Sr3D-style requests.
-void demoParser() {
-  std::cout << "1. Parsing text queries into plans (octree-graph parse):\n";
-  for (const char* text : {"the chair closest to the door", "select the lamp on the nightstand",
-                           "choose the pillow between the bed and the window",
-                           "the second largest chair"}) {
-    const ParseResult r = parseQuery(text);
-    std::cout << fmt::format("   \"{}\"\n     → {}\n", text,
-                             r.ok() ? describePlan(r.plan()) : "not understood: " + r.failure().reason);
-  }
+// 1. A synthetic scan with ground truth and oracle perception (default error model).
+fs::path demoSynth(const DemoOptions& o, const fs::path& scan) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SynthScanConfig config;
+  config.scene.preset = o.preset;
+  config.scene.seed = o.seed;
+  config.cloud_spacing = 0.03;  // about a ScanNet mesh's vertex density
+  const auto encoder = makeTextEncoder(TextEncoderKind::Auto, o.data);
+  Progress progress;
+  AtomicDirectory dir(scan);
+  const ScanSummary s = writeSynthScan(config, dir.path(), scan.filename().string(), &progress);
+  OracleConfig oracle;
+  oracle.seed = o.seed;
+  const OracleSummary os = writeOraclePerception(dir.path(), oracle, *encoder, &progress);
+  dir.commit();
+  std::cout << fmt::format(
+      "1. Synthetic scan (octree-graph synth --preset {} --seed {}, 3 cm cloud): {} objects in {} room(s), "
+      "{} RGB-D frames, {} scene-cloud points;\n   oracle perception with the default error "
+      "model: {} masks, features from {} ({:.1f} s)\n",
+      o.preset, o.seed, s.instances, s.rooms, s.frames, s.vertices, os.detections, os.encoder,
+      secondsSince(t0));
+  return scan;
 }
 
-// Step 2: an Octree-Graph of the annotated objects of a real ScanNet scan.
-int demoGraph(const fs::path& data, const fs::path& out) {
-  const fs::path scene = data / "scannet-scene0000";
-  const fs::path verts_file = scene / "scene0000_00_vert_all.npy";
-  if (!fs::exists(verts_file)) {
-    std::cout << "2. Skipped the Octree-Graph step: " << verts_file << " not found (use --data).\n";
-    return 0;
-  }
-  std::cout << "\n2. Octree-Graph of the annotated objects of ScanNet scene0000_00:\n";
-  const auto t0 = std::chrono::steady_clock::now();
-  const NpyArray verts = readNpy(verts_file);
-  const auto ins = readNpy(scene / "scene0000_00_ins_label_all.npy").as<std::uint32_t>();
-  const auto sem = readNpy(scene / "scene0000_00_sem_label_all.npy").as<std::uint32_t>();
-  if (verts.shape.size() != 2 || verts.shape[1] < 3 || verts.shape[0] != ins.size() ||
-      sem.size() != ins.size())
-    throw InputError(verts_file, "vertex and label arrays do not match");
-  const auto xyz = verts.as<float>();
-  const std::size_t stride = verts.shape[1];
-  std::map<std::uint32_t, NodeInput> objects;
-  for (std::size_t v = 0; v < ins.size(); ++v) {
-    if (ins[v] == 0) continue;
-    NodeInput& in = objects[ins[v]];
-    in.id = ins[v];
-    in.label = fmt::format("nyu40 class {}", sem[v]);
-    in.confidence = 1.0f;
-    in.points.emplace_back(xyz[v * stride], xyz[v * stride + 1], xyz[v * stride + 2]);
-  }
-  std::vector<NodeInput> inputs;
-  for (auto& [id, in] : objects) inputs.push_back(std::move(in));
-  const OctreeGraph graph = buildOctreeGraph(std::move(inputs));
-  const double build_s = secondsSince(t0);
-  fs::create_directories(out);
-  const fs::path ogx = out / "scene0000_00_gt.ogx";
-  saveOgx(graph, ogx);
-  const auto t1 = std::chrono::steady_clock::now();
-  const OctreeGraph back = loadOgx(ogx);
-  const double load_ms = 1000 * secondsSince(t1);
-  const OgxStorage storage = ogxStorage(graph);
-  const std::size_t cloud_bytes = ins.size() * 3 * sizeof(float);
+// 2. The build.
+BuildResult demoBuild(const DemoOptions& o, const fs::path& scan, const fs::path& out) {
+  BuildRequest r;
+  r.dataset = scan;
+  r.stride = 1;  // synthetic paths are already sparse (a frame every few centimetres)
+  r.data_dir = o.data;
+  r.out = out;
+  const BuildResult result = runBuild(r);
+  const auto& c = result.report["counts"];
+  std::string stages;
+  for (const auto& st : result.report["stages"])
+    stages += fmt::format("{} {:.2f} s, ", st["stage"].get<std::string>(),
+                          st["seconds"].get<double>());
+  stages.resize(stages.size() - 2);
   std::cout << fmt::format(
-      "   {} objects from {} vertices, {} edges, built in {:.2f} s\n"
-      "   wrote {} ({} bytes; octrees {} B, point cloud they replace {} B = {:.0f}×)\n"
-      "   reloaded in {:.2f} ms; inspect it with: octree-graph inspect {} --edges\n",
-      graph.nodes.size(), ins.size(), graph.edges.size(), build_s, ogx.string(), storage.total(),
-      storage.octrees, cloud_bytes, static_cast<double>(cloud_bytes) / storage.octrees, load_ms,
-      ogx.string());
-  if (back.nodes.size() != graph.nodes.size()) throw std::runtime_error("reloaded graph differs");
-  return 0;
+      "\n2. Build (octree-graph build {} --stride 1 --out {}):\n"
+      "   {} segments → {} instances → Octree-Graph of {} nodes and {} edges, {} bytes "
+      "(peak memory {:.0f} MB)\n   stages: {}\n",
+      scan.string(), out.string(), c["segments"].get<std::size_t>(),
+      c["instances"].get<std::size_t>(), c["graph_nodes"].get<std::size_t>(),
+      c["graph_edges"].get<std::size_t>(), result.report["storage_bytes"]["ogx"].get<std::size_t>(),
+      result.report["peak_rss_bytes"].get<double>() / (1024.0 * 1024.0), stages);
+  return result;
+}
+
+// 3. Evaluation against the scan's ground truth.
+void demoEval(const fs::path& scan, const fs::path& out) {
+  SceneGroundTruth gt = loadSceneGroundTruth(scan);
+  const ClassTable table(gt.source + " (ground-truth classes)", gt.classes);
+  const auto predictions =
+      readInstancePredictions(out / "pred" / (gt.scene + ".txt"), gt.instance.size());
+  InstanceScene scene;
+  scene.name = gt.scene;
+  scene.predictions = predictions;
+  scene.gt_class = instanceClassesFromSemantic(gt.instance, gt.semantic);
+  scene.gt_instance = gt.instance;
+  const InstanceApResult aware =
+      evaluateInstances(std::span<const InstanceScene>(&scene, 1), table);
+  InstanceEvalConfig agnostic_config;
+  agnostic_config.class_agnostic = true;
+  const InstanceApResult agnostic =
+      evaluateInstances(std::span<const InstanceScene>(&scene, 1), table, agnostic_config);
+  const auto labels = readNpy(out / "vertex_labels.npy").as<std::int64_t>();
+  const SemanticResult sem = evaluateSemantic(labels, gt.semantic, gt.positions, table);
+  std::cout << fmt::format(
+      "\n3. Evaluation against the ground truth (octree-graph eval instance|semantic):\n"
+      "   instances, ScanNet200 classes: AP {:.3f}  AP50 {:.3f}  AP25 {:.3f}\n"
+      "   instances, class-agnostic:     AP {:.3f}  AP50 {:.3f}  AP25 {:.3f}\n"
+      "   semantic (HOV-SG, 5-NN fill):  mIoU {:.3f}  F-mIoU {:.3f}  mAcc {:.3f} over {} classes\n",
+      aware.ap, aware.ap50, aware.ap25, agnostic.ap, agnostic.ap50, agnostic.ap25, sem.miou,
+      sem.fmiou, sem.macc, sem.classes.size());
 }
 
 int runDemo(const DemoOptions& o) {
-  std::cout << "octree-graph demo — runs the stages built so far.\n\n";
-  demoParser();
-  demoGraph(dataFolder(o), o.out);
-  std::cout << "\nStill to come in the demo: synthetic scan → build → eval → query → plan.\n";
+  const auto t0 = std::chrono::steady_clock::now();
+  std::cout << "octree-graph demo: synthetic scan → build → evaluate → query → plan\n\n";
+  const fs::path root = o.out;
+  fs::create_directories(root);
+  const fs::path scan = demoSynth(o, root / fmt::format("synth_{}_s{}", o.preset, o.seed));
+  demoBuild(o, scan, root / "build");
+  demoEval(scan, root / "build");
+  const fs::path ogx = root / "build" / "scene.ogx";
+  const OctreeGraph graph = OctreeGraph::load(ogx);
+  const auto dataset = openDataset(scan);
+  Eigen::Vector3d start = dataset->pose(0).translation();
+  start.z() = 0;  // the floor under the first camera
+  demoQueriesAndPath(graph, ogx, o.data, start);
+  std::cout << fmt::format(
+      "\nDone in {:.1f} s. Everything is in {}/: look inside with\n"
+      "  octree-graph inspect {} --edges\n",
+      secondsSince(t0), root.string(), ogx.string());
   return 0;
 }
 
-Registrar reg{{"demo", "Run the stages on the embedded default data and print what they did", 1,
+Registrar reg{{"demo", "Run the whole pipeline on a synthetic scan it generates and print the results", 1,
                [](CLI::App& app, const GlobalOptions&) {
                  auto o = std::make_shared<DemoOptions>();
-                 app.add_option("--data", o->data, "Shared data folder (default ../shared/data)");
+                 app.description(
+                     "Generates a synthetic labelled scan, builds its Octree-Graph, evaluates "
+                     "the instances against the ground truth, answers text queries and plans a "
+                     "path to a queried object. Needs no input.");
+                 app.add_option("--data", o->data, "Shared data folder (CLIP text table)")
+                     ->capture_default_str();
                  app.add_option("--out", o->out, "Where to write outputs")->capture_default_str();
+                 app.add_option("--preset", o->preset, "Synthetic scene size: small, medium, large")
+                     ->check(CLI::IsMember({"small", "medium", "large"}))
+                     ->capture_default_str();
+                 app.add_option("--seed", o->seed, "Scene seed")->capture_default_str();
                  return [o] { return runDemo(*o); };
                }}};
 
