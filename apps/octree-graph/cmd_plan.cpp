@@ -1,4 +1,4 @@
-// octree-graph plan SCENE.ogx --from X,Y,Z (--to X,Y,Z | --to-node ID): a collision-free path on
+// octree-graph plan SCENE.ogx --from X,Y,Z (--to X,Y,Z | --to-node ID | --to-query TEXT): a path on
 // the Octree-Graph (A* or Jump Point Search on its occupancy grid).
 #include <fmt/format.h>
 
@@ -15,13 +15,17 @@
 #include "og/graph/octree_graph.hpp"
 #include "og/io/atomic_output.hpp"
 #include "og/planning/path_file.hpp"
+#include "og/query/graph_encoder.hpp"
+#include "og/query/retrieval.hpp"
 #include "og/planning/planner.hpp"
+
+namespace fs = std::filesystem;
 
 namespace og::cli {
 namespace {
 
 struct PlanArgs {
-  std::string scene, from, to, config_file, agent, algo, ply;
+  std::string scene, from, to, to_query, config_file, agent, algo, ply, data;
   std::optional<std::uint32_t> to_node;
   std::optional<double> resolution, radius, snap;
   bool json = false, no_shorten = false;
@@ -66,8 +70,19 @@ PlannerConfig plannerConfig(const PlanArgs& a) {
   return cfg;
 }
 
-/// The node the path should end next to: --to-node (an id) now; a text query resolves here too.
+/// The node the path should end next to: --to-node (an id) or the best answer of --to-query.
 std::optional<std::uint32_t> goalNodeIndex(const PlanArgs& a, const OctreeGraph& graph) {
+  if (!a.to_query.empty()) {
+    const GraphEncoder encoder = textEncoderForGraph(
+        graph, TextEncoderKind::Auto, a.data.empty() ? fs::path(defaultDataDir()) : fs::path(a.data));
+    const Retriever retriever(graph, *encoder.encoder);
+    const QueryOutcome outcome = retriever.query(a.to_query);
+    if (!outcome) throw InputError(fmt::format("--to-query \"{}\" not understood: {}", a.to_query,
+                                               outcome.failure().reason));
+    if (outcome.answer().empty())
+      throw InputError(fmt::format("--to-query \"{}\": no object answers it", a.to_query));
+    return outcome.answer().best().index;
+  }
   if (!a.to_node) return std::nullopt;
   const auto index = graph.findNode(*a.to_node);
   if (!index) throw InputError(a.scene, fmt::format("no node with id {} (the graph has {} nodes)", *a.to_node, graph.nodes.size()));
@@ -83,7 +98,7 @@ int runPlan(const PlanArgs& a) {
   if (!a.to.empty()) to = parsePoint(a.to, "--to");
   const OctreeGraph graph = OctreeGraph::load(a.scene);
   const std::optional<std::uint32_t> node = goalNodeIndex(a, graph);
-  if (!to && !node) throw InputError("plan needs a goal: --to X,Y,Z or --to-node ID");
+  if (!to && !node) throw InputError("plan needs a goal: --to X,Y,Z, --to-node ID or --to-query TEXT");
 
   GridPlanner planner = GridPlanner::fromGraph(graph, cfg);
   const PlanResult r = node ? planToNode(planner, graph, from, *node) : planner.plan(from, *to);
@@ -138,7 +153,13 @@ std::function<int()> setupPlan(CLI::App& app, const GlobalOptions&) {
   app.add_option("--from", a->from, "Start X,Y,Z in metres (world frame)")->required();
   auto* to = app.add_option("--to", a->to, "Goal X,Y,Z in metres");
   auto* node = app.add_option("--to-node", a->to_node, "Goal: the free cell nearest to the node with this id");
+  auto* query = app.add_option("--to-query", a->to_query,
+                                "Goal: the free cell nearest to the best answer of a text query, "
+                                "e.g. \"the chair closest to the door\"");
   to->excludes(node);
+  to->excludes(query);
+  node->excludes(query);
+  app.add_option("--data", a->data, "Shared data folder (the CLIP table for --to-query)");
   app.add_option("--agent", a->agent, "ground (floor plane, default) or drone (3D)")
       ->check(CLI::IsMember({"ground", "drone"}));
   app.add_option("--algo", a->algo, "astar (default) or jps (Jump Point Search)")->check(CLI::IsMember({"astar", "jps"}));

@@ -1,7 +1,6 @@
 // octree-graph query scene.ogx "<utterance>": the objects of a graph that a text describes.
 #include <fmt/format.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
@@ -10,6 +9,7 @@
 #include "og/core/error.hpp"
 #include "og/graph/ogx.hpp"
 #include "og/query/graph_encoder.hpp"
+#include "og/query/llm_planner.hpp"
 #include "og/query/retrieval.hpp"
 
 namespace fs = std::filesystem;
@@ -24,16 +24,13 @@ struct QueryOptions {
   std::string encoder = "auto";
   std::string data;
   std::string config_file;
+  std::string llm_config;
   std::size_t top = 5;
   bool json = false;
   bool explain = false;
 };
 
-fs::path dataFolder(const std::string& data) {
-  if (!data.empty()) return data;
-  if (const char* env = std::getenv("OG_DATA_DIR")) return env;
-  return OG_DEFAULT_DATA_DIR;
-}
+fs::path dataFolder(const std::string& data) { return data.empty() ? defaultDataDir() : data; }
 
 std::string box(const Box3f& b) {
   return fmt::format("({:.2f}, {:.2f}, {:.2f}) – ({:.2f}, {:.2f}, {:.2f})", b.min().x(), b.min().y(),
@@ -43,7 +40,8 @@ std::string box(const Box3f& b) {
 int notUnderstood(const QueryOptions& o, const std::string& reason) {
   if (o.json)
     std::cout << nlohmann::json{{"understood", false}, {"reason", reason}}.dump(2) << "\n";
-  std::cerr << "not understood: " << reason << "\n";
+  const std::string prefix = "not understood";
+  std::cerr << (reason.rfind(prefix, 0) == 0 ? "" : prefix + ": ") << reason << "\n";
   return 1;
 }
 
@@ -68,9 +66,14 @@ int runQuery(const QueryOptions& o) {
     }
     answer = retriever.execute(plan);
   } else {
-    const QueryOutcome outcome = retriever.query(o.utterance);
-    if (!outcome.ok()) return notUnderstood(o, outcome.failure().reason);
-    answer = outcome.answer();
+    // The deterministic parser first; what it does not understand goes to the LLM planner
+    // when one is configured (--llm-config or OG_LLM_* / OPENAI_* variables).
+    const LlmPlanner llm(resolveLlmConfig(o.llm_config), retriever.vocabulary());
+    const PlannedQuery planned = planQuery(o.utterance, retriever.parser(), &llm);
+    if (!planned.ok()) return notUnderstood(o, planned.reason());
+    answer = retriever.execute(*planned.plan);
+    if (planned.source == PlanSource::Llm)
+      answer.notes.push_back("plan from the LLM planner (the parser: " + planned.parser_reason + ")");
   }
 
   if (o.json) {
@@ -124,6 +127,10 @@ Registrar reg{{"query", "Find the objects of an .ogx graph that a text query des
                                 "Shared data folder with the CLIP table (default $OG_DATA_DIR or "
                                 "../shared/data)");
                  app.add_option("--config", o->config_file, "JSON file with retrieval settings");
+                 app.add_option("--llm-config", o->llm_config,
+                                "JSON file with the LLM planner's endpoint, model and key, used for "
+                                "what the parser does not understand (docs/llm-planner.md; also "
+                                "OG_LLM_ENDPOINT / OG_LLM_MODEL / OG_LLM_API_KEY)");
                  app.footer(
                      "Parses the utterance (as `octree-graph parse` does, with the graph's labels "
                      "as vocabulary), scores\nevery node against the text (0.7 visual + 0.3 "

@@ -86,7 +86,9 @@ TEST_F(QueryCli, NotUnderstoodExitsOne) {
   const auto r = runCli({"query", ogx(), "the chair the door"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_EQ(r.out, "");
-  EXPECT_EQ(r.err, "not understood: no relation word found between 'chair' and 'door'\n");
+  EXPECT_EQ(r.err,
+            "not understood: no relation word found between 'chair' and 'door' (no LLM "
+            "configured)\n");
   const auto j = runCli({"query", ogx(), "the lamp between the bed", "--json"});
   EXPECT_EQ(j.exit_code, 1);
   EXPECT_EQ(json::parse(j.out)["understood"], false);

@@ -86,6 +86,10 @@ CliResult runCli(const std::vector<std::string>& args) {
   const fs::path out_file = capture / "stdout", err_file = capture / "stderr";
   const pid_t pid = ::fork();
   if (pid == 0) {
+    // Hermetic: no LLM endpoint from the developer's environment.
+    for (const char* v : {"OG_LLM_ENDPOINT", "OG_LLM_MODEL", "OG_LLM_API_KEY", "OPENAI_BASE_URL",
+                          "OPENAI_API_KEY"})
+      ::unsetenv(v);
     const int out = ::open(out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     const int err = ::open(err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(out, 1);
