@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "og/graph/glb.hpp"
 #include "og/io/atomic_output.hpp"
 #include "og/io/ply.hpp"
 
@@ -127,6 +128,68 @@ void writeLeafBoxesPly(const OctreeGraph& graph, const std::filesystem::path& fi
     }
   }
   writePly(file, mesh, PlyFormat::BinaryLittleEndian);
+}
+
+std::vector<std::uint8_t> leafBoxesGlb(const OctreeGraph& graph) {
+  GlbMesh mesh;
+  nlohmann::json instances = nlohmann::json::array();
+  std::size_t leaves = 0;
+  for (const GraphNode& n : graph.nodes) leaves += n.octree.leafCount();
+  mesh.positions.reserve(24 * leaves);
+  mesh.normals.reserve(24 * leaves);
+  mesh.colours.reserve(24 * leaves);
+  mesh.indices.reserve(36 * leaves);
+  for (std::size_t i = 0; i < graph.nodes.size(); ++i) {
+    const GraphNode& node = graph.nodes[i];
+    const Rgb8 colour = nodeColour(i);
+    const std::size_t first_vertex = mesh.positions.size(), first_index = mesh.indices.size();
+    for (const Box3f& b : node.octree.leafBoxes()) {
+      // Face on axis a, side s: corners (u, v) over the next two axes b, c, counter-clockwise
+      // seen from outside (e_b × e_c = e_a, so the max side keeps the order, the min side flips).
+      for (int a = 0; a < 3; ++a)
+        for (int s = 0; s < 2; ++s) {
+          const int ab = (a + 1) % 3, ac = (a + 2) % 3;
+          static constexpr int kUv[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+          Eigen::Vector3f normal = Eigen::Vector3f::Zero();
+          normal[a] = s ? 1.0f : -1.0f;
+          const auto base = static_cast<std::uint32_t>(mesh.positions.size());
+          for (int k = 0; k < 4; ++k) {
+            const int* uv = kUv[s ? k : 3 - k];
+            Eigen::Vector3f p;
+            p[a] = s ? b.max()[a] : b.min()[a];
+            p[ab] = uv[0] ? b.max()[ab] : b.min()[ab];
+            p[ac] = uv[1] ? b.max()[ac] : b.min()[ac];
+            mesh.positions.push_back(p);
+            mesh.normals.push_back(normal);
+            mesh.colours.push_back(colour);
+          }
+          for (std::uint32_t k : {0u, 1u, 2u, 0u, 2u, 3u}) mesh.indices.push_back(base + k);
+        }
+    }
+    instances.push_back({{"index", i},
+                         {"id", node.id},
+                         {"label", node.label},
+                         {"colour", {colour.r, colour.g, colour.b}},
+                         {"leaf_count", node.octree.leafCount()},
+                         {"first_vertex", first_vertex},
+                         {"vertex_count", mesh.positions.size() - first_vertex},
+                         {"first_index", first_index},
+                         {"index_count", mesh.indices.size() - first_index}});
+  }
+  GlbOptions options;
+  options.name = "octree-graph leaf boxes";
+  options.extras = {{"format", "octree-graph leaf boxes"},
+                    {"frame", "world, metres, z up (the node rotation shows it y-up)"},
+                    {"instances", std::move(instances)}};
+  return encodeGlb(mesh, options);
+}
+
+void writeLeafBoxesGlb(const OctreeGraph& graph, const std::filesystem::path& file) {
+  const std::vector<std::uint8_t> bytes = leafBoxesGlb(graph);
+  writeFileAtomic(file, [&](std::ostream& out) {
+    out.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size()));
+  });
 }
 
 }  // namespace og

@@ -1,6 +1,9 @@
 #pragma once
-// Exports of an Octree-Graph for people and viewers: JSON and a PLY of occupied leaf boxes.
+// Exports of an Octree-Graph for people and viewers: JSON, and a PLY or GLB of occupied leaf
+// boxes.
+#include <cstdint>
 #include <filesystem>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "og/core/image.hpp"
@@ -26,5 +29,13 @@ Rgb8 nodeColour(std::size_t index);
 /// Writes the occupied leaf boxes of every node as a triangle mesh (binary PLY; 8 vertices and
 /// 12 triangles per leaf), vertices coloured by node and labelled "instance" = node id.
 void writeLeafBoxesPly(const OctreeGraph& graph, const std::filesystem::path& file);
+
+/// The occupied leaf boxes of every node as binary glTF 2.0 (glb.hpp): one mesh, 24 vertices
+/// (4 per face, with the face normal) and 12 triangles per leaf, nodes in order and leaves
+/// breadth-first, coloured by node (nodeColour). The node's extras list, per graph node, its
+/// id, label, colour and its vertex and index ranges.
+std::vector<std::uint8_t> leafBoxesGlb(const OctreeGraph& graph);
+/// Writes leafBoxesGlb atomically.
+void writeLeafBoxesGlb(const OctreeGraph& graph, const std::filesystem::path& file);
 
 }  // namespace og
