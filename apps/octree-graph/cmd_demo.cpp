@@ -34,6 +34,7 @@ struct DemoOptions {
   std::string out = "out/demo";
   std::string preset = "small";
   std::uint64_t seed = 1;
+  int frames = 0;  ///< 0 = the whole path
 };
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
@@ -47,6 +48,7 @@ fs::path demoSynth(const DemoOptions& o, const fs::path& scan) {
   config.scene.preset = o.preset;
   config.scene.seed = o.seed;
   config.cloud_spacing = 0.03;  // about a ScanNet mesh's vertex density
+  config.max_frames = o.frames;
   const auto encoder = makeTextEncoder(TextEncoderKind::Auto, o.data);
   Progress progress;
   AtomicDirectory dir(scan);
@@ -152,6 +154,8 @@ Registrar reg{{"demo", "Run the whole pipeline on a synthetic scan it generates 
                      ->check(CLI::IsMember({"small", "medium", "large"}))
                      ->capture_default_str();
                  app.add_option("--seed", o->seed, "Scene seed")->capture_default_str();
+                 app.add_option("--frames", o->frames, "Frames of the scan (0 = the whole path)")
+                     ->check(CLI::NonNegativeNumber);
                  return [o] { return runDemo(*o); };
                }}};
 

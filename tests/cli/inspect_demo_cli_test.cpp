@@ -23,22 +23,22 @@ TEST(InspectCli, NotAnOgxFileIsExitTwo) {
   EXPECT_NE(r.err.find("bad.ogx"), std::string::npos) << r.err;
 }
 
-// The demo builds the ground-truth Octree-Graph of scene0000_00; inspect reads it back.
-TEST(DemoCli, WritesAGraphThatInspectReads) {
-  OG_REQUIRE_DATA("scannet-scene0000/scene0000_00_vert_all.npy");
+// The demo runs synth → build → eval → query → plan; inspect reads the graph it built.
+TEST(DemoCli, RunsThePipelineAndWritesAGraphThatInspectReads) {
   testing::TempDir dir;
   const auto demo = runCli({"demo", "--data", testing::dataDir().string(), "--out",
-                            dir.path().string()});
+                            dir.path().string(), "--frames", "60"});
   ASSERT_EQ(demo.exit_code, 0) << demo.err;
-  EXPECT_NE(demo.out.find("67 objects"), std::string::npos) << demo.out;
-  const auto ogx = dir / "scene0000_00_gt.ogx";
+  for (const char* step : {"1. Synthetic scan", "2. Build", "3. Evaluation", "AP50", "mIoU",
+                           "4. Text queries", "→ node", "5. Path to", "Done in"})
+    EXPECT_NE(demo.out.find(step), std::string::npos) << step << "\n" << demo.out;
+  const auto ogx = dir / "build/scene.ogx";
   const auto text = runCli({"inspect", ogx.string(), "--edges"});
   ASSERT_EQ(text.exit_code, 0) << text.err;
-  EXPECT_NE(text.out.find("67 nodes"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find(" nodes, "), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("storage  total"), std::string::npos);
-  const auto json = runCli({"inspect", ogx.string(), "--json"});
-  ASSERT_EQ(json.exit_code, 0) << json.err;
-  EXPECT_NE(json.out.find("\"storage\""), std::string::npos);
+  for (const char* f : {"build/instances.npz", "build/report.json", "build/pred/synth_small_s1.txt"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
 }
 
 }  // namespace

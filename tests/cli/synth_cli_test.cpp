@@ -5,6 +5,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "og/io/ply.hpp"
 #include "testing.hpp"
 
 namespace fs = std::filesystem;
@@ -70,7 +71,13 @@ TEST(SynthCli, RenderCloudWritesAScanOfTheScanNetVertices) {
   const auto r = runCli({"render-cloud", (testing::dataDir() / "scannet-scene0000" / "scene0000_00_vert_all.npy").string(),
                          "--out", out.string(), "--frames", "4", "--encoder", "hash"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_THAT(r.out, HasSubstr("4 frames, 81369 vertices"));
+  // Only the vertices the four frames see are kept (of 81369).
+  const auto at = r.out.find("4 frames, ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  const std::size_t kept = std::stoul(r.out.substr(at + 10));
+  EXPECT_GT(kept, 1000u);
+  EXPECT_LT(kept, 81369u);
+  EXPECT_EQ(readPly(out / "scene0000_00_vh_clean_2.ply").cloud.size(), kept);
   for (const char* f : {"color/3.jpg", "depth/3.png", "instance/3.png", "pose/3.txt", "perception/3.npz",
                         "scene0000_00_vh_clean_2.ply", "scene0000_00.aggregation.json", "gt/free_space.json"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
