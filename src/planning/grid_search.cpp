@@ -197,14 +197,12 @@ std::vector<Eigen::Vector3i> unwind(const OccupancyGrid& grid, SearchAccess& s, 
   return cells;
 }
 
-}  // namespace
-
-std::optional<GridPath> searchAStar(const OccupancyGrid& grid, const Eigen::Vector3i& start,
-                                    const Eigen::Vector3i& goal, SearchWorkspace& workspace) {
-  if (!endpointsUsable(grid, start, goal)) return std::nullopt;
-  workspace.prepare(grid.cellCount());
-  SearchAccess s{workspace};
-  const Moves moves(grid);
+/// The best-first loop A* and JPS share: `successors(c, index, g, relax)` offers each
+/// successor j of the expanded cell with its cost g(j) through relax(j, cell(j), g(j)).
+template <class Successors>
+std::optional<GridPath> bestFirst(const OccupancyGrid& grid, const Eigen::Vector3i& start,
+                                  const Eigen::Vector3i& goal, SearchAccess& s,
+                                  Successors&& successors) {
   const auto si = static_cast<std::uint32_t>(grid.index(start));
   const auto gi = static_cast<std::uint32_t>(grid.index(goal));
   OpenList open;
@@ -224,19 +222,33 @@ std::optional<GridPath> searchAStar(const OccupancyGrid& grid, const Eigen::Vect
       path.expanded = expanded;
       return path;
     }
-    const Eigen::Vector3i c = grid.cell(e.index);
-    for (const Move& m : moves.all()) {
-      if (!moves.legal(c, e.index, m)) continue;
-      const auto ni = static_cast<std::uint32_t>(static_cast<std::ptrdiff_t>(e.index) + m.delta);
-      if (s.closed(ni)) continue;
-      const double ng = e.g + m.cost;
-      if (ng < s.g(ni)) {
-        s.set(ni, ng, e.index);
-        open.push({ng + octileDistance(c + m.step, goal), ng, ni});
-      }
-    }
+    const auto relax = [&](std::uint32_t j, const Eigen::Vector3i& jc, double ng) {
+      if (s.closed(j) || ng >= s.g(j)) return;
+      s.set(j, ng, e.index);
+      open.push({ng + octileDistance(jc, goal), ng, j});
+    };
+    successors(grid.cell(e.index), e.index, e.g, relax);
   }
   return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<GridPath> searchAStar(const OccupancyGrid& grid, const Eigen::Vector3i& start,
+                                    const Eigen::Vector3i& goal, SearchWorkspace& workspace) {
+  if (!endpointsUsable(grid, start, goal)) return std::nullopt;
+  workspace.prepare(grid.cellCount());
+  SearchAccess s{workspace};
+  const Moves moves(grid);
+  return bestFirst(grid, start, goal, s,
+                   [&](const Eigen::Vector3i& c, std::uint32_t index, double g, auto&& relax) {
+                     for (const Move& m : moves.all()) {
+                       if (!moves.legal(c, index, m)) continue;
+                       const auto ni = static_cast<std::uint32_t>(
+                           static_cast<std::ptrdiff_t>(index) + m.delta);
+                       relax(ni, c + m.step, g + m.cost);
+                     }
+                   });
 }
 
 namespace {
@@ -315,46 +327,23 @@ std::optional<GridPath> searchJps(const OccupancyGrid& grid, const Eigen::Vector
   workspace.prepare(grid.cellCount());
   SearchAccess s{workspace};
   const Moves moves(grid);
-  const auto si = static_cast<std::uint32_t>(grid.index(start));
-  const auto gi = static_cast<std::uint32_t>(grid.index(goal));
-  const Jumper jumper(grid, moves, gi);
-  OpenList open;
-  s.set(si, 0.0, kNone);
-  open.push({octileDistance(start, goal), 0.0, si});
-  std::size_t expanded = 0;
-  while (!open.empty()) {
-    const OpenEntry e = open.top();
-    open.pop();
-    if (s.closed(e.index) || e.g > s.g(e.index)) continue;
-    s.close(e.index);
-    ++expanded;
-    if (e.index == gi) {
-      GridPath path;
-      path.cells = unwind(grid, s, gi);
-      path.cost = e.g;
-      path.expanded = expanded;
-      return path;
-    }
-    const Eigen::Vector3i c = grid.cell(e.index);
-    int incoming = -1;
-    if (const std::uint32_t pj = s.parent(e.index); pj != kNone) {
-      const Eigen::Vector3i d = c - grid.cell(pj);
-      incoming = moves.find(Eigen::Vector3i(d.x() > 0 ? 1 : d.x() < 0 ? -1 : 0,
-                                            d.y() > 0 ? 1 : d.y() < 0 ? -1 : 0,
-                                            d.z() > 0 ? 1 : d.z() < 0 ? -1 : 0));
-    }
-    jumper.successors(c, e.index, incoming, [&](int k) {
-      const std::uint32_t j = jumper.jump(c, e.index, k);
-      if (j == kNone || s.closed(j)) return;
-      const Eigen::Vector3i jc = grid.cell(j);
-      const double ng = e.g + octileDistance(c, jc);
-      if (ng < s.g(j)) {
-        s.set(j, ng, e.index);
-        open.push({ng + octileDistance(jc, goal), ng, j});
-      }
-    });
-  }
-  return std::nullopt;
+  const Jumper jumper(grid, moves, static_cast<std::uint32_t>(grid.index(goal)));
+  return bestFirst(grid, start, goal, s,
+                   [&](const Eigen::Vector3i& c, std::uint32_t index, double g, auto&& relax) {
+                     int incoming = -1;
+                     if (const std::uint32_t pj = s.parent(index); pj != kNone) {
+                       const Eigen::Vector3i d = c - grid.cell(pj);
+                       incoming = moves.find(Eigen::Vector3i(d.x() > 0 ? 1 : d.x() < 0 ? -1 : 0,
+                                                             d.y() > 0 ? 1 : d.y() < 0 ? -1 : 0,
+                                                             d.z() > 0 ? 1 : d.z() < 0 ? -1 : 0));
+                     }
+                     jumper.successors(c, index, incoming, [&](int k) {
+                       const std::uint32_t j = jumper.jump(c, index, k);
+                       if (j == kNone) return;
+                       const Eigen::Vector3i jc = grid.cell(j);
+                       relax(j, jc, g + octileDistance(c, jc));
+                     });
+                   });
 }
 
 std::optional<GridPath> searchGrid(SearchAlgorithm algorithm, const OccupancyGrid& grid,
