@@ -1,5 +1,8 @@
 #include "og/core/point_cloud.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace og {
 
 Box3f PointCloud::bounds() const {
@@ -14,6 +17,26 @@ bool PointCloud::isConsistent() const {
   for (const auto& p : positions)
     if (!p.allFinite()) return false;
   return true;
+}
+
+std::vector<Eigen::Vector3f> boxSurfacePoints(const Box3f& box, float spacing) {
+  std::vector<Eigen::Vector3f> pts;
+  const Eigen::Vector3f lo = box.min(), hi = box.max(), ext = hi - lo;
+  int n[3];
+  for (int a = 0; a < 3; ++a) n[a] = std::max(1, static_cast<int>(std::ceil(ext[a] / spacing)));
+  for (int a = 0; a < 3; ++a) {
+    const int b = (a + 1) % 3, c = (a + 2) % 3;
+    for (int side = 0; side < 2; ++side)
+      for (int i = 0; i <= n[b]; ++i)
+        for (int j = 0; j <= n[c]; ++j) {
+          Eigen::Vector3f p;
+          p[a] = side ? hi[a] : lo[a];
+          p[b] = lo[b] + ext[b] * float(i) / float(n[b]);
+          p[c] = lo[c] + ext[c] * float(j) / float(n[c]);
+          pts.push_back(p);
+        }
+  }
+  return pts;
 }
 
 }  // namespace og

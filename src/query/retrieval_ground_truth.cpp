@@ -213,22 +213,7 @@ OctreeGraph groundTruthGraph(const GroundTruthScene& scene, const TextEncoder& e
     }
     in.visual_feature = it->second;
     in.caption_feature = it->second;
-    // Points on the six faces of the box.
-    const Eigen::Vector3f lo = o.bbox.min(), ext = o.bbox.max() - o.bbox.min();
-    int n[3];
-    for (int a = 0; a < 3; ++a) n[a] = std::max(1, static_cast<int>(std::ceil(ext[a] / spacing)));
-    for (int a = 0; a < 3; ++a) {
-      const int b = (a + 1) % 3, c = (a + 2) % 3;
-      for (int side = 0; side < 2; ++side)
-        for (int i = 0; i <= n[b]; ++i)
-          for (int j = 0; j <= n[c]; ++j) {
-            Eigen::Vector3f p;
-            p[a] = side ? o.bbox.max()[a] : lo[a];
-            p[b] = lo[b] + ext[b] * float(i) / float(n[b]);
-            p[c] = lo[c] + ext[c] * float(j) / float(n[c]);
-            in.points.push_back(p);
-          }
-    }
+    in.points = boxSurfacePoints(o.bbox, spacing);
     inputs.push_back(std::move(in));
   }
   OctreeGraph graph = buildOctreeGraph(std::move(inputs));

@@ -101,3 +101,24 @@ TEST(PointCloud, BoundsAndConsistency) {
 
 }  // namespace
 }  // namespace og
+
+namespace og {
+namespace {
+
+TEST(BoxSurfacePoints, GridOnEveryFace) {
+  const Box3f box(Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(1, 1, 2));
+  const auto pts = boxSurfacePoints(box, 0.5f);
+  // Steps per axis: 2, 2, 4. Faces ⟂x and ⟂y: 3 × 5 points each; faces ⟂z: 3 × 3.
+  EXPECT_EQ(pts.size(), 2u * 15 + 2u * 15 + 2u * 9);
+  for (const auto& p : pts) {
+    EXPECT_TRUE(box.contains(p));
+    const bool on_face = p.x() == 0 || p.x() == 1 || p.y() == 0 || p.y() == 1 || p.z() == 0 ||
+                         p.z() == 2;
+    EXPECT_TRUE(on_face) << p.transpose();
+  }
+  // A flat box still gives its two faces.
+  EXPECT_FALSE(boxSurfacePoints(Box3f(Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(1, 1, 0)), 0.5f).empty());
+}
+
+}  // namespace
+}  // namespace og

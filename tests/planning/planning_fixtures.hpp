@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "og/core/point_cloud.hpp"
 #include "og/graph/octree_graph.hpp"
 #include "og/planning/grid_search.hpp"
 #include "og/planning/occupancy_grid.hpp"
@@ -82,26 +83,10 @@ inline void expectValidPath(const OccupancyGrid& g, const GridPath& p, const Eig
   EXPECT_NEAR(gridPathCost(p.cells), p.cost, 1e-9);
 }
 
-/// Points on the faces of [lo, hi] about `spacing` apart.
+/// Points on the six faces of [lo, hi] at about `spacing` (corners included).
 inline std::vector<Eigen::Vector3f> boxSurface(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi,
                                                float spacing = 0.02f) {
-  std::vector<Eigen::Vector3f> pts;
-  const Eigen::Vector3f ext = hi - lo;
-  int n[3];
-  for (int a = 0; a < 3; ++a) n[a] = std::max(1, static_cast<int>(std::ceil(ext[a] / spacing)));
-  for (int a = 0; a < 3; ++a) {
-    const int b = (a + 1) % 3, c = (a + 2) % 3;
-    for (int side = 0; side < 2; ++side)
-      for (int i = 0; i <= n[b]; ++i)
-        for (int j = 0; j <= n[c]; ++j) {
-          Eigen::Vector3f p;
-          p[a] = side ? hi[a] : lo[a];
-          p[b] = lo[b] + ext[b] * float(i) / float(n[b]);
-          p[c] = lo[c] + ext[c] * float(j) / float(n[c]);
-          pts.push_back(p);
-        }
-  }
-  return pts;
+  return boxSurfacePoints(Box3f(lo, hi), spacing);
 }
 
 inline NodeInput boxNode(const std::string& label, const Eigen::Vector3f& lo, const Eigen::Vector3f& hi,

@@ -26,4 +26,9 @@ struct PointCloud {
   bool isConsistent() const;
 };
 
+/// Points on the six faces of `box`, on a grid about `spacing` apart along each edge (corners
+/// included; at least one step per axis, so a flat box gives its two faces). Synthetic object
+/// surfaces for graphs built from boxes.
+std::vector<Eigen::Vector3f> boxSurfacePoints(const Box3f& box, float spacing);
+
 }  // namespace og
