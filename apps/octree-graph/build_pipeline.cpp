@@ -1,4 +1,5 @@
 #include "build_pipeline.hpp"
+#include "scan_output.hpp"
 
 #include <fmt/format.h>
 
@@ -16,6 +17,7 @@
 #include "og/graph/from_instances.hpp"
 #include "og/graph/ogx.hpp"
 #include "og/io/atomic_output.hpp"
+#include "og/io/class_names.hpp"
 #include "og/io/dataset.hpp"
 #include "og/io/npy.hpp"
 #include "og/io/ply.hpp"
@@ -98,15 +100,8 @@ VocabularyTable loadVocabulary(const std::string& spec) {
   VocabularyTable v;
   v.source = spec;
   if (fs::path(spec).extension() == ".txt") {
-    std::ifstream in(spec);
-    if (!in) throw InputError(spec, "cannot read the vocabulary file");
-    std::string line;
-    while (std::getline(in, line)) {
-      while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
-      if (line.empty()) continue;
-      v.names.push_back(line);
-      v.ids.push_back(static_cast<std::uint32_t>(v.names.size()));
-    }
+    v.names = readClassNames(spec);
+    for (std::size_t i = 0; i < v.names.size(); ++i) v.ids.push_back(static_cast<std::uint32_t>(i + 1));
   } else {
     const ClassTable table = classTableFromSpec(spec);
     for (const ClassInfo& c : table.classes()) {
@@ -118,23 +113,23 @@ VocabularyTable loadVocabulary(const std::string& spec) {
   return v;
 }
 
-/// The encoder recorded by the oracle that wrote a perception folder, if any.
-std::string recordedEncoder(const fs::path& perception_dir) {
+/// perception/oracle.json of a folder the oracle wrote (null when there is none).
+nlohmann::json oracleInfo(const fs::path& perception_dir) {
   const fs::path info = perception_dir / "oracle.json";
-  if (!fs::is_regular_file(info)) return {};
-  const nlohmann::json j = loadJsonFile(info);
-  if (j.contains("encoder") && j["encoder"].is_string()) return j["encoder"].get<std::string>();
+  return fs::is_regular_file(info) ? loadJsonFile(info) : nlohmann::json();
+}
+
+/// The encoder the oracle recorded, if any.
+std::string recordedEncoder(const nlohmann::json& info) {
+  if (info.contains("encoder") && info["encoder"].is_string()) return info["encoder"].get<std::string>();
   return {};
 }
 
-OracleConfig oracleConfig(const std::string& spec, const fs::path& perception_dir) {
+OracleConfig oracleConfig(const std::string& spec, const nlohmann::json& info,
+                          const fs::path& info_file) {
   if (spec == "perfect") return OracleConfig::perfect();
   if (!spec.empty()) return loadConfig<OracleConfig>(loadJsonFile(spec), spec);
-  const fs::path info = perception_dir / "oracle.json";
-  if (fs::is_regular_file(info)) {
-    const nlohmann::json j = loadJsonFile(info);
-    if (j.contains("config")) return loadConfig<OracleConfig>(j["config"], info.string());
-  }
+  if (info.contains("config")) return loadConfig<OracleConfig>(info["config"], info_file.string());
   return OracleConfig{};
 }
 
@@ -182,12 +177,6 @@ class StageClock {
   bool peak_windows_ = false;
 };
 
-std::string sceneNameOf(const fs::path& dataset) {
-  fs::path p = dataset.lexically_normal();
-  if (p.filename().empty()) p = p.parent_path();
-  return p.filename().string();
-}
-
 }  // namespace
 
 BuildResult runBuild(const BuildRequest& r) {
@@ -220,10 +209,11 @@ BuildResult runBuild(const BuildRequest& r) {
                                          ? "no perception folder in the dataset: give --perception "
                                            "DIR (precomputed .npz) or --perception oracle"
                                          : "perception folder not found");
+  const nlohmann::json oracle_info = oracleInfo(perception_dir);
   std::string encoder_name = s.build.encoder;
   std::unique_ptr<TextEncoder> encoder;
   if (encoder_name.empty()) {
-    const std::string recorded = recordedEncoder(perception_dir);
+    const std::string recorded = recordedEncoder(oracle_info);
     encoder = recorded.empty() ? makeTextEncoder(TextEncoderKind::Auto, r.data_dir)
                                : makeTextEncoderNamed(recorded, r.data_dir);
   } else {
@@ -232,7 +222,8 @@ BuildResult runBuild(const BuildRequest& r) {
   std::unique_ptr<PerceptionSource> perception;
   if (live_oracle) {
     perception = std::make_unique<OraclePerception>(OraclePerception::fromScan(
-        r.dataset, *encoder, oracleConfig(r.oracle_config, default_perception)));
+        r.dataset, *encoder,
+        oracleConfig(r.oracle_config, oracle_info, default_perception / "oracle.json")));
   } else {
     if (!r.oracle_config.empty())
       throw InputError("--oracle-config applies to --perception oracle only");
@@ -262,7 +253,7 @@ BuildResult runBuild(const BuildRequest& r) {
 
   // The Octree-Graph.
   OctreeGraph graph = clock.run("graph", [&] { return buildOctreeGraph(map, scene, s.graph); });
-  const std::string scene_name = sceneNameOf(r.dataset);
+  const std::string scene_name = sceneNameOf(fs::absolute(r.dataset));
   graph.metadata = nlohmann::json{{"scene", scene_name},
                                   {"dataset", fs::absolute(r.dataset).lexically_normal().string()},
                                   {"text_encoder", encoder->name()},
@@ -276,13 +267,14 @@ BuildResult runBuild(const BuildRequest& r) {
   const std::vector<std::int32_t> painted_instances = paintInstances(map);
   clock.run("write", [&] {
     saveInstanceMap(map, out.path() / "instances.npz");
-    const std::vector<std::int32_t> painted_labels = paintLabels(map);
-    std::vector<std::int32_t> vertex_class(painted_labels.size(), 0);
+    // Labels follow the painted instances (what paintLabels paints, without painting twice).
+    std::vector<std::int32_t> vertex_class(painted_instances.size(), 0);
     std::vector<std::int32_t> vertex_instance(painted_instances.size(), 0);
-    for (std::size_t v = 0; v < painted_labels.size(); ++v) {
-      if (painted_labels[v] >= 0)
-        vertex_class[v] = static_cast<std::int32_t>(vocabulary_table.ids[painted_labels[v]]);
+    for (std::size_t v = 0; v < painted_instances.size(); ++v) {
       vertex_instance[v] = painted_instances[v] + 1;
+      if (painted_instances[v] < 0) continue;
+      const int label = map.instances[static_cast<std::size_t>(painted_instances[v])].label;
+      if (label >= 0) vertex_class[v] = static_cast<std::int32_t>(vocabulary_table.ids[label]);
     }
     writeNpy(out.path() / "vertex_labels.npy",
              NpyArray::from<std::int32_t>(vertex_class, {vertex_class.size()}));

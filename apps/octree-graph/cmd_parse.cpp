@@ -1,9 +1,9 @@
 // octree-graph parse "<utterance>": the structured query plan of an utterance, no scene needed.
-#include <fstream>
 #include <iostream>
 
 #include "command.hpp"
 #include "og/core/error.hpp"
+#include "og/io/class_names.hpp"
 #include "og/query/parser.hpp"
 
 namespace {
@@ -14,25 +14,9 @@ struct ParseOptions {
   bool json = false;
 };
 
-// One class name per line; blank lines and lines starting with '#' are skipped.
-std::vector<std::string> readVocabulary(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw og::InputError(file, "cannot open the vocabulary file");
-  std::vector<std::string> names;
-  std::string line;
-  while (std::getline(in, line)) {
-    const auto begin = line.find_first_not_of(" \t\r");
-    if (begin == std::string::npos || line[begin] == '#') continue;
-    names.push_back(line.substr(begin));
-  }
-  if (in.bad()) throw og::InputError(file, "read error");
-  if (names.empty()) throw og::InputError(file, "the vocabulary file lists no class names");
-  return names;
-}
-
 int runParse(const ParseOptions& options) {
   std::vector<std::string> vocabulary;
-  if (!options.vocabulary_file.empty()) vocabulary = readVocabulary(options.vocabulary_file);
+  if (!options.vocabulary_file.empty()) vocabulary = og::readClassNames(options.vocabulary_file);
   const og::QueryParser parser(vocabulary);
   const og::ParseResult result = parser.parse(options.utterance);
   if (!result.ok()) {
