@@ -1,7 +1,6 @@
 // octree-graph eval retrieval: Sr3D-style queries generated from ground truth, Acc@0.1 / 0.25.
 #include <fmt/format.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -20,18 +19,12 @@ namespace og::cli {
 namespace {
 
 struct EvalRetrievalArgs {
-  std::string graph, gt, scene, classes, encoder = "auto", data, config_file, generator_file, json,
+  std::string graph, gt, scene, classes, encoder = "auto", data = defaultDataDir(), config_file, generator_file, json,
       save_graph;
   std::optional<int> queries, per_relation;
   std::optional<std::uint64_t> seed;
   bool gt_graph = false, list = false;
 };
-
-fs::path dataFolder(const std::string& data) {
-  if (!data.empty()) return data;
-  if (const char* env = std::getenv("OG_DATA_DIR")) return env;
-  return OG_DEFAULT_DATA_DIR;
-}
 
 int runEvalRetrieval(const EvalRetrievalArgs& a) {
   if (a.graph.empty() == !a.gt_graph)
@@ -54,13 +47,13 @@ int runEvalRetrieval(const EvalRetrievalArgs& a) {
   GraphEncoder encoder;
   if (a.gt_graph) {
     const auto kind = parseTextEncoderKind(a.encoder);
-    encoder.encoder = makeTextEncoder(kind, dataFolder(a.data));
+    encoder.encoder = makeTextEncoder(kind, a.data);
     encoder.reason = "builds the ground-truth graph's features";
     graph = groundTruthGraph(scene, *encoder.encoder);
     if (!a.save_graph.empty()) saveOgx(graph, a.save_graph);
   } else {
     graph = loadOgx(a.graph);
-    encoder = textEncoderForGraph(graph, parseTextEncoderKind(a.encoder), dataFolder(a.data));
+    encoder = textEncoderForGraph(graph, parseTextEncoderKind(a.encoder), a.data);
   }
   const Retriever retriever(graph, *encoder.encoder, config);
   const RetrievalEvaluation ev = evaluateRetrieval(retriever, scene, queries);

@@ -25,7 +25,7 @@ namespace og::cli {
 namespace {
 
 struct PlanArgs {
-  std::string scene, from, to, to_query, config_file, agent, algo, ply, data;
+  std::string scene, from, to, to_query, config_file, agent, algo, ply, data = defaultDataDir();
   std::optional<std::uint32_t> to_node;
   std::optional<double> resolution, radius, snap;
   bool json = false, no_shorten = false;
@@ -74,7 +74,7 @@ PlannerConfig plannerConfig(const PlanArgs& a) {
 std::optional<std::uint32_t> goalNodeIndex(const PlanArgs& a, const OctreeGraph& graph) {
   if (!a.to_query.empty()) {
     const GraphEncoder encoder = textEncoderForGraph(
-        graph, TextEncoderKind::Auto, a.data.empty() ? fs::path(defaultDataDir()) : fs::path(a.data));
+        graph, TextEncoderKind::Auto, a.data);
     const Retriever retriever(graph, *encoder.encoder);
     const QueryOutcome outcome = retriever.query(a.to_query);
     if (!outcome) throw InputError(fmt::format("--to-query \"{}\" not understood: {}", a.to_query,

@@ -22,15 +22,13 @@ struct QueryOptions {
   std::string utterance;
   std::string plan_file;
   std::string encoder = "auto";
-  std::string data;
+  std::string data = defaultDataDir();
   std::string config_file;
   std::string llm_config;
   std::size_t top = 5;
   bool json = false;
   bool explain = false;
 };
-
-fs::path dataFolder(const std::string& data) { return data.empty() ? defaultDataDir() : data; }
 
 std::string box(const Box3f& b) {
   return fmt::format("({:.2f}, {:.2f}, {:.2f}) – ({:.2f}, {:.2f}, {:.2f})", b.min().x(), b.min().y(),
@@ -53,7 +51,7 @@ int runQuery(const QueryOptions& o) {
       o.config_file.empty() ? RetrievalConfig{}
                             : loadConfig<RetrievalConfig>(loadJsonFile(o.config_file), o.config_file);
   const GraphEncoder encoder =
-      textEncoderForGraph(graph, parseTextEncoderKind(o.encoder), dataFolder(o.data));
+      textEncoderForGraph(graph, parseTextEncoderKind(o.encoder), o.data);
   const Retriever retriever(graph, *encoder.encoder, config);
 
   Answer answer;
