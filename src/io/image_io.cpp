@@ -31,8 +31,6 @@ namespace {
 
 constexpr std::size_t kMaxPixels = std::size_t{1} << 28;
 
-std::vector<unsigned char> readFile(const fs::path& file) { return readFileBytes<unsigned char>(file); }
-
 void writeBytes(const fs::path& file, const unsigned char* data, std::size_t size) {
   writeFileAtomic(file, [&](std::ostream& out) {
     out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
@@ -369,7 +367,7 @@ bool jpegEncode(jpeg_compress_struct* cinfo, JpegError* err, bool* created, Jpeg
 // ---------------------------------------------------------------------------------------------
 
 ColorImage readColorImage(const fs::path& file) {
-  const std::vector<unsigned char> bytes = readFile(file);
+  const std::vector<unsigned char> bytes = readFileBytes<unsigned char>(file);
   if (isJpeg(bytes)) return decodeJpeg(bytes, file);
   if (!isPng(bytes)) throw InputError(file, "not a PNG or JPEG file");
   int w = 0, h = 0, bpp = 0;
@@ -380,7 +378,7 @@ ColorImage readColorImage(const fs::path& file) {
 }
 
 Image<std::uint16_t> readPng16(const fs::path& file) {
-  const std::vector<unsigned char> bytes = readFile(file);
+  const std::vector<unsigned char> bytes = readFileBytes<unsigned char>(file);
   if (!isPng(bytes)) throw InputError(file, "not a PNG file");
   int w = 0, h = 0, bpp = 0;
   const std::vector<unsigned char> pixels = decodePng(bytes, file, PngTarget::Gray16, w, h, bpp);
@@ -394,7 +392,7 @@ Image<std::uint16_t> readPng16(const fs::path& file) {
 }
 
 GrayImage readPng8(const fs::path& file) {
-  const std::vector<unsigned char> bytes = readFile(file);
+  const std::vector<unsigned char> bytes = readFileBytes<unsigned char>(file);
   if (!isPng(bytes)) throw InputError(file, "not a PNG file");
   int w = 0, h = 0, bpp = 0;
   const std::vector<unsigned char> pixels = decodePng(bytes, file, PngTarget::Gray8, w, h, bpp);
