@@ -49,7 +49,9 @@ bool isIntegerType(DType t) {
   }
 }
 
-std::vector<std::int64_t> readTextValues(const fs::path& file) {
+}  // namespace
+
+std::vector<std::int64_t> readIntegerLines(const fs::path& file) {
   const std::string text = readTextFile(file);
   std::vector<std::int64_t> values;
   std::size_t line = 0;
@@ -75,6 +77,8 @@ std::vector<std::int64_t> readTextValues(const fs::path& file) {
   }
   return values;
 }
+
+namespace {
 
 std::vector<std::uint32_t> toIds(const std::vector<std::int64_t>& values, const fs::path& file) {
   std::vector<std::uint32_t> ids(values.size());
@@ -117,7 +121,7 @@ SceneGroundTruth fromBenchmarkFile(const fs::path& file, const std::string& scen
   SceneGroundTruth gt;
   gt.scene = scene;
   gt.source = file.string();
-  const auto values = readTextValues(file);
+  const auto values = readIntegerLines(file);
   gt.instance = toIds(values, file);
   gt.semantic.resize(gt.instance.size());
   for (std::size_t i = 0; i < gt.instance.size(); ++i) gt.semantic[i] = gt.instance[i] / 1000u;
@@ -134,7 +138,7 @@ std::size_t SceneGroundTruth::vertexCount() const {
 
 std::vector<std::int64_t> readPerVertexValues(const fs::path& file) {
   const std::string ext = lowerExtension(file);
-  if (ext == ".txt") return readTextValues(file);
+  if (ext == ".txt") return readIntegerLines(file);
   if (ext != ".npy")
     throw InputError(file, "per-vertex values must be a .npy or .txt file");
   const NpyArray a = readNpy(file);

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "og/core/error.hpp"
+#include "og/eval/ground_truth_input.hpp"
 #include "og/io/atomic_output.hpp"
 
 namespace fs = std::filesystem;
@@ -41,31 +42,12 @@ std::vector<std::string_view> tokens(std::string_view line) {
 
 // A mask file: one integer per line; non-zero = member.
 VertexSet readMask(const fs::path& file, std::size_t expected, std::size_t& count) {
-  const std::string text = readText(file, "mask file");
+  if (!fs::exists(file)) throw InputError(file, "mask file not found");
+  const std::vector<std::int64_t> values = readIntegerLines(file);
+  count = values.size();
   std::vector<VertexId> ids;
-  std::size_t line = 0;
-  count = 0;
-  const char* p = text.data();
-  const char* end = p + text.size();
-  while (p < end) {
-    const char* eol = std::find(p, end, '\n');
-    ++line;
-    const char* a = p;
-    const char* b = eol;
-    while (a < b && (*a == ' ' || *a == '\t')) ++a;
-    while (b > a && (b[-1] == ' ' || b[-1] == '\t' || b[-1] == '\r')) --b;
-    if (a == b) {
-      if (eol != end) throw InputError(file, "line " + std::to_string(line) + " is empty");
-    } else {
-      long long value = 0;
-      auto [ptr, ec] = std::from_chars(a, b, value);
-      if (ec != std::errc() || ptr != b)
-        throw InputError(file, "line " + std::to_string(line) + ": not an integer");
-      if (value != 0) ids.push_back(static_cast<VertexId>(count));
-      ++count;
-    }
-    p = eol == end ? end : eol + 1;
-  }
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (values[i] != 0) ids.push_back(static_cast<VertexId>(i));
   if (expected != 0 && count != expected)
     throw InputError(file, "mask has " + std::to_string(count) + " lines but the scene has " +
                                std::to_string(expected) + " vertices");

@@ -15,6 +15,10 @@ namespace og {
 /// Throws InputError for a missing file, another shape, a non-integral value or another type.
 std::vector<std::int64_t> readPerVertexValues(const std::filesystem::path& file);
 
+/// One integer per line (the ScanNet benchmark's text format; surrounding blanks and a final
+/// empty line allowed). Throws InputError naming the file and line for an empty line or a
+/// non-integer.
+std::vector<std::int64_t> readIntegerLines(const std::filesystem::path& file);
 /// Vertex positions from .npy (float/double (N, ≥3): the first three columns, e.g. ScanNet
 /// *_vert_all.npy) or .ply. Throws InputError for a missing file, bad shape or non-finite value.
 std::vector<Eigen::Vector3f> readVertexPositions(const std::filesystem::path& file);
