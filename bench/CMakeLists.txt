@@ -2,6 +2,7 @@
 # bench/octomap_baseline.cpp compares against OctoMap and is built only when the octomap package
 # (Debian liboctomap-dev) was found; no other program links it.
 file(GLOB _bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+og_filter_torch_sources(_bench_srcs)
 foreach(src IN LISTS _bench_srcs)
   get_filename_component(name ${src} NAME_WE)
   if(name STREQUAL "octomap_baseline")

@@ -15,10 +15,21 @@ endif()
 
 set(OG_STAGE_TARGETS "")
 
+# Files named *_torch.cpp / *_torch_test.cpp use libtorch and build only with OG_WITH_TORCH;
+# *_notorch.cpp stand in for them (clear "built without libtorch" errors) otherwise.
+macro(og_filter_torch_sources var)
+  if(OG_WITH_TORCH)
+    list(FILTER ${var} EXCLUDE REGEX "_notorch(_test)?\\.cpp$")
+  else()
+    list(FILTER ${var} EXCLUDE REGEX "_torch(_test)?\\.cpp$")
+  endif()
+endmacro()
+
 # og_add_stage(name DEPS ...): static library og_<name> from src/<name>/*.cpp.
 function(og_add_stage name)
   cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${name}/*.cpp)
+  og_filter_torch_sources(_srcs)
   if(NOT _srcs)
     return()
   endif()
@@ -41,6 +52,7 @@ endfunction()
 # elsewhere does not stop it building. The "cli" suite runs the octree-graph program.
 function(og_add_stage_test name)
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${name}/*.cpp)
+  og_filter_torch_sources(_srcs)
   if(NOT _srcs)
     return()
   endif()

@@ -7,6 +7,6 @@ target_link_libraries(og_testing PUBLIC og_core GTest::gtest og_options)
 target_compile_definitions(og_testing PRIVATE OG_DATA_DIR="${OG_DATA_DIR}"
   OG_CLI_PATH="$<TARGET_FILE:octree-graph>")
 
-foreach(stage core io perception synth mapping eval octree graph query planning cli)
+foreach(stage core io perception synth mapping eval octree graph query planning server cli)
   og_add_stage_test(${stage})
 endforeach()
