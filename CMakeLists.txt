@@ -22,9 +22,15 @@ include(cmake/Stage.cmake)
 # One static library per stage (src/<stage>); `octree_graph` is all of them.
 og_add_stage(core   DEPS Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt nanoflann::nanoflann)
 og_add_stage(io     DEPS og_core PNG::PNG JPEG::JPEG ZLIB::ZLIB)
-og_add_stage(perception DEPS og_io ${OG_TORCH_DEPS})
+og_add_stage(perception DEPS og_io ${CMAKE_DL_LIBS})
+# libtorch lives in a plugin loaded on the first TorchScript model (src/perception/*_torch.cpp),
+# so no other program pays libtorch's start-up (about a second of operator registration).
 if(OG_WITH_TORCH)
-  target_compile_definitions(og_perception PUBLIC OG_WITH_TORCH=1)
+  file(GLOB _torch_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/perception/*_torch.cpp)
+  add_library(og_torch MODULE ${_torch_srcs})
+  target_link_libraries(og_torch PRIVATE og_perception ${TORCH_LIBRARIES} og_options)
+  target_compile_definitions(og_perception PRIVATE OG_TORCH_PLUGIN_PATH="$<TARGET_FILE:og_torch>")
+  install(TARGETS og_torch LIBRARY DESTINATION lib/octree-graph)
 endif()
 og_add_stage(synth  DEPS og_perception og_io)
 og_add_stage(mapping DEPS og_perception og_io)

@@ -2,7 +2,9 @@
 # bench/octomap_baseline.cpp compares against OctoMap and is built only when the octomap package
 # (Debian liboctomap-dev) was found; no other program links it.
 file(GLOB _bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-og_filter_torch_sources(_bench_srcs)
+if(NOT OG_WITH_TORCH)
+  list(FILTER _bench_srcs EXCLUDE REGEX "_torch\\.cpp$")  # libtorch benchmarks
+endif()
 foreach(src IN LISTS _bench_srcs)
   get_filename_component(name ${src} NAME_WE)
   if(name STREQUAL "octomap_baseline")
@@ -16,5 +18,9 @@ foreach(src IN LISTS _bench_srcs)
   target_compile_definitions(bench_${name} PRIVATE OG_DATA_DIR="${OG_DATA_DIR}")
   if(name STREQUAL "octomap_baseline")
     target_link_libraries(bench_${name} PRIVATE octomap octomath)
+  endif()
+  if(name MATCHES "_torch$")
+    target_link_libraries(bench_${name} PRIVATE ${TORCH_LIBRARIES})
+    add_dependencies(bench_${name} og_torch)
   endif()
 endforeach()

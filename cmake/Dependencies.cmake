@@ -30,8 +30,6 @@ if(OG_BUILD_BENCH)
   find_package(octomap CONFIG QUIET)
 endif()
 # libtorch (Debian libtorch-dev): TorchScript CLIP encoders and mask models, OG_WITH_TORCH only.
-set(OG_TORCH_DEPS "")
 if(OG_WITH_TORCH)
   find_package(Torch REQUIRED)
-  set(OG_TORCH_DEPS ${TORCH_LIBRARIES})
 endif()

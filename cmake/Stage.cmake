@@ -15,14 +15,10 @@ endif()
 
 set(OG_STAGE_TARGETS "")
 
-# Files named *_torch.cpp / *_torch_test.cpp use libtorch and build only with OG_WITH_TORCH;
-# *_notorch.cpp stand in for them (clear "built without libtorch" errors) otherwise.
+# Files named *_torch.cpp / *_torch_test.cpp use libtorch: they build into the libog_torch.so
+# plugin, test_torch and bench_*_torch (OG_WITH_TORCH only), never into the stage libraries.
 macro(og_filter_torch_sources var)
-  if(OG_WITH_TORCH)
-    list(FILTER ${var} EXCLUDE REGEX "_notorch(_test)?\\.cpp$")
-  else()
-    list(FILTER ${var} EXCLUDE REGEX "_torch(_test)?\\.cpp$")
-  endif()
+  list(FILTER ${var} EXCLUDE REGEX "_torch(_test)?\\.cpp$")
 endmacro()
 
 # og_add_stage(name DEPS ...): static library og_<name> from src/<name>/*.cpp.

@@ -1,4 +1,4 @@
-// The TorchScript CLIP towers and mask models (libtorch; built with OG_WITH_TORCH).
+// libog_torch.so: the TorchScript CLIP towers and mask models (libtorch, OG_WITH_TORCH).
 #include <fmt/format.h>
 #include <ATen/Parallel.h>
 #include <torch/script.h>
@@ -12,6 +12,7 @@
 #include "og/perception/clip_model.hpp"
 #include "og/perception/clip_tokenizer.hpp"
 #include "og/perception/segmenter.hpp"
+#include "torch_backend.hpp"
 
 namespace og {
 namespace {
@@ -80,161 +81,129 @@ void checkRows(const at::Tensor& rows, int64_t batch, int dim, const std::filesy
                                        input, shapeText(rows), batch, dim, dim));
 }
 
-}  // namespace
-
 // ---------------------------------------------------------------- image tower
 
-struct ClipImageEncoder::Impl {
-  ClipModelInfo info;
-  ClipRuntimeConfig config;
-  torch::jit::Module module;
-  std::mutex mutex;
-};
-
-ClipImageEncoder::ClipImageEncoder(const std::filesystem::path& model_dir,
-                                   const ClipRuntimeConfig& config)
-    : impl_(std::make_unique<Impl>()) {
-  config.validate();
-  impl_->info = loadClipModelInfo(model_dir);
-  impl_->config = config;
-  setThreads(config.threads);
-  impl_->module = loadModule(impl_->info.image_model);
-  const int s = impl_->info.image_size;
-  torch::InferenceMode guard;
-  const at::Tensor probe = torch::zeros({1, 3, s, s});
-  const std::string input = fmt::format("(1,3,{},{})", s, s);
-  checkRows(forwardRows(impl_->module, probe, impl_->info.image_model,
-                        "image_size " + std::to_string(s) + " from clip.json:"),
-            1, impl_->info.embed_dim, impl_->info.image_model, input);
-}
-
-ClipImageEncoder::~ClipImageEncoder() = default;
-ClipImageEncoder::ClipImageEncoder(ClipImageEncoder&&) noexcept = default;
-ClipImageEncoder& ClipImageEncoder::operator=(ClipImageEncoder&&) noexcept = default;
-
-const ClipModelInfo& ClipImageEncoder::info() const { return impl_->info; }
-std::size_t ClipImageEncoder::dim() const { return static_cast<std::size_t>(impl_->info.embed_dim); }
-
-FeatureMatrix ClipImageEncoder::encodeImages(std::span<const ColorImage> crops) const {
-  const ClipModelInfo& info = impl_->info;
-  const int s = info.image_size;
-  FeatureMatrix out(0, dim());
-  if (crops.empty()) return out;
-  std::lock_guard lock(impl_->mutex);
-  setThreads(impl_->config.threads);
-  torch::InferenceMode guard;
-  const auto batch = static_cast<std::size_t>(impl_->config.batch_size);
-  std::vector<float> scale(3), shift(3);
-  for (int c = 0; c < 3; ++c) {
-    scale[c] = 1.0f / (255.0f * info.std[c]);
-    shift[c] = -info.mean[c] / info.std[c];
+class TorchImageTower : public detail::ImageTower {
+ public:
+  TorchImageTower(const std::filesystem::path& model_dir, const ClipRuntimeConfig& config)
+      : info_(loadClipModelInfo(model_dir)), config_(config) {
+    setThreads(config.threads);
+    module_ = loadModule(info_.image_model);
+    const int s = info_.image_size;
+    torch::InferenceMode guard;
+    const at::Tensor probe = torch::zeros({1, 3, s, s});
+    checkRows(forwardRows(module_, probe, info_.image_model,
+                          "image_size " + std::to_string(s) + " from clip.json:"),
+              1, info_.embed_dim, info_.image_model, fmt::format("(1,3,{},{})", s, s));
   }
-  for (std::size_t first = 0; first < crops.size(); first += batch) {
-    const std::size_t n = std::min(batch, crops.size() - first);
-    at::Tensor input = torch::empty({static_cast<int64_t>(n), 3, s, s});
-    float* p = input.data_ptr<float>();
-    const std::size_t plane = static_cast<std::size_t>(s) * s;
-    for (std::size_t b = 0; b < n; ++b) {
-      const ColorImage& crop = crops[first + b];
-      if (crop.width() != s || crop.height() != s)
-        throw InputError(fmt::format("crop {} is {}×{}, the model takes {}×{}", first + b,
-                                     crop.width(), crop.height(), s, s));
-      float* r = p + b * 3 * plane;
-      float* g = r + plane;
-      float* bl = g + plane;
-      const Rgb8* px = crop.data();
-      for (std::size_t i = 0; i < plane; ++i) {
-        r[i] = px[i].r * scale[0] + shift[0];
-        g[i] = px[i].g * scale[1] + shift[1];
-        bl[i] = px[i].b * scale[2] + shift[2];
-      }
+
+  const ClipModelInfo& info() const override { return info_; }
+
+  FeatureMatrix encodeImages(std::span<const ColorImage> crops) const override {
+    const int s = info_.image_size;
+    FeatureMatrix out(0, static_cast<std::size_t>(info_.embed_dim));
+    if (crops.empty()) return out;
+    std::lock_guard lock(mutex_);
+    setThreads(config_.threads);
+    torch::InferenceMode guard;
+    const auto batch = static_cast<std::size_t>(config_.batch_size);
+    float scale[3], shift[3];
+    for (int c = 0; c < 3; ++c) {
+      scale[c] = 1.0f / (255.0f * info_.std[c]);
+      shift[c] = -info_.mean[c] / info_.std[c];
     }
-    const at::Tensor rows = forwardRows(impl_->module, input, info.image_model, "image");
-    checkRows(rows, static_cast<int64_t>(n), info.embed_dim, info.image_model,
-              fmt::format("({},3,{},{})", n, s, s));
-    const FeatureMatrix part = toFeatures(rows, info.normalize);
-    for (std::size_t r = 0; r < part.rows(); ++r) out.appendRow(part.row(r));
+    const std::size_t plane = static_cast<std::size_t>(s) * s;
+    for (std::size_t first = 0; first < crops.size(); first += batch) {
+      const std::size_t n = std::min(batch, crops.size() - first);
+      at::Tensor input = torch::empty({static_cast<int64_t>(n), 3, s, s});
+      float* p = input.data_ptr<float>();
+      for (std::size_t b = 0; b < n; ++b) {
+        const ColorImage& crop = crops[first + b];
+        if (crop.width() != s || crop.height() != s)
+          throw InputError(fmt::format("crop {} is {}×{}, the model takes {}×{}", first + b,
+                                       crop.width(), crop.height(), s, s));
+        float* r = p + b * 3 * plane;
+        float* g = r + plane;
+        float* bl = g + plane;
+        const Rgb8* px = crop.data();
+        for (std::size_t i = 0; i < plane; ++i) {
+          r[i] = px[i].r * scale[0] + shift[0];
+          g[i] = px[i].g * scale[1] + shift[1];
+          bl[i] = px[i].b * scale[2] + shift[2];
+        }
+      }
+      const at::Tensor rows = forwardRows(module_, input, info_.image_model, "image");
+      checkRows(rows, static_cast<int64_t>(n), info_.embed_dim, info_.image_model,
+                fmt::format("({},3,{},{})", n, s, s));
+      const FeatureMatrix part = toFeatures(rows, info_.normalize);
+      for (std::size_t r = 0; r < part.rows(); ++r) out.appendRow(part.row(r));
+    }
+    return out;
   }
-  return out;
-}
 
-FeatureMatrix ClipImageEncoder::encodeMasks(const ColorImage& image,
-                                            std::span<const MaskImage> masks) const {
-  std::vector<ColorImage> crops;
-  crops.reserve(masks.size());
-  for (const MaskImage& m : masks) crops.push_back(cropMask(image, m, impl_->info, impl_->config.crop));
-  return encodeImages(crops);
-}
+ private:
+  ClipModelInfo info_;
+  ClipRuntimeConfig config_;
+  mutable torch::jit::Module module_;
+  mutable std::mutex mutex_;
+};
 
 // ---------------------------------------------------------------- text tower
 
-struct TorchScriptTextEncoder::Impl {
-  ClipModelInfo info;
-  ClipRuntimeConfig config;
-  std::filesystem::path dir;
-  std::unique_ptr<ClipTokenizer> tokenizer;
-  torch::jit::Module module;
-  std::mutex mutex;
+class TorchTextTower : public detail::TextTower {
+ public:
+  TorchTextTower(const std::filesystem::path& model_dir, const ClipRuntimeConfig& config)
+      : info_(loadClipModelInfo(model_dir)), config_(config), tokenizer_(info_.vocabulary) {
+    setThreads(config.threads);
+    module_ = loadModule(info_.text_model);
+    torch::InferenceMode guard;
+    const auto tokens = tokenizer_.tokenize("a photo", info_.context_length);
+    const at::Tensor probe =
+        torch::tensor(std::vector<int64_t>(tokens.begin(), tokens.end()), torch::kInt64)
+            .reshape({1, info_.context_length});
+    checkRows(forwardRows(module_, probe, info_.text_model,
+                          "context_length " + std::to_string(info_.context_length) +
+                              " from clip.json:"),
+              1, info_.embed_dim, info_.text_model,
+              fmt::format("(1,{}) tokens", info_.context_length));
+  }
+
+  const ClipModelInfo& info() const override { return info_; }
+
+  FeatureMatrix encode(const std::vector<std::string>& texts) const override {
+    const int length = info_.context_length;
+    FeatureMatrix out(0, static_cast<std::size_t>(info_.embed_dim));
+    if (texts.empty()) return out;
+    std::lock_guard lock(mutex_);
+    setThreads(config_.threads);
+    torch::InferenceMode guard;
+    const auto batch = static_cast<std::size_t>(config_.batch_size);
+    for (std::size_t first = 0; first < texts.size(); first += batch) {
+      const std::size_t n = std::min(batch, texts.size() - first);
+      at::Tensor input = torch::empty({static_cast<int64_t>(n), length}, torch::kInt64);
+      int64_t* p = input.data_ptr<int64_t>();
+      for (std::size_t b = 0; b < n; ++b) {
+        const auto ids = tokenizer_.tokenize(texts[first + b], length);
+        std::copy(ids.begin(), ids.end(), p + b * static_cast<std::size_t>(length));
+      }
+      const at::Tensor rows = forwardRows(module_, input, info_.text_model, "tokens");
+      checkRows(rows, static_cast<int64_t>(n), info_.embed_dim, info_.text_model,
+                fmt::format("({},{}) tokens", n, length));
+      const FeatureMatrix part = toFeatures(rows, true);  // TextEncoder rows are unit length
+      for (std::size_t r = 0; r < part.rows(); ++r) out.appendRow(part.row(r));
+    }
+    return out;
+  }
+
+ private:
+  ClipModelInfo info_;
+  ClipRuntimeConfig config_;
+  ClipTokenizer tokenizer_;
+  mutable torch::jit::Module module_;
+  mutable std::mutex mutex_;
 };
 
-TorchScriptTextEncoder::TorchScriptTextEncoder(const std::filesystem::path& model_dir,
-                                               const ClipRuntimeConfig& config)
-    : impl_(std::make_unique<Impl>()) {
-  config.validate();
-  impl_->info = loadClipModelInfo(model_dir);
-  impl_->config = config;
-  std::error_code ec;
-  impl_->dir = std::filesystem::absolute(model_dir, ec).lexically_normal();
-  impl_->tokenizer = std::make_unique<ClipTokenizer>(impl_->info.vocabulary);
-  setThreads(config.threads);
-  impl_->module = loadModule(impl_->info.text_model);
-  torch::InferenceMode guard;
-  const auto tokens = impl_->tokenizer->tokenize("a photo", impl_->info.context_length);
-  const at::Tensor probe =
-      torch::tensor(std::vector<int64_t>(tokens.begin(), tokens.end()), torch::kInt64)
-          .reshape({1, impl_->info.context_length});
-  checkRows(forwardRows(impl_->module, probe, impl_->info.text_model,
-                        "context_length " + std::to_string(impl_->info.context_length) +
-                            " from clip.json:"),
-            1, impl_->info.embed_dim, impl_->info.text_model,
-            fmt::format("(1,{}) tokens", impl_->info.context_length));
-}
-
-TorchScriptTextEncoder::~TorchScriptTextEncoder() = default;
-
-std::string TorchScriptTextEncoder::name() const { return "torchscript:" + impl_->dir.string(); }
-std::size_t TorchScriptTextEncoder::dim() const {
-  return static_cast<std::size_t>(impl_->info.embed_dim);
-}
-
-FeatureMatrix TorchScriptTextEncoder::encode(const std::vector<std::string>& texts) const {
-  const int length = impl_->info.context_length;
-  FeatureMatrix out(0, dim());
-  if (texts.empty()) return out;
-  std::lock_guard lock(impl_->mutex);
-  setThreads(impl_->config.threads);
-  torch::InferenceMode guard;
-  const auto batch = static_cast<std::size_t>(impl_->config.batch_size);
-  for (std::size_t first = 0; first < texts.size(); first += batch) {
-    const std::size_t n = std::min(batch, texts.size() - first);
-    at::Tensor input = torch::empty({static_cast<int64_t>(n), length}, torch::kInt64);
-    int64_t* p = input.data_ptr<int64_t>();
-    for (std::size_t b = 0; b < n; ++b) {
-      const auto ids = impl_->tokenizer->tokenize(texts[first + b], length);
-      std::copy(ids.begin(), ids.end(), p + b * static_cast<std::size_t>(length));
-    }
-    const at::Tensor rows = forwardRows(impl_->module, input, impl_->info.text_model, "tokens");
-    checkRows(rows, static_cast<int64_t>(n), impl_->info.embed_dim, impl_->info.text_model,
-              fmt::format("({},{}) tokens", n, length));
-    const FeatureMatrix part = toFeatures(rows, true);  // TextEncoder rows are unit length
-    for (std::size_t r = 0; r < part.rows(); ++r) out.appendRow(part.row(r));
-  }
-  return out;
-}
-
 // ---------------------------------------------------------------- mask models
-
-namespace {
 
 class TorchScriptSegmenter : public Segmenter {
  public:
@@ -301,11 +270,18 @@ class TorchScriptSegmenter : public Segmenter {
 };
 
 }  // namespace
-
-std::unique_ptr<Segmenter> loadTorchScriptSegmenter(const std::filesystem::path& file, int threads) {
-  return std::make_unique<TorchScriptSegmenter>(file, threads);
-}
-
-bool torchAvailable() noexcept { return true; }
-
 }  // namespace og
+
+extern "C" __attribute__((visibility("default"))) void og_torch_backend(og::detail::TorchBackend* out) {
+  out->image = [](const std::filesystem::path& dir, const og::ClipRuntimeConfig& config)
+      -> std::unique_ptr<og::detail::ImageTower> {
+    return std::make_unique<og::TorchImageTower>(dir, config);
+  };
+  out->text = [](const std::filesystem::path& dir, const og::ClipRuntimeConfig& config)
+      -> std::unique_ptr<og::detail::TextTower> {
+    return std::make_unique<og::TorchTextTower>(dir, config);
+  };
+  out->segmenter = [](const std::filesystem::path& file, int threads) -> std::unique_ptr<og::Segmenter> {
+    return std::make_unique<og::TorchScriptSegmenter>(file, threads);
+  };
+}

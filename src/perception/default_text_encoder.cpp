@@ -1,6 +1,7 @@
 #include "og/perception/default_text_encoder.hpp"
 
 #include "og/core/error.hpp"
+#include "og/perception/clip_model.hpp"
 #include "og/perception/hash_text_encoder.hpp"
 #include "og/perception/table_text_encoder.hpp"
 #include "text_normalize.hpp"
@@ -43,10 +44,12 @@ std::unique_ptr<TextEncoder> makeTextEncoderNamed(const std::string& name,
     }
     return std::make_unique<HashTextEncoder>(config);
   }
+  if (name.rfind("torchscript:", 0) == 0)
+    return std::make_unique<TorchScriptTextEncoder>(name.substr(12));
   if (name == "table:scannet200_text_features_vitb")
     return makeTextEncoder(TextEncoderKind::ClipTable, data_dir);
   throw InputError("unknown text encoder '" + name +
-                   "' (this program has hash-<dim> and table:scannet200_text_features_vitb)");
+                   "' (this program has hash-<dim>, table:scannet200_text_features_vitb and torchscript:<model dir>)");
 }
 
 }  // namespace og

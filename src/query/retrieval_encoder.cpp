@@ -81,6 +81,12 @@ GraphEncoder textEncoderForGraph(const OctreeGraph& graph, TextEncoderKind reque
     return out;
   }
   const std::string recorded = recordedEncoderName(graph);
+  if (recorded.rfind("torchscript:", 0) == 0) {
+    out.encoder = makeTextEncoderNamed(recorded, data_dir);
+    out.reason = "recorded in the graph metadata";
+    checkDim(graph, *out.encoder, "recorded in the graph metadata as '" + recorded + "'");
+    return out;
+  }
   if (!recorded.empty()) {
     const auto kind = encoderKindFromName(recorded);
     if (!kind)

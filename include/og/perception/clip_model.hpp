@@ -1,6 +1,7 @@
 #pragma once
 // CLIP image and text encoders exported as TorchScript (tools/export_clip.py), and mask crops.
-// Built with OG_WITH_TORCH; without it, loading a model throws InputError saying so.
+// The models run in the libtorch plugin (libog_torch.so, built with OG_WITH_TORCH), loaded on
+// the first model; without it, loading a model throws InputError saying so.
 #include <array>
 #include <filesystem>
 #include <memory>
@@ -101,7 +102,7 @@ class TorchScriptTextEncoder : public TextEncoder {
   std::unique_ptr<Impl> impl_;
 };
 
-/// True when the library was built with libtorch (OG_WITH_TORCH).
+/// True when the libtorch plugin loads (a build with OG_WITH_TORCH).
 bool torchAvailable() noexcept;
 
 }  // namespace og

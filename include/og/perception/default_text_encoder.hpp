@@ -24,7 +24,8 @@ std::unique_ptr<TextEncoder> makeTextEncoder(TextEncoderKind kind,
                                              const std::filesystem::path& data_dir);
 
 /// The encoder whose name() is `name` (as recorded in perception/oracle.json or a graph's
-/// metadata): "hash-<dim>" or the CLIP table's "table:scannet200_text_features_vitb". Throws
+/// metadata): "hash-<dim>", the CLIP table's "table:scannet200_text_features_vitb" or
+/// "torchscript:<model dir>" (TorchScriptTextEncoder, clip_model.hpp). Throws
 /// InputError for other names or when the table's files are missing under data_dir.
 std::unique_ptr<TextEncoder> makeTextEncoderNamed(const std::string& name,
                                                   const std::filesystem::path& data_dir);

@@ -27,7 +27,7 @@ struct GraphEncoder {
 };
 
 /// The encoder for `graph`. `requested` other than Auto is built as asked. Auto: the encoder the
-/// metadata records; else, among the CLIP table (when data_dir has it) and the hash encoder,
+/// metadata records (a "torchscript:<model dir>" one loads that CLIP text tower); else, among the CLIP table (when data_dir has it) and the hash encoder,
 /// those of the graph's feature dimension, the one whose embeddings of the node labels agree
 /// best with the node features. Throws InputError when the chosen encoder's dimension differs
 /// from the graph's, when the recorded name is unknown, or when none fits.
