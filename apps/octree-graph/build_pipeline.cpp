@@ -27,6 +27,7 @@
 #include "og/perception/default_text_encoder.hpp"
 #include "og/perception/oracle.hpp"
 #include "og/perception/perception_directory.hpp"
+#include "og/perception/segmenter_perception.hpp"
 
 namespace fs = std::filesystem;
 
@@ -60,6 +61,7 @@ struct Settings {
   BuildSettings build;
   MappingConfig mapping;
   GraphConfig graph;
+  RgbdSegmenterConfig segmenter;  ///< the config's "segmenter" section (--perception builtin)
 };
 
 Settings loadSettings(const BuildRequest& r) {
@@ -69,13 +71,16 @@ Settings loadSettings(const BuildRequest& r) {
   if (!j.is_object()) throw InputError(where, "the build config must be a JSON object");
   nlohmann::json mapping = j.contains("mapping") ? j["mapping"] : nlohmann::json::object();
   nlohmann::json graph = j.contains("graph") ? j["graph"] : nlohmann::json::object();
+  nlohmann::json segmenter = j.contains("segmenter") ? j["segmenter"] : nlohmann::json::object();
   j.erase("mapping");
   j.erase("graph");
+  j.erase("segmenter");
   s.build = loadConfig<BuildSettings>(j, where);
   if (!r.preset.empty()) mapping["preset"] = r.preset;
   if (!mapping.is_object()) throw InputError(where, "'mapping' must be an object");
   s.mapping = mappingConfigFromJson(mapping, where + ": mapping");
   s.graph = loadConfig<GraphConfig>(graph, where + ": graph");
+  s.segmenter = loadConfig<RgbdSegmenterConfig>(segmenter, where + ": segmenter");
   if (r.stride) s.build.stride = *r.stride;
   if (!r.vocabulary.empty()) s.build.vocabulary = r.vocabulary;
   if (!r.encoder.empty()) s.build.encoder = r.encoder;
@@ -133,6 +138,32 @@ OracleConfig oracleConfig(const std::string& spec, const nlohmann::json& info,
   return OracleConfig{};
 }
 
+bool writtenByPerceive(const nlohmann::json& info) {
+  return info.contains("source") && info["source"].is_string() &&
+         info["source"].get<std::string>().rfind("segmenter:", 0) == 0;
+}
+
+/// A folder `perceive --clip` wrote records its CLIP model: the build must use the same one.
+void checkRecordedClip(const fs::path& perception_dir, const fs::path& clip) {
+  const fs::path file = perception_dir / "perception.json";
+  if (!fs::is_regular_file(file)) return;
+  const nlohmann::json info = loadJsonFile(file);
+  const bool featureless = info.contains("dim") && info["dim"] == 0;
+  if (featureless && writtenByPerceive(info))
+    throw InputError(file, "the perception has no features to label instances with (written by "
+                           "`perceive` without --clip): run perceive with --clip MODEL_DIR");
+  if (!info.contains("clip") || !info["clip"].is_string()) return;
+  const std::string recorded = info["clip"].get<std::string>();
+  if (clip.empty())
+    throw InputError(file, "the features come from CLIP model '" + recorded +
+                               "': give --clip MODEL_DIR so that its text tower encodes the "
+                               "vocabulary");
+  const ClipModelInfo given = loadClipModelInfo(clip);
+  if (given.name != recorded)
+    throw InputError(file, "the features come from CLIP model '" + recorded + "' but --clip " +
+                               clip.string() + " is '" + given.name + "'");
+}
+
 double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -184,6 +215,28 @@ BuildResult runBuild(const BuildRequest& r) {
   const Settings s = loadSettings(r);
   const VocabularyTable vocabulary_table = loadVocabulary(s.build.vocabulary);
   if (r.out.empty()) throw InputError("build needs --out");
+  const bool live_segmenter = isSegmenterSpec(r.perception);
+  if (live_segmenter && r.clip.empty())
+    throw InputError("--perception " + r.perception +
+                     " needs --clip MODEL_DIR: the masks need CLIP features to be merged and "
+                     "labelled (`octree-graph perceive` writes masks without features)");
+  if (!r.clip.empty() && !s.build.encoder.empty())
+    throw InputError("--clip encodes the vocabulary with the CLIP text tower: drop the encoder "
+                     "setting ('" + s.build.encoder + "')");
+  if (!live_segmenter && r.perception != "oracle") {  // before the slow steps
+    const fs::path dir = r.perception.empty() ? r.dataset / "perception" : fs::path(r.perception);
+    if (fs::is_directory(dir)) checkRecordedClip(dir, r.clip);
+  }
+  // CLIP towers load first: a missing or mismatched model fails before the slow steps.
+  ClipRuntimeConfig clip_runtime;
+  clip_runtime.threads = r.threads;
+  std::unique_ptr<TextEncoder> clip_text;
+  std::shared_ptr<const ClipImageEncoder> clip_image;
+  if (!r.clip.empty()) loadClipModelInfo(r.clip);  // names a missing folder or clip.json
+  if (!r.clip.empty()) clip_text = std::make_unique<TorchScriptTextEncoder>(r.clip, clip_runtime);
+  if (live_segmenter) clip_image = std::make_shared<const ClipImageEncoder>(r.clip, clip_runtime);
+  std::unique_ptr<Segmenter> segmenter =
+      live_segmenter ? makeSegmenter(r.perception, s.segmenter, r.threads) : nullptr;
   StageClock clock;
   Progress progress(Progress::Options{.quiet = r.quiet});
 
@@ -204,15 +257,18 @@ BuildResult runBuild(const BuildRequest& r) {
   const bool live_oracle = r.perception == "oracle";
   fs::path perception_dir = live_oracle || r.perception.empty() ? default_perception
                                                                  : fs::path(r.perception);
-  if (!live_oracle && !fs::is_directory(perception_dir))
+  if (live_segmenter) perception_dir.clear();
+  if (!live_oracle && !live_segmenter && !fs::is_directory(perception_dir))
     throw InputError(perception_dir, r.perception.empty()
                                          ? "no perception folder in the dataset: give --perception "
                                            "DIR (precomputed .npz) or --perception oracle"
                                          : "perception folder not found");
-  const nlohmann::json oracle_info = oracleInfo(perception_dir);
+  const nlohmann::json oracle_info = live_segmenter ? nlohmann::json() : oracleInfo(perception_dir);
   std::string encoder_name = s.build.encoder;
   std::unique_ptr<TextEncoder> encoder;
-  if (encoder_name.empty()) {
+  if (clip_text) {
+    encoder = std::move(clip_text);
+  } else if (encoder_name.empty()) {
     const std::string recorded = recordedEncoder(oracle_info);
     encoder = recorded.empty() ? makeTextEncoder(TextEncoderKind::Auto, r.data_dir)
                                : makeTextEncoderNamed(recorded, r.data_dir);
@@ -220,7 +276,9 @@ BuildResult runBuild(const BuildRequest& r) {
     encoder = makeTextEncoder(parseTextEncoderKind(encoder_name), r.data_dir);
   }
   std::unique_ptr<PerceptionSource> perception;
-  if (live_oracle) {
+  if (live_segmenter) {
+    perception = std::make_unique<SegmenterPerception>(std::move(segmenter), std::move(clip_image));
+  } else if (live_oracle) {
     perception = std::make_unique<OraclePerception>(OraclePerception::fromScan(
         r.dataset, *encoder,
         oracleConfig(r.oracle_config, oracle_info, default_perception / "oracle.json")));
@@ -241,12 +299,16 @@ BuildResult runBuild(const BuildRequest& r) {
                               &mapping_report);
   });
   clock.run("labels", [&] {
+    const fs::path where = live_segmenter ? fs::path(perception->name()) : perception_dir;
+    if (!map.instances.empty() && map.instances[0].feature.empty())
+      throw InputError(where, "the perception has no features to label instances with (masks "
+                              "written by `perceive` without --clip?): add CLIP features");
     if (!map.instances.empty() && map.instances[0].feature.size() != encoder->dim())
-      throw InputError(perception_dir, fmt::format("the perception's features have dimension {} "
-                                                   "but the text encoder {} gives {}: pick the "
-                                                   "encoder that made them (--encoder)",
-                                                   map.instances[0].feature.size(),
-                                                   encoder->name(), encoder->dim()));
+      throw InputError(where, fmt::format("the perception's features have dimension {} "
+                                          "but the text encoder {} gives {}: pick the "
+                                          "encoder that made them ({})",
+                                          map.instances[0].feature.size(), encoder->name(),
+                                          encoder->dim(), r.clip.empty() ? "--encoder" : "--clip"));
     labelInstances(map, Vocabulary::fromEncoder(vocabulary_table.names, *encoder),
                    s.mapping.labels);
   });
@@ -316,7 +378,9 @@ BuildResult runBuild(const BuildRequest& r) {
                    {"stride", s.build.stride},
                    {"vertices", scene.size()},
                    {"scene_cloud", dataset->hasSceneCloud() ? "given" : "fused from depth"}}},
-      {"perception", live_oracle ? "oracle (live, re-extracts features)" : perception->name()},
+      {"perception", live_oracle      ? "oracle (live, re-extracts features)"
+                     : live_segmenter ? perception->name() + " (live, re-extracts features)"
+                                      : perception->name()},
       {"text_encoder", {{"name", encoder->name()}, {"dim", encoder->dim()}}},
       {"vocabulary", {{"source", vocabulary_table.source}, {"classes", vocabulary_table.names.size()}}},
       {"stages", clock.json()},
@@ -330,7 +394,11 @@ BuildResult runBuild(const BuildRequest& r) {
                   {"graph_nodes", graph.nodes.size()},
                   {"graph_edges", graph.edges.size()}}},
       {"storage_bytes", {{"ogx", storage.total()}, {"octrees", storage.octrees}}},
-      {"config", {{"build", toJson(s.build)}, {"mapping", toJson(s.mapping)}, {"graph", toJson(s.graph)}}},
+      {"config", {{"build", toJson(s.build)},
+                  {"mapping", toJson(s.mapping)},
+                  {"graph", toJson(s.graph)},
+                  {"segmenter",
+                   r.perception == "builtin" ? toJson(s.segmenter) : nlohmann::json()}}},
       {"outputs", {"instances.npz", "vertex_labels.npy", "vertex_instances.npy", "instances.ply",
                    "pred/" + scene_name + ".txt", "scene.ogx", "report.json"}}};
   report["seconds_total"] = since(t_start);
@@ -353,7 +421,10 @@ BuildResult runBuild(const BuildRequest& r) {
       "wrote {}: instances.npz, vertex_labels.npy, vertex_instances.npy, instances.ply, pred/, "
       "scene.ogx, report.json\n",
       scene_name, dataset->frameCount(), s.build.stride, scene.size(),
-      live_oracle ? "oracle (live)" : perception_dir.string(), mapping_report.lift.segments,
+      live_oracle      ? std::string("oracle (live)")
+      : live_segmenter ? perception->name() + " (live)"
+                       : perception_dir.string(),
+      mapping_report.lift.segments,
       map.instances.size(), merges, mapping_report.heavy_merges.size(), vocabulary_table.source,
       vocabulary_table.names.size(), encoder->name(), graph.nodes.size(), graph.edges.size(),
       storage.total(), stages, r.out.string());

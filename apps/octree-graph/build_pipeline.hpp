@@ -12,8 +12,13 @@ namespace og::cli {
 struct BuildRequest {
   std::filesystem::path dataset;
   /// A perception folder of .npz files, "oracle" (live oracle on a synthetic scan; it can
-  /// re-extract features for IFA) or empty (DATASET/perception when it exists).
+  /// re-extract features for IFA), "builtin" or "torchscript:FILE" (a live segmenter; needs
+  /// `clip`, which also re-extracts IFA features) or empty (DATASET/perception when it exists).
   std::string perception;
+  /// CLIP model folder (clip.json): its text tower encodes the vocabulary, its image tower
+  /// gives live segmenter masks their features. Empty = none.
+  std::filesystem::path clip;
+  int threads = 0;  ///< CLIP / TorchScript threads (0 = all cores)
   /// Oracle error model: empty (the perception folder's oracle.json when present, else the
   /// defaults), "perfect" (no errors) or a JSON file.
   std::string oracle_config;

@@ -20,8 +20,16 @@ Registrar reg{
            ->required();
        app.add_option("--perception", r->perception,
                       "Per-frame masks and features: a folder of .npz files "
-                      "(docs/perception-format.md), or 'oracle' for simulated perception from a "
-                      "synthetic scan's ground truth. Default: DATASET/perception");
+                      "(docs/perception-format.md), 'oracle' for simulated perception from a "
+                      "synthetic scan's ground truth, or a live segmenter run on every frame: "
+                      "'builtin' (RGB-D segmenter, docs/segmenter.md) or 'torchscript:FILE' (a "
+                      "mask model), both with --clip. Default: DATASET/perception");
+       app.add_option("--clip", r->clip,
+                      "CLIP model folder (clip.json, tools/export_clip.py): its text tower "
+                      "encodes the vocabulary (instead of --encoder) and, with a live segmenter, "
+                      "its image tower gives the masks and IFA views their features");
+       app.add_option("--threads", r->threads, "CLIP / TorchScript threads (0 = all cores)")
+           ->capture_default_str();
        app.add_option("--oracle-config", r->oracle_config,
                       "With --perception oracle: 'perfect' (no errors) or a JSON error model; "
                       "default: the one in DATASET/perception/oracle.json, else the defaults");
@@ -29,7 +37,8 @@ Registrar reg{
                       "Mapping preset: scannet (official ScanNet behaviour) or replica");
        app.add_option("--config", r->config_file,
                       "JSON build config: stride, width, height, vocabulary, encoder, and "
-                      "'mapping' and 'graph' sections (docs/cli.md#build)");
+                      "'mapping', 'graph' and 'segmenter' (builtin segmenter) sections "
+                      "(docs/cli.md#build)");
        app.add_option("--stride", *stride, "Use every n-th frame (default 5, the official value)");
        app.add_option("--vocabulary", r->vocabulary,
                       "Label vocabulary: scannet200 (default), scannet20, nyu40, replica, a "

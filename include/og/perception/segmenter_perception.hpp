@@ -1,0 +1,86 @@
+#pragma once
+// Live perception from a class-agnostic segmenter and an optional CLIP image encoder, and
+// writing it as perception .npz files (`octree-graph perceive`).
+#include <cstddef>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "og/perception/clip_model.hpp"
+#include "og/perception/perception_format.hpp"
+#include "og/perception/perception_source.hpp"
+#include "og/perception/rgbd_segmenter.hpp"
+#include "og/perception/segmenter.hpp"
+
+namespace og {
+
+class Dataset;
+class Progress;
+
+/// A mask source named on the command line: "builtin" (RgbdSegmenter with `builtin`) or
+/// "torchscript:FILE" (loadTorchScriptSegmenter with `threads`). InputError for another
+/// spec, a missing file, or a TorchScript model when built without libtorch.
+std::unique_ptr<Segmenter> makeSegmenter(const std::string& spec,
+                                         const RgbdSegmenterConfig& builtin = {},
+                                         int threads = 0);
+
+/// True when `spec` names a segmenter (what makeSegmenter accepts), without loading it.
+bool isSegmenterSpec(const std::string& spec);
+
+/// Masks and scores from a Segmenter; visual features of the masks from a CLIP image encoder
+/// when one is given (else features are empty and extract() cannot re-extract).
+class SegmenterPerception final : public PerceptionSource {
+ public:
+  explicit SegmenterPerception(std::unique_ptr<Segmenter> segmenter,
+                               std::shared_ptr<const ClipImageEncoder> encoder = nullptr);
+  /// "segmenter:<segmenter name>" plus "+clip:<model name>" with an encoder.
+  std::string name() const override;
+  /// Masks (highest score first is not implied: the segmenter's order), scores, and features
+  /// (M × D rows, or an empty 0 × 0 matrix without an encoder).
+  FrameDetections detect(const Frame& frame) override;
+  bool canExtract() const override { return encoder_ != nullptr; }
+  /// The encoder's feature of the mask (IFA views); nullopt without an encoder or for an
+  /// empty mask.
+  std::optional<RegionFeatures> extract(const Frame& frame, const MaskImage& mask) override;
+
+  Segmenter& segmenter() noexcept { return *segmenter_; }
+  const ClipImageEncoder* encoder() const noexcept { return encoder_.get(); }
+
+ private:
+  std::unique_ptr<Segmenter> segmenter_;
+  std::shared_ptr<const ClipImageEncoder> encoder_;
+};
+
+/// How writeSegmenterPerception runs.
+struct PerceiveOptions {
+  /// Segmenters run on this many frames at once, each worker with its own segmenter from the
+  /// factory (1 for models that use threads themselves). Encoding is sequential.
+  int workers = 1;
+  PerceptionWriteOptions write{.packed_masks = true, .float16 = true, .compress = true};
+  /// When set, also writes <overlays>/<frame id>.png: the masks over the colour image.
+  std::filesystem::path overlays;
+  /// Recorded in perception.json (e.g. the segmenter config).
+  nlohmann::json metadata = nlohmann::json::object();
+};
+
+/// What writeSegmenterPerception wrote.
+struct PerceiveSummary {
+  std::size_t frames = 0, masks = 0;
+  std::size_t min_masks = 0, max_masks = 0;
+  std::size_t dim = 0;  ///< feature dimension (0 without an encoder)
+  std::string source;   ///< the SegmenterPerception name
+  double seconds_segment = 0, seconds_encode = 0, seconds_write = 0;
+};
+
+/// Segments (and encodes) every frame of `dataset` and writes <out>/<frame id>.npz (frame index
+/// when the id is empty) plus <out>/perception.json, the folder appearing whole on success (an
+/// existing one is replaced; nothing is left on error).
+PerceiveSummary writeSegmenterPerception(
+    const Dataset& dataset, const std::function<std::unique_ptr<Segmenter>()>& make_segmenter,
+    std::shared_ptr<const ClipImageEncoder> encoder, const std::filesystem::path& out,
+    const PerceiveOptions& options = {}, Progress* progress = nullptr);
+
+}  // namespace og

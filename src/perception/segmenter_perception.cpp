@@ -1,0 +1,182 @@
+#include "og/perception/segmenter_perception.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <thread>
+#include <vector>
+
+#include "og/core/config.hpp"
+#include "og/core/error.hpp"
+#include "og/core/progress.hpp"
+#include "og/io/atomic_output.hpp"
+#include "og/io/dataset.hpp"
+#include "og/io/image_io.hpp"
+
+namespace fs = std::filesystem;
+
+namespace og {
+namespace {
+
+constexpr const char* kTorchPrefix = "torchscript:";
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string fileStem(const Frame& frame) {
+  return frame.id.empty() ? std::to_string(frame.index) : frame.id;
+}
+
+}  // namespace
+
+bool isSegmenterSpec(const std::string& spec) {
+  return spec == "builtin" || spec.rfind(kTorchPrefix, 0) == 0;
+}
+
+std::unique_ptr<Segmenter> makeSegmenter(const std::string& spec,
+                                         const RgbdSegmenterConfig& builtin, int threads) {
+  if (spec == "builtin") return std::make_unique<RgbdSegmenter>(builtin);
+  if (spec.rfind(kTorchPrefix, 0) == 0) {
+    const fs::path file = spec.substr(std::string(kTorchPrefix).size());
+    if (file.empty()) throw InputError("segmenter '" + spec + "': give torchscript:FILE");
+    if (!fs::is_regular_file(file)) throw InputError(file, "TorchScript mask model not found");
+    return loadTorchScriptSegmenter(file, threads);
+  }
+  throw InputError("unknown segmenter '" + spec + "' (use builtin or torchscript:FILE)");
+}
+
+SegmenterPerception::SegmenterPerception(std::unique_ptr<Segmenter> segmenter,
+                                         std::shared_ptr<const ClipImageEncoder> encoder)
+    : segmenter_(std::move(segmenter)), encoder_(std::move(encoder)) {
+  if (!segmenter_) throw InputError("SegmenterPerception needs a segmenter");
+}
+
+std::string SegmenterPerception::name() const {
+  std::string n = "segmenter:" + segmenter_->name();
+  if (encoder_) n += "+clip:" + encoder_->info().name;
+  return n;
+}
+
+FrameDetections SegmenterPerception::detect(const Frame& frame) {
+  SegmentedMasks s = segmenter_->segment(frame);
+  if (s.scores.size() != s.masks.size())
+    throw InputError(segmenter_->name(), fmt::format("segmenter gave {} scores for {} masks",
+                                                     s.scores.size(), s.masks.size()));
+  FrameDetections d;
+  d.masks = std::move(s.masks);
+  d.scores = std::move(s.scores);
+  if (encoder_) {
+    d.features = d.masks.empty() ? FeatureMatrix(0, encoder_->dim())
+                                 : encoder_->encodeMasks(frame.color, d.masks);
+  }
+  return d;
+}
+
+std::optional<RegionFeatures> SegmenterPerception::extract(const Frame& frame,
+                                                           const MaskImage& mask) {
+  if (!encoder_) return std::nullopt;
+  if (std::none_of(mask.pixels().begin(), mask.pixels().end(), [](std::uint8_t p) { return p; }))
+    return std::nullopt;
+  const FeatureMatrix f = encoder_->encodeMasks(frame.color, std::span<const MaskImage>(&mask, 1));
+  RegionFeatures r;
+  r.visual.assign(f.row(0).begin(), f.row(0).end());
+  return r;
+}
+
+PerceiveSummary writeSegmenterPerception(
+    const Dataset& dataset, const std::function<std::unique_ptr<Segmenter>()>& make_segmenter,
+    std::shared_ptr<const ClipImageEncoder> encoder, const fs::path& out,
+    const PerceiveOptions& options, Progress* progress) {
+  const std::size_t n = dataset.frameCount();
+  if (n == 0) throw InputError(dataset.path(), "the dataset has no frames");
+  const std::size_t workers =
+      static_cast<std::size_t>(std::clamp<int>(options.workers, 1, 256));
+  std::vector<std::unique_ptr<SegmenterPerception>> sources;
+  for (std::size_t w = 0; w < std::min(workers, n); ++w)
+    sources.push_back(std::make_unique<SegmenterPerception>(make_segmenter(), encoder));
+
+  PerceiveSummary summary;
+  summary.source = sources[0]->name();
+  summary.dim = encoder ? encoder->dim() : 0;
+  summary.min_masks = SIZE_MAX;
+  AtomicDirectory dir(out);
+  if (!options.overlays.empty()) fs::create_directories(options.overlays);
+  nlohmann::json frames = nlohmann::json::array();
+  if (progress) progress->begin("perceive", n);
+
+  // Batches of `workers` frames: load and segment in parallel, encode and write in order.
+  for (std::size_t first = 0; first < n; first += sources.size()) {
+    const std::size_t count = std::min(sources.size(), n - first);
+    std::vector<Frame> batch(count);
+    std::vector<SegmentedMasks> segs(count);
+    std::vector<std::exception_ptr> errors(count);
+    auto t = std::chrono::steady_clock::now();
+    auto work = [&](std::size_t k) {
+      try {
+        batch[k] = dataset.frame(first + k);
+        segs[k] = sources[k]->segmenter().segment(batch[k]);
+      } catch (...) {
+        errors[k] = std::current_exception();
+      }
+    };
+    if (count == 1) {
+      work(0);
+    } else {
+      std::vector<std::thread> threads;
+      for (std::size_t k = 0; k < count; ++k) threads.emplace_back(work, k);
+      for (auto& th : threads) th.join();
+    }
+    for (const auto& e : errors)
+      if (e) std::rethrow_exception(e);
+    summary.seconds_segment += since(t);
+
+    for (std::size_t k = 0; k < count; ++k) {
+      const Frame& frame = batch[k];
+      SegmentedMasks& s = segs[k];
+      if (s.scores.size() != s.masks.size())
+        throw InputError(sources[k]->segmenter().name(),
+                         fmt::format("segmenter gave {} scores for {} masks", s.scores.size(),
+                                     s.masks.size()));
+      FrameDetections d;
+      d.masks = std::move(s.masks);
+      d.scores = std::move(s.scores);
+      t = std::chrono::steady_clock::now();
+      if (encoder)
+        d.features = d.masks.empty() ? FeatureMatrix(0, encoder->dim())
+                                     : encoder->encodeMasks(frame.color, d.masks);
+      summary.seconds_encode += since(t);
+      t = std::chrono::steady_clock::now();
+      const std::string stem = fileStem(frame);
+      writePerceptionFrame(dir.path() / (stem + ".npz"), d, options.write);
+      if (!options.overlays.empty() && !frame.color.empty())
+        writePng(options.overlays / (stem + ".png"), overlayMasks(frame.color, d.masks, 0.45));
+      summary.seconds_write += since(t);
+      ++summary.frames;
+      summary.masks += d.size();
+      summary.min_masks = std::min(summary.min_masks, d.size());
+      summary.max_masks = std::max(summary.max_masks, d.size());
+      frames.push_back({{"id", stem}, {"masks", d.size()}});
+      if (progress) progress->advance();
+    }
+  }
+  if (progress) progress->finish();
+
+  nlohmann::json info{{"source", summary.source},
+                      {"format_version", 1},
+                      {"segmenter", sources[0]->segmenter().name()},
+                      {"clip", encoder ? nlohmann::json(encoder->info().name) : nlohmann::json()},
+                      {"dim", summary.dim},
+                      {"frames", summary.frames},
+                      {"detections", summary.masks},
+                      {"metadata", options.metadata},
+                      {"per_frame", frames}};
+  writeFileAtomic(dir.path() / "perception.json",
+                  [&](std::ostream& o) { o << info.dump(2) << "\n"; });
+  dir.commit();
+  return summary;
+}
+
+}  // namespace og
