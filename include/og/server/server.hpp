@@ -1,0 +1,71 @@
+#pragma once
+// The HTTP server of `octree-graph serve`: the SceneService's JSON API and the viewer's static
+// files (docs/server.md). cpp-httplib stays inside server.cpp.
+#include <cstddef>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "og/core/config.hpp"
+#include "og/server/scene_service.hpp"
+
+namespace og {
+
+/// Server settings. Loopback by default: nothing outside the machine can connect.
+struct ServerConfig {
+  std::string host = "127.0.0.1";
+  int port = 8080;                       ///< 0: a free port chosen by the system
+  std::filesystem::path static_dir;      ///< the viewer (index.html, viewer.js); empty: none
+  std::size_t max_body_bytes = 64 * 1024;  ///< larger request bodies answer 413
+  int threads = 8;                       ///< worker threads (concurrent connections served)
+
+  template <class V>
+  void fields(V& v) {
+    v("host", host);
+    v("port", port);
+    v("max_body_bytes", max_body_bytes);
+    v("threads", threads);
+  }
+  void validate() const;
+};
+
+/// Serves one SceneService (which must outlive the server). Request handling is concurrent.
+class Server {
+ public:
+  /// Throws ConfigError for an invalid config.
+  Server(const SceneService& service, ServerConfig config);
+  ~Server();
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  /// Binds the socket and returns the port (the chosen one for port 0). Throws InputError when
+  /// the address cannot be bound (in use, not local).
+  int bind();
+  /// Serves until stop() (binds first when bind() was not called). Blocks.
+  void run();
+  /// bind() and run() on a background thread; returns once the server accepts connections.
+  void start();
+  /// Stops serving (from any thread) and joins the background thread of start().
+  void stop();
+
+  int port() const noexcept;
+  /// "http://HOST:PORT/".
+  std::string url() const;
+  const ServerConfig& config() const noexcept;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Content-Type of a static file by extension (text/html; charset=utf-8, text/javascript, ...;
+/// application/octet-stream for unknown ones).
+std::string contentTypeFor(const std::filesystem::path& file);
+
+/// The file under `root` (canonical) that a URL path names, or nullopt when the path leaves the
+/// folder ("..", ".", empty or backslash segments, NUL, a symlink out) or names no regular file.
+/// "/" names index.html.
+std::optional<std::filesystem::path> staticFile(const std::filesystem::path& root, const std::string& url_path);
+
+}  // namespace og

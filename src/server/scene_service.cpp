@@ -1,0 +1,453 @@
+#include "og/server/scene_service.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <bit>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+#include <set>
+
+#include "og/core/error.hpp"
+#include "og/graph/export.hpp"
+#include "og/graph/ogx.hpp"
+#include "og/io/ply.hpp"
+#include "og/planning/planner.hpp"
+#include "og/query/graph_encoder.hpp"
+#include "og/query/llm_planner.hpp"
+
+namespace og {
+
+using nlohmann::json;
+
+namespace {
+
+static_assert(std::endian::native == std::endian::little, "the cloud layout is little-endian");
+
+/// Points per leaf edge are chosen so that a leaf-sampled cloud stays near this size.
+constexpr double kLeafCloudTarget = 1'000'000;
+
+/// A float as the shortest decimal that reads back to it.
+double num(float v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  double d = 0;
+  std::from_chars(buf, r.ptr, d);
+  return d;
+}
+json vec3(const Eigen::Vector3f& v) { return json::array({num(v.x()), num(v.y()), num(v.z())}); }
+json boxJson(const Box3f& b) { return {{"min", vec3(b.min())}, {"max", vec3(b.max())}}; }
+json vec3d(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+[[noreturn]] void bad(const std::string& message) { throw RequestError(400, message); }
+
+void requireObject(const json& request) {
+  if (!request.is_object()) bad("the request body must be a JSON object");
+}
+void checkKeys(const json& request, const std::set<std::string>& allowed) {
+  for (const auto& [key, value] : request.items())
+    if (!allowed.count(key)) bad(fmt::format("unknown field \"{}\"", key));
+}
+
+std::size_t utf8Length(const std::string& s) {
+  return static_cast<std::size_t>(
+      std::count_if(s.begin(), s.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; }));
+}
+
+std::string textField(const json& request, const char* field) {
+  const json& v = request.at(field);
+  if (!v.is_string()) bad(fmt::format("{} must be a string", field));
+  const std::string text = v.get<std::string>();
+  const std::size_t n = utf8Length(text);
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos)
+    bad(fmt::format("{} must not be empty", field));
+  if (n > kMaxQueryChars) bad(fmt::format("{} must be at most {} characters (got {})", field, kMaxQueryChars, n));
+  return text;
+}
+
+/// An integer field in [lo, hi].
+std::int64_t intField(const json& request, const char* field, std::int64_t lo, std::int64_t hi) {
+  const json& v = request.at(field);
+  const std::string range = fmt::format("{} must be an integer in {}..{}", field, lo, hi);
+  if (!v.is_number_integer()) bad(range);
+  if (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi)) bad(range);
+  const std::int64_t x = v.get<std::int64_t>();
+  if (x < lo || x > hi) bad(range);
+  return x;
+}
+
+std::string notUnderstood(const std::string& reason) {
+  const std::string prefix = "not understood";
+  return reason.rfind(prefix, 0) == 0 ? reason : prefix + ": " + reason;
+}
+
+}  // namespace
+
+struct SceneService::Impl {
+  OctreeGraph graph;
+  SceneOptions options;
+  std::unique_ptr<TextEncoder> encoder;
+  std::string encoder_name, encoder_reason;
+  std::unique_ptr<Retriever> retriever;
+  std::unique_ptr<LlmPlanner> llm;
+  std::string query_off, plan_off;
+  std::unique_ptr<GridPlanner> planner;
+  mutable std::mutex planner_mutex;
+  json graph_json;
+  std::string graph_body;
+  SceneCloud cloud;
+  Box3f plan_bounds;
+
+  void setUpQuery() {
+    if (!options.enable_query) {
+      query_off = "queries are off";
+      return;
+    }
+    if (graph.nodes.empty() || graph.visualDim() == 0) {
+      query_off = "the graph has no node features";
+      return;
+    }
+    try {
+      GraphEncoder chosen = textEncoderForGraph(graph, options.encoder, options.data_dir);
+      encoder = std::move(chosen.encoder);
+      encoder_reason = chosen.reason;
+      encoder_name = encoder->name();
+      retriever = std::make_unique<Retriever>(graph, *encoder, options.retrieval);
+      if (options.llm) llm = std::make_unique<LlmPlanner>(*options.llm, retriever->vocabulary());
+    } catch (const std::exception& e) {
+      retriever.reset();
+      encoder.reset();
+      query_off = e.what();
+    }
+  }
+
+  void setUpPlanner() {
+    if (!options.enable_plan) {
+      plan_off = "planning is off";
+      return;
+    }
+    if (graph.nodes.empty()) {
+      plan_off = "the graph has no nodes";
+      return;
+    }
+    try {
+      planner = std::make_unique<GridPlanner>(GridPlanner::fromGraph(graph, options.planner));
+    } catch (const std::exception& e) {
+      plan_off = e.what();
+    }
+  }
+
+  void setUpCloud() {
+    if (!options.cloud.empty()) {
+      const PlyMesh mesh = readPly(options.cloud);
+      if (mesh.cloud.empty()) throw InputError(options.cloud, "the cloud has no vertices");
+      if (!mesh.cloud.isConsistent()) throw InputError(options.cloud, "the cloud has non-finite vertices");
+      const auto instances = mesh.vertex_labels.find("instance");
+      const std::size_t n = mesh.cloud.size();
+      cloud.positions = mesh.cloud.positions;
+      cloud.colours.assign(n, Rgb8{128, 128, 128});
+      cloud.node_ids.assign(n, -1);
+      for (std::size_t v = 0; v < n; ++v) {
+        if (mesh.cloud.hasColors()) cloud.colours[v] = mesh.cloud.colors[v];
+        if (instances == mesh.vertex_labels.end()) continue;
+        const std::int64_t id = instances->second[v];
+        if (id <= 0 || id > std::numeric_limits<std::uint32_t>::max()) continue;
+        if (const auto index = graph.findNode(static_cast<std::uint32_t>(id))) {
+          cloud.node_ids[v] = static_cast<std::int32_t>(id);
+          cloud.colours[v] = nodeColour(*index);
+        }
+      }
+      return;
+    }
+    // Without a cloud: an m×m×m lattice of points inside every occupied leaf.
+    std::size_t leaves = 0;
+    for (const auto& node : graph.nodes) leaves += node.octree.leafCount();
+    if (leaves == 0) return;
+    const int m = std::clamp(static_cast<int>(std::cbrt(kLeafCloudTarget / double(leaves))), 1, 4);
+    for (std::size_t k = 0; k < graph.nodes.size(); ++k) {
+      const GraphNode& node = graph.nodes[k];
+      const Rgb8 colour = nodeColour(k);
+      for (std::size_t l = 0; l < node.octree.leafCount(); ++l) {
+        const Box3f box = node.octree.leafBox(l);
+        const Eigen::Vector3f step = box.sizes() / float(m);
+        for (int z = 0; z < m; ++z)
+          for (int y = 0; y < m; ++y)
+            for (int x = 0; x < m; ++x) {
+              cloud.positions.push_back(box.min() + step.cwiseProduct(Eigen::Vector3f(x + 0.5f, y + 0.5f, z + 0.5f)));
+              cloud.colours.push_back(colour);
+              cloud.node_ids.push_back(static_cast<std::int32_t>(node.id));
+            }
+      }
+    }
+  }
+
+  void setUpGraphJson() {
+    json nodes = json::array();
+    for (const GraphNode& n : graph.nodes)
+      nodes.push_back({{"id", n.id},
+                       {"label", n.label},
+                       {"caption", n.caption},
+                       {"score", num(n.confidence)},
+                       {"centre", vec3(n.centre)},
+                       {"bbox", boxJson(n.bbox)},
+                       {"leaves", n.octree.leafCount()},
+                       {"points", n.vertex_count}});
+    json edges = json::array();
+    for (const GraphEdge& e : graph.edges)
+      edges.push_back({{"a", graph.nodes[e.i].id},
+                       {"b", graph.nodes[e.j].id},
+                       {"distance", num(e.distance)},
+                       {"relations", e.relation.words()}});
+    std::string encoder_field = encoder_name;
+    if (encoder_field.empty()) encoder_field = recordedEncoderName(graph);
+    graph_json = {{"scene", options.name},
+                  {"encoder", encoder_field},
+                  {"bounds", boxJson(graph.nodes.empty() ? Box3f(Eigen::Vector3f::Zero(), Eigen::Vector3f::Zero())
+                                                         : graph.bounds())},
+                  {"nodes", std::move(nodes)},
+                  {"edges", std::move(edges)},
+                  {"capabilities", {{"query", retriever != nullptr}, {"plan", planner != nullptr}}}};
+    graph_body = graph_json.dump();
+  }
+
+  Eigen::Vector3d point(const json& request, const char* field) const {
+    const json& v = request.at(field);
+    const std::string shape = fmt::format("{} must be [x, y, z] in metres", field);
+    if (!v.is_array() || v.size() != 3) bad(shape);
+    Eigen::Vector3d p;
+    for (int k = 0; k < 3; ++k) {
+      if (!v[k].is_number()) bad(shape);
+      p[k] = v[k].get<double>();
+      if (!std::isfinite(p[k])) bad(shape);
+    }
+    const Eigen::Vector3f lo = plan_bounds.min(), hi = plan_bounds.max();
+    if (!plan_bounds.cast<double>().contains(p))
+      bad(fmt::format("{} ({:.3f}, {:.3f}, {:.3f}) is outside the map: ({:.2f}, {:.2f}, {:.2f}) – ({:.2f}, {:.2f}, "
+                      "{:.2f}) including a {} m margin",
+                      field, p.x(), p.y(), p.z(), lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z(), kPlanBoundsMargin));
+    return p;
+  }
+
+  /// Parser, then the LLM planner; the answer of an understood utterance (422 otherwise).
+  Answer answer(const std::string& text, std::string* source) const {
+    const PlannedQuery planned = planQuery(text, retriever->parser(), llm.get());
+    if (!planned.ok()) throw RequestError(422, notUnderstood(planned.reason()));
+    if (source) *source = std::string(planSourceName(planned.source));
+    try {
+      Answer a = retriever->execute(*planned.plan);
+      if (planned.source == PlanSource::Llm)
+        a.notes.push_back("plan from the LLM planner (the parser: " + planned.parser_reason + ")");
+      return a;
+    } catch (const InputError& e) {
+      throw RequestError(422, e.what());
+    }
+  }
+};
+
+SceneService::SceneService(OctreeGraph graph, SceneOptions options) : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  s.graph = std::move(graph);
+  s.options = std::move(options);
+  if (!s.graph.nodes.empty()) {
+    const Box3f b = s.graph.bounds();
+    const Eigen::Vector3f margin = Eigen::Vector3f::Constant(float(kPlanBoundsMargin));
+    s.plan_bounds = Box3f(b.min() - margin, b.max() + margin);
+  }
+  s.setUpCloud();
+  s.setUpQuery();
+  s.setUpPlanner();
+  s.setUpGraphJson();
+}
+
+SceneService SceneService::load(const std::filesystem::path& ogx, SceneOptions options) {
+  if (options.name.empty()) options.name = ogx.stem().string();
+  return SceneService(loadOgx(ogx), std::move(options));
+}
+
+SceneService::SceneService(SceneService&&) noexcept = default;
+SceneService& SceneService::operator=(SceneService&&) noexcept = default;
+SceneService::~SceneService() = default;
+
+const OctreeGraph& SceneService::graph() const noexcept { return impl_->graph; }
+bool SceneService::canQuery() const noexcept { return impl_->retriever != nullptr; }
+bool SceneService::canPlan() const noexcept { return impl_->planner != nullptr; }
+const std::string& SceneService::queryUnavailable() const noexcept { return impl_->query_off; }
+const std::string& SceneService::planUnavailable() const noexcept { return impl_->plan_off; }
+const json& SceneService::graphJson() const noexcept { return impl_->graph_json; }
+const std::string& SceneService::graphBody() const noexcept { return impl_->graph_body; }
+const SceneCloud& SceneService::cloud() const noexcept { return impl_->cloud; }
+
+std::vector<float> SceneService::leafBoxes(std::uint32_t index) const {
+  const Octree& octree = impl_->graph.nodes.at(index).octree;
+  std::vector<float> boxes;
+  boxes.reserve(octree.leafCount() * 6);
+  for (std::size_t l = 0; l < octree.leafCount(); ++l) {
+    const Box3f b = octree.leafBox(l);
+    boxes.insert(boxes.end(), {b.min().x(), b.min().y(), b.min().z(), b.max().x(), b.max().y(), b.max().z()});
+  }
+  return boxes;
+}
+
+std::optional<json> SceneService::leavesJson(std::uint32_t id) const {
+  const auto index = impl_->graph.findNode(id);
+  if (!index) return std::nullopt;
+  json boxes = json::array();
+  for (float v : leafBoxes(*index)) boxes.push_back(num(v));
+  return json{{"id", id}, {"boxes", std::move(boxes)}};
+}
+
+SceneCloud SceneService::cloudSample(std::size_t max_points) const {
+  const SceneCloud& full = impl_->cloud;
+  if (full.size() <= max_points) return full;
+  SceneCloud out;
+  out.positions.reserve(max_points);
+  out.colours.reserve(max_points);
+  out.node_ids.reserve(max_points);
+  for (std::size_t k = 0; k < max_points; ++k) {
+    const std::size_t i = static_cast<std::size_t>((std::uint64_t(k) * full.size()) / max_points);
+    out.positions.push_back(full.positions[i]);
+    out.colours.push_back(full.colours[i]);
+    out.node_ids.push_back(full.node_ids[i]);
+  }
+  return out;
+}
+
+std::string SceneService::cloudBytes(std::size_t max_points) const { return encodeCloud(cloudSample(max_points)); }
+
+std::string encodeCloud(const SceneCloud& cloud) {
+  const std::size_t n = cloud.size();
+  std::string out(4 + n * (12 + 3 + 4), '\0');
+  const auto count = static_cast<std::uint32_t>(n);
+  char* p = out.data();
+  std::memcpy(p, &count, 4);
+  p += 4;
+  for (const auto& v : cloud.positions) {
+    std::memcpy(p, v.data(), 12);
+    p += 12;
+  }
+  for (const Rgb8& c : cloud.colours) {
+    *p++ = static_cast<char>(c.r);
+    *p++ = static_cast<char>(c.g);
+    *p++ = static_cast<char>(c.b);
+  }
+  if (n) std::memcpy(p, cloud.node_ids.data(), n * 4);
+  return out;
+}
+
+SceneCloud decodeCloud(const std::string& bytes) {
+  if (bytes.size() < 4) throw InputError("cloud: shorter than its 4-byte count");
+  std::uint32_t count = 0;
+  std::memcpy(&count, bytes.data(), 4);
+  if (bytes.size() != 4 + std::size_t(count) * 19)
+    throw InputError(fmt::format("cloud: {} bytes do not hold {} points", bytes.size(), count));
+  SceneCloud c;
+  c.positions.resize(count);
+  c.colours.resize(count);
+  c.node_ids.resize(count);
+  const char* p = bytes.data() + 4;
+  for (auto& v : c.positions) {
+    std::memcpy(v.data(), p, 12);
+    p += 12;
+  }
+  for (Rgb8& col : c.colours) {
+    col = {static_cast<std::uint8_t>(p[0]), static_cast<std::uint8_t>(p[1]), static_cast<std::uint8_t>(p[2])};
+    p += 3;
+  }
+  if (count) std::memcpy(c.node_ids.data(), p, std::size_t(count) * 4);
+  return c;
+}
+
+std::size_t parseMaxPoints(const std::string& text) {
+  const std::string range = fmt::format("max_points must be an integer in 1..{}", kMaxCloudPoints);
+  if (text.empty() || text.size() > 10 || text.find_first_not_of("0123456789") != std::string::npos) bad(range);
+  std::size_t n = 0;
+  std::from_chars(text.data(), text.data() + text.size(), n);
+  if (n < 1 || n > kMaxCloudPoints) bad(range);
+  return n;
+}
+
+json SceneService::query(const json& request) const {
+  const Impl& s = *impl_;
+  requireObject(request);
+  checkKeys(request, {"text", "top_k"});
+  if (!request.contains("text")) bad("text is required");
+  const std::string text = textField(request, "text");
+  const int top_k = request.contains("top_k") ? static_cast<int>(intField(request, "top_k", 1, kMaxTopK)) : 5;
+  if (!s.retriever) throw RequestError(503, "queries are unavailable: " + s.query_off);
+  std::string source;
+  const Answer a = s.answer(text, &source);
+  json j = toJson(a, static_cast<std::size_t>(top_k));
+  return {{"text", text},
+          {"plan", std::move(j["plan"])},
+          {"answers", std::move(j["answers"])},
+          {"best", a.empty() ? json(nullptr) : json(a.best().id)},
+          {"features", a.features},
+          {"steps", a.steps},
+          {"notes", a.notes},
+          {"source", source}};
+}
+
+json SceneService::plan(const json& request) const {
+  const Impl& s = *impl_;
+  requireObject(request);
+  checkKeys(request, {"from", "to", "to_query", "to_node", "algorithm"});
+  if (!request.contains("from")) bad("from is required");
+  const int goals = int(request.contains("to")) + int(request.contains("to_query")) + int(request.contains("to_node"));
+  if (goals != 1) bad("give exactly one goal: to, to_query or to_node");
+  std::string algorithm = s.options.planner.algorithm;
+  if (request.contains("algorithm")) {
+    const json& v = request["algorithm"];
+    if (!v.is_string() || (v != "astar" && v != "jps")) bad("algorithm must be \"astar\" or \"jps\"");
+    algorithm = v.get<std::string>();
+  }
+  if (!s.planner) throw RequestError(503, "planning is unavailable: " + s.plan_off);
+  const Eigen::Vector3d from = s.point(request, "from");
+  std::optional<Eigen::Vector3d> to;
+  std::optional<std::uint32_t> node;
+  json out;
+  out["algorithm"] = algorithm;
+  out["goal_node"] = nullptr;
+  if (request.contains("to")) {
+    to = s.point(request, "to");
+  } else if (request.contains("to_node")) {
+    const auto id = static_cast<std::uint32_t>(intField(request, "to_node", 0, std::numeric_limits<std::uint32_t>::max()));
+    node = s.graph.findNode(id);
+    if (!node) throw RequestError(404, fmt::format("no node with id {}", id));
+  } else {
+    const std::string text = textField(request, "to_query");
+    if (!s.retriever) throw RequestError(503, "queries are unavailable: " + s.query_off);
+    const Answer a = s.answer(text, nullptr);
+    if (a.empty()) {
+      out.update({{"found", false}, {"path", json::array()}, {"length_m", 0.0}, {"time_ms", 0.0},
+                  {"message", fmt::format("no object answers \"{}\"", text)}});
+      return out;
+    }
+    node = a.best().index;
+  }
+  const SearchAlgorithm search = algorithm == "jps" ? SearchAlgorithm::Jps : SearchAlgorithm::AStar;
+  PlanResult r;
+  {
+    const std::lock_guard lock(s.planner_mutex);
+    r = node ? planToNode(*s.planner, s.graph, from, *node, search) : s.planner->plan(from, *to, search);
+  }
+  if (node) out["goal_node"] = s.graph.nodes[*node].id;
+  json path = json::array();
+  for (const auto& w : r.waypoints) path.push_back(vec3d(w));
+  std::string message = r.reason;
+  if (r.success) {
+    message = fmt::format("{:.2f} m, {} waypoints", r.length, r.waypoints.size());
+    if (r.start_snapped) message += "; start snapped to free space";
+    if (r.goal_snapped) message += "; goal snapped to free space";
+  }
+  out.update({{"found", r.success},
+              {"path", std::move(path)},
+              {"length_m", r.success ? r.length : 0.0},
+              {"time_ms", r.seconds * 1000.0},
+              {"algorithm", r.algorithm.empty() ? algorithm : r.algorithm},
+              {"message", message}});
+  return out;
+}
+
+}  // namespace og
