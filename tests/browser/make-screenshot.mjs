@@ -2,7 +2,7 @@
 // from a floor point to the object it finds, node labels on. Not part of the test run:
 //   scripts/build-web
 //   OG_CLI=build/test/apps/octree-graph/octree-graph node tests/browser/make-screenshot.mjs \
-//     [--out docs/img/viewer.png] [--preset medium] [--seed 1] [--query "the sofa"]
+//     [--out docs/img/viewer.png] [--preset medium] [--seed 1] [--query "the couch"]
 import { copyFileSync, mkdirSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { parseArgs } from 'node:util';
