@@ -10,8 +10,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
-#include <regex>
 
 #include "../query/retrieval_scenes.hpp"
 #include "og/graph/ogx.hpp"
@@ -118,14 +118,24 @@ class ServeCli : public ::testing::Test {
   testing::TempDir dir_;
 };
 
+/// The port in serve's "serving http://127.0.0.1:PORT/" line; -1 when the line is not that.
+int servingPort(const std::string& line) {
+  const std::string prefix = "serving http://127.0.0.1:";
+  if (line.rfind(prefix, 0) != 0 || line.size() < prefix.size() + 2 || line.back() != '/') return -1;
+  const std::string digits = line.substr(prefix.size(), line.size() - prefix.size() - 1);
+  if (digits.empty() || digits.size() > 5 ||
+      !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    return -1;
+  return std::stoi(digits);
+}
+
 TEST_F(ServeCli, ServesUntilSigterm) {
   ASSERT_TRUE(fs::exists(cliPath())) << cliPath();
   ServeProcess serve({ogx(), "--port", "0", "--static", web()}, dir_ / "err.txt");
   const std::string line = serve.readLine();
-  std::smatch m;
-  ASSERT_TRUE(std::regex_match(line, m, std::regex(R"(serving http://127\.0\.0\.1:(\d+)/)")))
-      << line << "\n" << testing::readFileBytes(dir_ / "err.txt");
-  httplib::Client client("127.0.0.1", std::stoi(m[1]));
+  const int port = servingPort(line);
+  ASSERT_GT(port, 0) << line << "\n" << testing::readFileBytes(dir_ / "err.txt");
+  httplib::Client client("127.0.0.1", port);
   client.set_read_timeout(120, 0);
   auto graph = client.Get("/api/graph");
   ASSERT_TRUE(graph);
@@ -156,9 +166,9 @@ TEST_F(ServeCli, SigintAndACloud) {
   ServeProcess serve({ogx(), "--port", "0", "--cloud", (dir_ / "instances.ply").string(), "--static", web(), "-q"},
                      dir_ / "err.txt");
   const std::string line = serve.readLine();
-  std::smatch m;
-  ASSERT_TRUE(std::regex_match(line, m, std::regex(R"(serving http://127\.0\.0\.1:(\d+)/)"))) << line;
-  httplib::Client client("127.0.0.1", std::stoi(m[1]));
+  const int port = servingPort(line);
+  ASSERT_GT(port, 0) << line;
+  httplib::Client client("127.0.0.1", port);
   auto cloud = client.Get("/api/cloud");
   ASSERT_TRUE(cloud);
   const SceneCloud c = decodeCloud(cloud->body);
@@ -185,12 +195,12 @@ TEST_F(ServeCli, BadInputExits2) {
 
   // A port in use.
   ServeProcess first({ogx(), "--port", "0", "--static", web(), "-q"}, dir_ / "err.txt");
-  std::smatch m;
   const std::string line = first.readLine();
-  ASSERT_TRUE(std::regex_match(line, m, std::regex(R"(serving http://127\.0\.0\.1:(\d+)/)"))) << line;
-  r = runCli({"serve", ogx(), "--port", m[1].str()});
+  const int port = servingPort(line);
+  ASSERT_GT(port, 0) << line;
+  r = runCli({"serve", ogx(), "--port", std::to_string(port)});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_THAT(r.err, HasSubstr("cannot listen on 127.0.0.1:" + m[1].str()));
+  EXPECT_THAT(r.err, HasSubstr("cannot listen on 127.0.0.1:" + std::to_string(port)));
   EXPECT_EQ(first.stop(SIGTERM), 0);
 
   const auto help = runCli({"serve", "--help"});
