@@ -9,6 +9,7 @@
 #include <cstring>
 #include <mutex>
 #include <set>
+#include <unordered_map>
 
 #include "og/core/error.hpp"
 #include "og/graph/export.hpp"
@@ -149,14 +150,16 @@ struct SceneService::Impl {
       cloud.positions = mesh.cloud.positions;
       cloud.colours.assign(n, Rgb8{128, 128, 128});
       cloud.node_ids.assign(n, -1);
+      std::unordered_map<std::uint32_t, std::size_t> index_of;  // node id → node index
+      for (std::size_t k = 0; k < graph.nodes.size(); ++k) index_of.emplace(graph.nodes[k].id, k);
       for (std::size_t v = 0; v < n; ++v) {
         if (mesh.cloud.hasColors()) cloud.colours[v] = mesh.cloud.colors[v];
         if (instances == mesh.vertex_labels.end()) continue;
         const std::int64_t id = instances->second[v];
         if (id <= 0 || id > std::numeric_limits<std::uint32_t>::max()) continue;
-        if (const auto index = graph.findNode(static_cast<std::uint32_t>(id))) {
+        if (const auto it = index_of.find(static_cast<std::uint32_t>(id)); it != index_of.end()) {
           cloud.node_ids[v] = static_cast<std::int32_t>(id);
-          cloud.colours[v] = nodeColour(*index);
+          cloud.colours[v] = nodeColour(it->second);
         }
       }
       return;

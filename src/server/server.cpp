@@ -173,12 +173,10 @@ struct Server::Impl {
       throw RequestError(404, fmt::format("no API endpoint {}", req.path));
     }));
     http.Get("/.*", [this](const httplib::Request& req, httplib::Response& res) { serveStatic(req, res); });
-    for (const char* any : {".*"}) {
-      http.Post(any, wrongMethod);
-      http.Put(any, wrongMethod);
-      http.Patch(any, wrongMethod);
-      http.Delete(any, wrongMethod);
-    }
+    http.Post(".*", wrongMethod);
+    http.Put(".*", wrongMethod);
+    http.Patch(".*", wrongMethod);
+    http.Delete(".*", wrongMethod);
     // Errors httplib answers itself (413 body too large, 400 bad request line) get a JSON body.
     http.set_error_handler(httplib::Server::HandlerWithResponse([](const httplib::Request&, httplib::Response& res) {
       if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
