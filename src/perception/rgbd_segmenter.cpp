@@ -317,8 +317,7 @@ void mergeSmallRegions(Components& comp, const std::vector<Edge>& edges, std::si
       links_b = std::move(jt->second);
       adj.erase(jt);
     }
-    const std::uint32_t root = comp.unite(r, best, 0.0f);
-    comp.internal[root] = std::max(comp.internal[r], comp.internal[best]);
+    const std::uint32_t root = comp.unite(r, best, 0.0f);  // internal: max of both
     std::map<std::uint32_t, Link> merged;
     for (auto* src : {&links_r, &links_b})
       for (const auto& [n, link] : *src) {
@@ -391,9 +390,7 @@ void mergeSimilarRegions(Components& comp, const std::vector<Edge>& edges, const
       if (touched[ab.first] || touched[ab.second]) continue;
       touched[ab.first] = touched[ab.second] = 1;
       const Vec3 sum = lab_sum[ab.first] + lab_sum[ab.second];
-      const float internal = std::max(comp.internal[ab.first], comp.internal[ab.second]);
       const std::uint32_t root = comp.unite(ab.first, ab.second, 0.0f);
-      comp.internal[root] = internal;
       lab_sum[root] = sum;
       touched[root] = 1;
     }

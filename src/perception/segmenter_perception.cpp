@@ -26,6 +26,23 @@ double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+/// The segmenter's masks as detections without features (scores checked against masks).
+FrameDetections toDetections(SegmentedMasks&& s, const std::string& segmenter) {
+  if (s.scores.size() != s.masks.size())
+    throw InputError(segmenter, fmt::format("segmenter gave {} scores for {} masks",
+                                            s.scores.size(), s.masks.size()));
+  FrameDetections d;
+  d.masks = std::move(s.masks);
+  d.scores = std::move(s.scores);
+  return d;
+}
+
+/// CLIP features of the detections' masks (0 rows for no masks).
+FeatureMatrix maskFeatures(const ClipImageEncoder& encoder, const Frame& frame,
+                           const FrameDetections& d) {
+  return d.masks.empty() ? FeatureMatrix(0, encoder.dim()) : encoder.encodeMasks(frame.color, d.masks);
+}
+
 std::string fileStem(const Frame& frame) {
   return frame.id.empty() ? std::to_string(frame.index) : frame.id;
 }
@@ -61,17 +78,8 @@ std::string SegmenterPerception::name() const {
 }
 
 FrameDetections SegmenterPerception::detect(const Frame& frame) {
-  SegmentedMasks s = segmenter_->segment(frame);
-  if (s.scores.size() != s.masks.size())
-    throw InputError(segmenter_->name(), fmt::format("segmenter gave {} scores for {} masks",
-                                                     s.scores.size(), s.masks.size()));
-  FrameDetections d;
-  d.masks = std::move(s.masks);
-  d.scores = std::move(s.scores);
-  if (encoder_) {
-    d.features = d.masks.empty() ? FeatureMatrix(0, encoder_->dim())
-                                 : encoder_->encodeMasks(frame.color, d.masks);
-  }
+  FrameDetections d = toDetections(segmenter_->segment(frame), segmenter_->name());
+  if (encoder_) d.features = maskFeatures(*encoder_, frame, d);
   return d;
 }
 
@@ -135,18 +143,9 @@ PerceiveSummary writeSegmenterPerception(
 
     for (std::size_t k = 0; k < count; ++k) {
       const Frame& frame = batch[k];
-      SegmentedMasks& s = segs[k];
-      if (s.scores.size() != s.masks.size())
-        throw InputError(sources[k]->segmenter().name(),
-                         fmt::format("segmenter gave {} scores for {} masks", s.scores.size(),
-                                     s.masks.size()));
-      FrameDetections d;
-      d.masks = std::move(s.masks);
-      d.scores = std::move(s.scores);
+      FrameDetections d = toDetections(std::move(segs[k]), sources[k]->segmenter().name());
       t = std::chrono::steady_clock::now();
-      if (encoder)
-        d.features = d.masks.empty() ? FeatureMatrix(0, encoder->dim())
-                                     : encoder->encodeMasks(frame.color, d.masks);
+      if (encoder) d.features = maskFeatures(*encoder, frame, d);
       summary.seconds_encode += since(t);
       t = std::chrono::steady_clock::now();
       const std::string stem = fileStem(frame);
