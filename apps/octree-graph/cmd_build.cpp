@@ -8,7 +8,7 @@
 namespace og::cli {
 namespace {
 
-Registrar reg{
+Registrar build_command{
     {"build", "Build 3D instances and the Octree-Graph from a scan and its 2D perception", 10,
      [](CLI::App& app, const GlobalOptions& global) {
        auto r = std::make_shared<BuildRequest>();

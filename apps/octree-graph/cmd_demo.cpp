@@ -140,7 +140,7 @@ int runDemo(const DemoOptions& o) {
   return 0;
 }
 
-Registrar reg{{"demo", "Run the whole pipeline on a synthetic scan it generates and print the results", 1,
+Registrar demo_command{{"demo", "Run the whole pipeline on a synthetic scan it generates and print the results", 1,
                [](CLI::App& app, const GlobalOptions&) {
                  auto o = std::make_shared<DemoOptions>();
                  app.description(

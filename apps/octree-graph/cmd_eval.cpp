@@ -322,7 +322,7 @@ Action setupEval(CLI::App& app, const GlobalOptions& global) {
   return [chosen] { return *chosen ? (*chosen)() : 0; };
 }
 
-Registrar reg{{"eval", "Score predictions with the papers' evaluation protocols", 70, setupEval}};
+Registrar eval_command{{"eval", "Score predictions with the papers' evaluation protocols", 70, setupEval}};
 
 }  // namespace
 }  // namespace og::cli

@@ -61,7 +61,7 @@ int runExport(const ExportOptions& o, const GlobalOptions& global) {
   return 0;
 }
 
-Registrar reg{
+Registrar export_command{
     {"export", "Write an .ogx Octree-Graph as GLB / PLY leaf boxes or JSON", 61,
      [](CLI::App& app, const GlobalOptions& global) {
        auto o = std::make_shared<ExportOptions>();

@@ -34,7 +34,7 @@ int runExportHtml(const ExportHtmlOptions& o, const GlobalOptions& global) {
   return 0;
 }
 
-Registrar reg{{"export-html", "Write the viewer and a graph as one self-contained HTML file", 81,
+Registrar export_html_command{{"export-html", "Write the viewer and a graph as one self-contained HTML file", 81,
                [](CLI::App& app, const GlobalOptions& global) {
                  auto o = std::make_shared<ExportHtmlOptions>();
                  app.add_option("file", o->file, "The .ogx Octree-Graph")->required();

@@ -21,7 +21,7 @@ struct InfoArgs {
   double voxel = 0.02;
 };
 
-nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+nlohmann::json vectorJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 int runInfo(const InfoArgs& args, const GlobalOptions& global) {
   DatasetOptions options;
@@ -76,8 +76,8 @@ int runInfo(const InfoArgs& args, const GlobalOptions& global) {
     j["trajectory"] = {
         {"finite_poses", finite}, {"non_finite_poses", n - finite}, {"length", length}};
     if (finite) {
-      j["trajectory"]["min"] = vec(box.min());
-      j["trajectory"]["max"] = vec(box.max());
+      j["trajectory"]["min"] = vectorJson(box.min());
+      j["trajectory"]["max"] = vectorJson(box.max());
     }
     nlohmann::json sc;
     sc["source"] = given ? "given" : (cloud ? "fused" : "none");
@@ -87,8 +87,8 @@ int runInfo(const InfoArgs& args, const GlobalOptions& global) {
       sc["points"] = cloud->size();
       if (!cloud->empty()) {
         const Box3f b = cloud->bounds();
-        sc["min"] = vec(b.min().cast<double>());
-        sc["max"] = vec(b.max().cast<double>());
+        sc["min"] = vectorJson(b.min().cast<double>());
+        sc["max"] = vectorJson(b.max().cast<double>());
       }
     }
     j["scene_cloud"] = sc;
@@ -166,7 +166,7 @@ std::function<int()> setupInfo(CLI::App& app, const GlobalOptions& global) {
   return [args, &global] { return runInfo(*args, global); };
 }
 
-Registrar reg{{"info", "Describe a dataset folder (format, frames, camera, trajectory, cloud)", 10,
+Registrar info_command{{"info", "Describe a dataset folder (format, frames, camera, trajectory, cloud)", 10,
                setupInfo}};
 
 }  // namespace

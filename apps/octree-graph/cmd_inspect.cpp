@@ -61,7 +61,7 @@ int runInspect(const InspectOptions& o) {
   return 0;
 }
 
-Registrar reg{{"inspect", "Show the nodes, edges and storage of an .ogx Octree-Graph", 60,
+Registrar inspect_command{{"inspect", "Show the nodes, edges and storage of an .ogx Octree-Graph", 60,
                [](CLI::App& app, const GlobalOptions&) {
                  auto o = std::make_shared<InspectOptions>();
                  app.add_option("file", o->file, "The .ogx file")->required();

@@ -59,7 +59,7 @@ std::function<int()> setupParse(CLI::App& app, const og::cli::GlobalOptions&) {
   return [options] { return runParse(*options); };
 }
 
-const og::cli::Registrar reg{{"parse", "Parse an utterance into a query plan (no scene needed)",
+const og::cli::Registrar parse_command{{"parse", "Parse an utterance into a query plan (no scene needed)",
                               60, setupParse}};
 
 }  // namespace

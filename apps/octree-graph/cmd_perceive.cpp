@@ -97,7 +97,7 @@ int runPerceive(const PerceiveRequest& r, const GlobalOptions& global) {
   return 0;
 }
 
-const Registrar reg{
+const Registrar perceive_command{
     {"perceive", "Segment every frame of a scan (built-in RGB-D segmenter or a TorchScript model), "
                  "optionally with CLIP features, into perception .npz files",
      39, [](CLI::App& app, const GlobalOptions& global) {

@@ -89,7 +89,7 @@ std::optional<std::uint32_t> goalNodeIndex(const PlanArgs& a, const OctreeGraph&
   return index;
 }
 
-nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+nlohmann::json pointJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 int runPlan(const PlanArgs& a) {
   const PlannerConfig cfg = plannerConfig(a);
@@ -114,12 +114,12 @@ int runPlan(const PlanArgs& a) {
     j["grid_cost"] = r.grid_cost;
     j["seconds"] = r.seconds;
     j["nodes_expanded"] = r.nodes_expanded;
-    j["start"] = vec(r.start);
-    j["goal"] = vec(r.goal);
+    j["start"] = pointJson(r.start);
+    j["goal"] = pointJson(r.goal);
     j["start_snapped"] = r.start_snapped;
     j["goal_snapped"] = r.goal_snapped;
     j["waypoints"] = nlohmann::json::array();
-    for (const auto& w : r.waypoints) j["waypoints"].push_back(vec(w));
+    for (const auto& w : r.waypoints) j["waypoints"].push_back(pointJson(w));
     if (node) j["goal_node"] = {{"index", *node}, {"id", graph.nodes[*node].id}, {"label", graph.nodes[*node].label}};
     j["grid"] = {{"resolution", grid.resolution},
                  {"size", {grid.size.x(), grid.size.y(), grid.size.z()}},
@@ -178,7 +178,7 @@ std::function<int()> setupPlan(CLI::App& app, const GlobalOptions&) {
   return [a] { return runPlan(*a); };
 }
 
-Registrar reg{{"plan", "Plan a collision-free path on an Octree-Graph (A* or Jump Point Search)", 64, setupPlan}};
+Registrar plan_command{{"plan", "Plan a collision-free path on an Octree-Graph (A* or Jump Point Search)", 64, setupPlan}};
 
 }  // namespace
 }  // namespace og::cli

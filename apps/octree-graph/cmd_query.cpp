@@ -105,7 +105,7 @@ int runQuery(const QueryOptions& o) {
   return 0;
 }
 
-Registrar reg{{"query", "Find the objects of an .ogx graph that a text query describes", 62,
+Registrar query_command{{"query", "Find the objects of an .ogx graph that a text query describes", 62,
                [](CLI::App& app, const GlobalOptions&) {
                  auto o = std::make_shared<QueryOptions>();
                  app.add_option("file", o->file, "The .ogx Octree-Graph")->required();

@@ -61,7 +61,7 @@ Command renderCloudCommand() {
           }};
 }
 
-Registrar reg{renderCloudCommand()};
+Registrar render_cloud_command{renderCloudCommand()};
 
 }  // namespace
 }  // namespace og::cli

@@ -67,7 +67,7 @@ int runServe(const ServeOptions& o, const GlobalOptions& global) {
   return 0;
 }
 
-Registrar reg{{"serve", "Serve the browser viewer and the JSON API of an .ogx graph", 80,
+Registrar serve_command{{"serve", "Serve the browser viewer and the JSON API of an .ogx graph", 80,
                [](CLI::App& app, const GlobalOptions& global) {
                  auto o = std::make_shared<ServeOptions>();
                  app.add_option("file", o->file, "The .ogx Octree-Graph")->required();

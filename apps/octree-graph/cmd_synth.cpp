@@ -60,7 +60,7 @@ Command synthCommand() {
           }};
 }
 
-Registrar reg{synthCommand()};
+Registrar synth_command{synthCommand()};
 
 }  // namespace
 }  // namespace og::cli

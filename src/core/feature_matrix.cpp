@@ -16,6 +16,12 @@ void FeatureMatrix::appendRow(std::span<const float> values) {
   ++rows_;
 }
 
+FeatureMatrix FeatureMatrix::fromRows(std::span<const std::vector<float>> rows) {
+  FeatureMatrix m;
+  for (const auto& r : rows) m.appendRow(r);
+  return m;
+}
+
 void FeatureMatrix::normalizeRows() {
   for (std::size_t i = 0; i < rows_; ++i) normalize(row(i));
 }

@@ -360,12 +360,6 @@ std::vector<float> meanOf(const std::vector<std::vector<float>>& rows) {
   return out;
 }
 
-FeatureMatrix toMatrix(const std::vector<std::vector<float>>& rows) {
-  FeatureMatrix m;
-  for (const auto& r : rows) m.appendRow(r);
-  return m;
-}
-
 }  // namespace
 
 InstanceMap aggregateInstances(MergedScan merged, const FrameSequence& frames,
@@ -509,8 +503,8 @@ InstanceMap aggregateInstances(MergedScan merged, const FrameSequence& frames,
       have_visual = have_visual && !vr.empty();
       have_caption = have_caption && !cr.empty();
       try {
-        vm[k] = toMatrix(vr);
-        cm[k] = toMatrix(cr);
+        vm[k] = FeatureMatrix::fromRows(vr);
+        cm[k] = FeatureMatrix::fromRows(cr);
       } catch (const std::invalid_argument&) {
         throw InputError("IFA: view features of one instance differ in dimension");
       }

@@ -16,9 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::runCli;
 
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
+using testing::contains;
 
 nlohmann::json readJson(const fs::path& file) {
   return nlohmann::json::parse(testing::readFileBytes(file));

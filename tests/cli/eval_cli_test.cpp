@@ -18,9 +18,7 @@ void writeArray(const std::filesystem::path& file, const std::vector<T>& values,
   writeNpy(file, NpyArray::from<T>(values, std::move(shape)));
 }
 
-bool contains(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
+using testing::contains;
 
 // Runs of spaces as one, so table checks do not depend on column widths.
 std::string squash(const std::string& text) {

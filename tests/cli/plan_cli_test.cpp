@@ -17,7 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::runCli;
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+using testing::contains;
 
 /// One small synthetic scan (2 frames, no perception, the whole scene cloud) and the Octree-Graph of its ground-truth
 /// instances (shared by the test processes of this file), plus a scratch folder.

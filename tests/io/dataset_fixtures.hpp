@@ -17,6 +17,11 @@ namespace fs = std::filesystem;
 
 constexpr int kW = 8, kH = 6;
 
+/// Files written by numpy (tests/io/fixtures/make_fixtures.py), beside this header.
+inline fs::path numpyFixture(const std::string& name) {
+  return fs::path(__FILE__).parent_path() / "fixtures" / name;
+}
+
 inline void writeText(const fs::path& file, const std::string& text) {
   fs::create_directories(file.parent_path());
   std::ofstream out(file, std::ios::binary | std::ios::trunc);

@@ -14,19 +14,10 @@ namespace {
 using ::testing::HasSubstr;
 using namespace fixtures;
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
-
 TEST(DatasetOpen, MissingFolderIsAnInputError) {
   testing::TempDir dir;
   const auto missing = dir / "nope";
-  const std::string msg = errorOf([&] { openDataset(missing); });
+  const std::string msg = testing::inputErrorOf([&] { openDataset(missing); });
   EXPECT_THAT(msg, HasSubstr(missing.string()));
   EXPECT_THAT(msg, HasSubstr("no such folder"));
 }
@@ -35,7 +26,7 @@ TEST(DatasetOpen, UnknownLayoutNamesFolderAndWhatWasLookedFor) {
   testing::TempDir dir;
   writeText(dir / "readme.txt", "nothing here");
   EXPECT_EQ(detectDatasetFormat(dir.path()), "");
-  const std::string msg = errorOf([&] { openDataset(dir.path()); });
+  const std::string msg = testing::inputErrorOf([&] { openDataset(dir.path()); });
   EXPECT_THAT(msg, HasSubstr(dir.path().string()));
   EXPECT_THAT(msg, HasSubstr("no supported dataset layout"));
   for (const auto& name : datasetFormats()) EXPECT_THAT(msg, HasSubstr(name));
@@ -50,7 +41,7 @@ TEST(DatasetOpen, FormatsInDetectionOrder) {
 TEST(DatasetOpen, ForcedFormatMustBeKnown) {
   testing::TempDir dir;
   writeScanNet(dir.path(), 2);
-  EXPECT_THAT(errorOf([&] { openDataset(dir.path(), {.format = "kinect"}); }),
+  EXPECT_THAT(testing::inputErrorOf([&] { openDataset(dir.path(), {.format = "kinect"}); }),
               HasSubstr("unknown dataset format 'kinect'"));
   EXPECT_EQ(openDataset(dir.path(), {.format = "scannet"})->format(), "scannet");
 }
@@ -58,11 +49,11 @@ TEST(DatasetOpen, ForcedFormatMustBeKnown) {
 TEST(DatasetOpen, BadOptionsAreInputErrors) {
   testing::TempDir dir;
   writeScanNet(dir.path(), 2);
-  EXPECT_THAT(errorOf([&] { openDataset(dir.path(), {.stride = 0}); }), HasSubstr("stride"));
+  EXPECT_THAT(testing::inputErrorOf([&] { openDataset(dir.path(), {.stride = 0}); }), HasSubstr("stride"));
   DatasetOptions o;
   o.depth_scale = -1.0;
-  EXPECT_THAT(errorOf([&] { openDataset(dir.path(), o); }), HasSubstr("depth scale"));
-  EXPECT_THAT(errorOf([&] { openDataset(dir.path(), {.width = -4}); }), HasSubstr("width"));
+  EXPECT_THAT(testing::inputErrorOf([&] { openDataset(dir.path(), o); }), HasSubstr("depth scale"));
+  EXPECT_THAT(testing::inputErrorOf([&] { openDataset(dir.path(), {.width = -4}); }), HasSubstr("width"));
 }
 
 TEST(DatasetOpen, StrideKeepsEveryNthFrame) {
@@ -138,7 +129,7 @@ TEST(DatasetOpen, MismatchedCountsNameTheFolderAndBothCounts) {
   testing::TempDir dir;
   writeScanNet(dir.path(), 3);
   fs::remove(dir / "depth" / "2.png");
-  const std::string msg = errorOf([&] { openDataset(dir.path()); });
+  const std::string msg = testing::inputErrorOf([&] { openDataset(dir.path()); });
   EXPECT_THAT(msg, HasSubstr(dir.path().string()));
   EXPECT_THAT(msg, HasSubstr("3 colour images"));
   EXPECT_THAT(msg, HasSubstr("2 depth images"));
@@ -152,9 +143,9 @@ TEST(DatasetOpen, MissingOrTruncatedImageInAFrameNamesTheFile) {
   const std::string bytes = testing::readFileBytes(depth);
   testing::writeFileBytes(depth, bytes.substr(0, bytes.size() / 2));
   EXPECT_NO_THROW(ds->frame(0));
-  EXPECT_THAT(errorOf([&] { ds->frame(1); }), HasSubstr(depth.string()));
+  EXPECT_THAT(testing::inputErrorOf([&] { ds->frame(1); }), HasSubstr(depth.string()));
   fs::remove(dir / "color" / "2.png");
-  EXPECT_THAT(errorOf([&] { ds->frame(2); }), HasSubstr((dir / "color" / "2.png").string()));
+  EXPECT_THAT(testing::inputErrorOf([&] { ds->frame(2); }), HasSubstr((dir / "color" / "2.png").string()));
 }
 
 TEST(DatasetOpen, DepthOfAnotherSizeIsAnError) {
@@ -162,7 +153,7 @@ TEST(DatasetOpen, DepthOfAnotherSizeIsAnError) {
   writeScanNet(dir.path(), 2);
   writeFlatDepth(dir / "depth" / "1.png", 1000, 4, 3);
   auto ds = openDataset(dir.path());
-  const std::string msg = errorOf([&] { ds->frame(1); });
+  const std::string msg = testing::inputErrorOf([&] { ds->frame(1); });
   EXPECT_THAT(msg, HasSubstr("1.png"));
   EXPECT_THAT(msg, HasSubstr("4×3"));
 }
@@ -182,7 +173,7 @@ TEST(DatasetOpen, SceneCloudOverrideIsUsed) {
   ASSERT_EQ(ds->sceneCloud().size(), 3u);
   EXPECT_EQ(ds->sceneCloud().positions[1], Eigen::Vector3f(1, 2, 3));
   EXPECT_FALSE(ds->groundTruth().has_value());
-  EXPECT_THAT(errorOf([&] { openDataset(dir / "scan", {.scene_cloud = dir / "missing.ply"}); }),
+  EXPECT_THAT(testing::inputErrorOf([&] { openDataset(dir / "scan", {.scene_cloud = dir / "missing.ply"}); }),
               HasSubstr("missing.ply"));
 }
 

@@ -14,16 +14,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string expectInputError(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return "";
-}
-
 void be32(std::string& s, std::uint32_t v) {
   for (int k = 3; k >= 0; --k) s += static_cast<char>((v >> (8 * k)) & 0xff);
 }
@@ -160,7 +150,7 @@ TEST(Png, HandAssembledFormats) {
   const Image<std::uint16_t> d = readPng16(f);
   EXPECT_EQ(std::vector<std::uint16_t>(d.pixels().begin(), d.pixels().end()),
             (std::vector<std::uint16_t>{1, 1000, 65535}));
-  EXPECT_NE(expectInputError([&] { readPng8(f); }).find("16-bit"), std::string::npos);
+  EXPECT_NE(testing::inputErrorOf([&] { readPng8(f); }).find("16-bit"), std::string::npos);
   EXPECT_EQ(readColorImage(f)(1, 0), (Rgb8{4, 4, 4}));  // 1000/257 rounded
 
   // 1-bit gray: expanded to 0/255.
@@ -182,7 +172,7 @@ TEST(Png, TruncatedOrCorruptFilesGiveCleanErrors) {
     // Up to the IEND chunk (12 bytes) every cut loses image data.
     for (std::size_t n = 0; n + 12 < bytes.size(); n += 7) {
       testing::writeFileBytes(cut, bytes.substr(0, n));
-      const std::string msg = expectInputError([&] {
+      const std::string msg = testing::inputErrorOf([&] {
         if (name[0] == 'd')
           readPng16(cut);
         else
@@ -193,15 +183,15 @@ TEST(Png, TruncatedOrCorruptFilesGiveCleanErrors) {
     std::string corrupt = bytes;
     corrupt[bytes.size() / 2] = static_cast<char>(corrupt[bytes.size() / 2] ^ 0x10);
     testing::writeFileBytes(cut, corrupt);
-    EXPECT_NE(expectInputError([&] { readColorImage(cut); }).find("corrupt PNG"),
+    EXPECT_NE(testing::inputErrorOf([&] { readColorImage(cut); }).find("corrupt PNG"),
               std::string::npos);
   }
   testing::writeFileBytes(dir / "x.png", "hello, not an image");
-  EXPECT_NE(expectInputError([&] { readColorImage(dir / "x.png"); }).find("not a PNG or JPEG"),
+  EXPECT_NE(testing::inputErrorOf([&] { readColorImage(dir / "x.png"); }).find("not a PNG or JPEG"),
             std::string::npos);
-  EXPECT_NE(expectInputError([&] { readPng16(dir / "x.png"); }).find("not a PNG"),
+  EXPECT_NE(testing::inputErrorOf([&] { readPng16(dir / "x.png"); }).find("not a PNG"),
             std::string::npos);
-  EXPECT_NE(expectInputError([&] { readPng16(dir / "none.png"); }).find("none.png: file not found"),
+  EXPECT_NE(testing::inputErrorOf([&] { readPng16(dir / "none.png"); }).find("none.png: file not found"),
             std::string::npos);
 }
 
@@ -236,7 +226,7 @@ TEST(Jpeg, TruncatedOrCorruptFilesGiveCleanErrors) {
   const fs::path cut = dir / "cut.jpg";
   for (std::size_t n = 3; n + 2 < bytes.size(); n += 11) {  // 2 = the EOI marker
     testing::writeFileBytes(cut, bytes.substr(0, n));
-    const std::string msg = expectInputError([&] { readColorImage(cut); });
+    const std::string msg = testing::inputErrorOf([&] { readColorImage(cut); });
     ASSERT_EQ(msg.rfind(cut.string() + ": corrupt JPEG", 0), 0u) << n << " " << msg;
   }
   testing::writeFileBytes(cut, bytes.substr(0, 200) + std::string(bytes.size() - 200, '\0'));

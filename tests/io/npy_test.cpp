@@ -8,17 +8,13 @@
 #include <limits>
 
 #include "og/core/error.hpp"
+#include "dataset_fixtures.hpp"
 #include "testing.hpp"
 
 namespace og {
 namespace {
 
 namespace fs = std::filesystem;
-
-/// Files written by numpy (tests/io/fixtures/make_fixtures.py), beside this source file.
-fs::path fixture(const std::string& name) {
-  return fs::path(__FILE__).parent_path() / "fixtures" / name;
-}
 
 std::vector<std::byte> toBytes(const std::string& s) {
   std::vector<std::byte> b(s.size());
@@ -42,16 +38,6 @@ std::string le32(std::int32_t v) {
   std::string s(4, '\0');
   std::memcpy(s.data(), &v, 4);
   return s;
-}
-
-std::string expectInputError(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return "";
 }
 
 // --- float16 -----------------------------------------------------------------------------------
@@ -310,11 +296,11 @@ TEST(Npy, LargeHeaderUsesVersion2) {
 TEST(Npy, BadInputNamesTheSource) {
   const std::string good =
       npyBytes("{'descr': '<i4', 'fortran_order': False, 'shape': (2,), }\n", le32(1) + le32(2));
-  EXPECT_NE(expectInputError([&] {
+  EXPECT_NE(testing::inputErrorOf([&] {
               parseNpy(toBytes("PK\x03\x04 not npy at all"), "x.npy");
             }).find("x.npy: not a .npy file"),
             std::string::npos);
-  EXPECT_NE(expectInputError([&] {
+  EXPECT_NE(testing::inputErrorOf([&] {
               parseNpy(toBytes(good.substr(0, good.size() - 1)), "t.npy");
             }).find("t.npy: truncated"),
             std::string::npos);
@@ -351,23 +337,23 @@ TEST(Npy, BadInputNamesTheSource) {
       InputError);
   std::string v9 = good;
   v9[6] = 9;
-  EXPECT_NE(expectInputError([&] { parseNpy(toBytes(v9), "v9.npy"); }).find("version 9"),
+  EXPECT_NE(testing::inputErrorOf([&] { parseNpy(toBytes(v9), "v9.npy"); }).find("version 9"),
             std::string::npos);
 
   testing::TempDir dir;
   const fs::path file = dir / "truncated.npy";
   testing::writeFileBytes(file, good.substr(0, good.size() - 3));
-  const std::string msg = expectInputError([&] { readNpy(file); });
+  const std::string msg = testing::inputErrorOf([&] { readNpy(file); });
   EXPECT_EQ(msg.rfind(file.string() + ": ", 0), 0u) << msg;
   EXPECT_NE(
-      expectInputError([&] { readNpy(dir / "missing.npy"); }).find("missing.npy: file not found"),
+      testing::inputErrorOf([&] { readNpy(dir / "missing.npy"); }).find("missing.npy: file not found"),
       std::string::npos);
 }
 
 // --- files written by numpy --------------------------------------------------------------------
 
 TEST(NpyNumpyFixtures, Float16EdgeValues) {
-  const NpyArray a = readNpy(fixture("f16.npy"));
+  const NpyArray a = readNpy(fixtures::numpyFixture("f16.npy"));
   EXPECT_EQ(a.dtype, DType::Float16);
   EXPECT_EQ(a.shape, (std::vector<std::size_t>{3, 4}));
   std::vector<std::uint16_t> bits(12);
@@ -387,7 +373,7 @@ TEST(NpyNumpyFixtures, Float16EdgeValues) {
 }
 
 TEST(NpyNumpyFixtures, FortranOrderBoolScalarAndVersions) {
-  const NpyArray f = readNpy(fixture("fortran_i4.npy"));
+  const NpyArray f = readNpy(fixtures::numpyFixture("fortran_i4.npy"));
   EXPECT_TRUE(f.fortran_order);
   EXPECT_EQ(f.shape, (std::vector<std::size_t>{2, 3, 4}));
   std::vector<int> iota(24);
@@ -395,33 +381,33 @@ TEST(NpyNumpyFixtures, FortranOrderBoolScalarAndVersions) {
   EXPECT_EQ(f.as<int>(), iota);
   EXPECT_EQ(f.as<std::int64_t>()[13], 13);
 
-  const NpyArray b = readNpy(fixture("bool.npy"));
+  const NpyArray b = readNpy(fixtures::numpyFixture("bool.npy"));
   EXPECT_EQ(b.dtype, DType::Bool);
   EXPECT_EQ(b.as<int>(), (std::vector<int>{1, 0, 1, 0, 0, 1}));
 
-  const NpyArray s = readNpy(fixture("scalar_f8.npy"));
+  const NpyArray s = readNpy(fixtures::numpyFixture("scalar_f8.npy"));
   EXPECT_TRUE(s.shape.empty());
   EXPECT_EQ(s.as<double>(), (std::vector<double>{3.5}));
 
-  EXPECT_EQ(readNpy(fixture("u8_i8.npy")).as<int>(), (std::vector<int>{0, 255, 7}));
+  EXPECT_EQ(readNpy(fixtures::numpyFixture("u8_i8.npy")).as<int>(), (std::vector<int>{0, 255, 7}));
   for (const char* name : {"v2_i2.npy", "v3_i2.npy"}) {
-    const NpyArray v = readNpy(fixture(name));
+    const NpyArray v = readNpy(fixtures::numpyFixture(name));
     EXPECT_EQ(v.dtype, DType::Int16) << name;
     EXPECT_EQ(v.as<int>(), (std::vector<int>{-3, 0, 12345})) << name;
   }
 }
 
 TEST(NpyNumpyFixtures, UnicodeAndBigEndian) {
-  const NpyArray u = readNpy(fixture("unicode.npy"));
+  const NpyArray u = readNpy(fixtures::numpyFixture("unicode.npy"));
   EXPECT_EQ(u.dtype, DType::Unicode);
   EXPECT_EQ(u.item_size, 20u);  // <U5
   EXPECT_EQ(u.asStrings(), (std::vector<std::string>{"chair", "table", "sof\xc3\xa1",
                                                      "\xe6\x97\xa5\xe6\x9c\xac"}));
 
-  const NpyArray d = readNpy(fixture("big_f8.npy"));
+  const NpyArray d = readNpy(fixtures::numpyFixture("big_f8.npy"));
   EXPECT_EQ(d.dtype, DType::Float64);
   EXPECT_EQ(d.as<double>(), (std::vector<double>{0, 0.25, 0.5, 0.75, 1.0, 1.25}));
-  EXPECT_EQ(readNpy(fixture("big_u2.npy")).as<int>(), (std::vector<int>{1, 256, 65535}));
+  EXPECT_EQ(readNpy(fixtures::numpyFixture("big_u2.npy")).as<int>(), (std::vector<int>{1, 256, 65535}));
 }
 
 // --- real data ---------------------------------------------------------------------------------

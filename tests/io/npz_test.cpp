@@ -6,26 +6,13 @@
 #include <cstring>
 
 #include "og/core/error.hpp"
+#include "dataset_fixtures.hpp"
 #include "testing.hpp"
 
 namespace og {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path fixture(const std::string& name) {
-  return fs::path(__FILE__).parent_path() / "fixtures" / name;
-}
-
-std::string expectInputError(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return "";
-}
 
 void expectSameArray(const NpyArray& a, const NpyArray& b) {
   EXPECT_EQ(a.dtype, b.dtype);
@@ -120,13 +107,13 @@ void checkNumpyPerception(const NpzArchive& z) {
 
 TEST(NpzNumpyFixtures, SavezAndSavezCompressed) {
   // numpy writes a zip64 extra field in every local header (force_zip64).
-  checkNumpyPerception(readNpz(fixture("stored.npz")));
-  checkNumpyPerception(readNpz(fixture("compressed.npz")));
+  checkNumpyPerception(readNpz(fixtures::numpyFixture("stored.npz")));
+  checkNumpyPerception(readNpz(fixtures::numpyFixture("compressed.npz")));
 }
 
 TEST(NpzNumpyFixtures, DataDescriptors) {
   // Written to an unseekable stream: sizes follow the data (flag bit 3), local sizes are 0.
-  const NpzArchive z = readNpz(fixture("descriptor.npz"));
+  const NpzArchive z = readNpz(fixtures::numpyFixture("descriptor.npz"));
   ASSERT_EQ(z.size(), 2u);
   EXPECT_EQ(z.at("ids").as<std::int64_t>(), (std::vector<std::int64_t>{0, 1, 2, 3, 4}));
   EXPECT_EQ(z.at("big").as<float>(), (std::vector<float>{1.5f, 2.5f}));
@@ -243,7 +230,7 @@ TEST(Npz, EveryTruncationIsAnInputError) {
   const fs::path cut = dir / "cut.npz";
   for (std::size_t n = 0; n < bytes.size(); n += 9) {
     testing::writeFileBytes(cut, bytes.substr(0, n));
-    const std::string msg = expectInputError([&] { readNpz(cut); });
+    const std::string msg = testing::inputErrorOf([&] { readNpz(cut); });
     ASSERT_EQ(msg.rfind(cut.string() + ": ", 0), 0u) << n << ": " << msg;
   }
 }
@@ -257,7 +244,7 @@ TEST(Npz, CorruptionIsDetected) {
   std::string flipped = bytes;
   flipped[60] = static_cast<char>(flipped[60] ^ 0x55);
   testing::writeFileBytes(file, flipped);
-  EXPECT_NE(expectInputError([&] { readNpz(file); }).find("member 'captions.npy'"),
+  EXPECT_NE(testing::inputErrorOf([&] { readNpz(file); }).find("member 'captions.npy'"),
             std::string::npos);
 
   // An unknown compression method.
@@ -266,12 +253,12 @@ TEST(Npz, CorruptionIsDetected) {
   ASSERT_NE(cd, std::string::npos);
   bzip[cd + 10] = 12;
   testing::writeFileBytes(file, bzip);
-  EXPECT_NE(expectInputError([&] { readNpz(file); }).find("compression method 12"),
+  EXPECT_NE(testing::inputErrorOf([&] { readNpz(file); }).find("compression method 12"),
             std::string::npos);
 
   testing::writeFileBytes(file, "garbage");
-  EXPECT_NE(expectInputError([&] { readNpz(file); }).find("not a zip"), std::string::npos);
-  EXPECT_NE(expectInputError([&] { readNpz(dir / "none.npz"); }).find("none.npz: file not found"),
+  EXPECT_NE(testing::inputErrorOf([&] { readNpz(file); }).find("not a zip"), std::string::npos);
+  EXPECT_NE(testing::inputErrorOf([&] { readNpz(dir / "none.npz"); }).find("none.npz: file not found"),
             std::string::npos);
   EXPECT_THROW(writeNpz(dir / "missing-folder" / "a.npz", perceptionLike()), InputError);
 }
@@ -295,7 +282,7 @@ TEST(Npz, BadMemberIsReportedWithArchiveName) {
     for (int k = 0; k < 4; ++k)
       bytes[pos + static_cast<std::size_t>(k)] = static_cast<char>((crc >> (8 * k)) & 0xff);
   testing::writeFileBytes(file, bytes);
-  const std::string msg = expectInputError([&] { readNpz(file); });
+  const std::string msg = testing::inputErrorOf([&] { readNpz(file); });
   EXPECT_EQ(msg.rfind(file.string() + ": member 'x.npy': not a .npy file", 0), 0u) << msg;
 }
 

@@ -15,16 +15,6 @@ namespace {
 namespace fs = std::filesystem;
 using Face = std::array<std::uint32_t, 3>;
 
-std::string expectInputError(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return "";
-}
-
 const char* kAsciiPly =
     "ply\n"
     "format ascii 1.0\n"
@@ -232,7 +222,7 @@ TEST(Ply, BadFilesAreInputErrorsNamingTheFile) {
   const fs::path f = dir / "bad.ply";
   const auto check = [&](const std::string& bytes, const std::string& expected) {
     testing::writeFileBytes(f, bytes);
-    const std::string msg = expectInputError([&] { readPly(f); });
+    const std::string msg = testing::inputErrorOf([&] { readPly(f); });
     EXPECT_EQ(msg.rfind(f.string() + ": ", 0), 0u) << msg;
     EXPECT_NE(msg.find(expected), std::string::npos) << msg;
   };
@@ -272,7 +262,7 @@ TEST(Ply, BadFilesAreInputErrorsNamingTheFile) {
   check(bin + "x", "more data than the header declares");
 
   EXPECT_NE(
-      expectInputError([&] { readPly(dir / "missing.ply"); }).find("missing.ply: file not found"),
+      testing::inputErrorOf([&] { readPly(dir / "missing.ply"); }).find("missing.ply: file not found"),
       std::string::npos);
 }
 

@@ -15,15 +15,6 @@ namespace {
 using ::testing::HasSubstr;
 using namespace fixtures;
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
-
 void writeFrames(const fs::path& folder) {
   writeColorPng(folder / "rgb" / "a.png", 1);
   writeFlatDepth(folder / "d" / "a.png", 250);
@@ -109,7 +100,7 @@ TEST(ManifestReader, SceneCloudAndGroundTruth) {
   EXPECT_EQ(gt->classes.front().name, "chair");
 
   writeNpy(dir / "sem.npy", NpyArray::from<std::uint16_t>(sem, {2, 2}));
-  EXPECT_THAT(errorOf([&] { openDataset(dir.path())->groundTruth(); }), HasSubstr("sem.npy"));
+  EXPECT_THAT(testing::inputErrorOf([&] { openDataset(dir.path())->groundTruth(); }), HasSubstr("sem.npy"));
 }
 
 TEST(ManifestReader, UnknownKeysAndBadFields) {
@@ -117,27 +108,27 @@ TEST(ManifestReader, UnknownKeysAndBadFields) {
   writeFrames(dir.path());
   const std::string k = R"("intrinsics": {"fx": 4, "fy": 4, "cx": 3.5, "cy": 2.5}, )";
   writeText(dir / "manifest.json", "{" + k + R"("depth_sclae": 1000, )" + kFrames + "}");
-  std::string msg = errorOf([&] { openDataset(dir.path()); });
+  std::string msg = testing::inputErrorOf([&] { openDataset(dir.path()); });
   EXPECT_THAT(msg, HasSubstr("manifest.json"));
   EXPECT_THAT(msg, HasSubstr("unknown key 'depth_sclae'"));
 
   writeText(dir / "manifest.json",
             "{" + k + R"("frames": [{"color": "rgb/a.png", "depth": "d/a.png", "pose": [1, 2]}]})");
-  EXPECT_THAT(errorOf([&] { openDataset(dir.path()); }), HasSubstr("frames[0].pose"));
+  EXPECT_THAT(testing::inputErrorOf([&] { openDataset(dir.path()); }), HasSubstr("frames[0].pose"));
 
   writeText(dir / "manifest.json",
             "{" + k + R"("frames": [{"color": "rgb/a.png", "depth": "d/a.png",
               "pose": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1], "colour": "x"}]})");
-  EXPECT_THAT(errorOf([&] { openDataset(dir.path()); }), HasSubstr("unknown key 'colour'"));
+  EXPECT_THAT(testing::inputErrorOf([&] { openDataset(dir.path()); }), HasSubstr("unknown key 'colour'"));
 
   writeText(dir / "manifest.json", "{" + k + R"("frames": []})");
-  EXPECT_THAT(errorOf([&] { openDataset(dir.path()); }), HasSubstr("frames"));
+  EXPECT_THAT(testing::inputErrorOf([&] { openDataset(dir.path()); }), HasSubstr("frames"));
 
   writeText(dir / "manifest.json", R"({"frames": [], )");
-  EXPECT_THAT(errorOf([&] { openDataset(dir.path()); }), HasSubstr("invalid JSON"));
+  EXPECT_THAT(testing::inputErrorOf([&] { openDataset(dir.path()); }), HasSubstr("invalid JSON"));
 
   writeText(dir / "manifest.json", std::string("{") + kFrames + "}");
-  EXPECT_THAT(errorOf([&] { openDataset(dir.path()); }), HasSubstr("intrinsics"));
+  EXPECT_THAT(testing::inputErrorOf([&] { openDataset(dir.path()); }), HasSubstr("intrinsics"));
 }
 
 }  // namespace

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <random>
 
+#include "mapping_fixtures.hpp"
+
 namespace og {
 namespace {
 
@@ -67,11 +69,7 @@ std::vector<float> unit(std::vector<float> v) {
   return v;
 }
 
-FeatureMatrix rowsOf(const std::vector<std::vector<float>>& rows) {
-  FeatureMatrix m;
-  for (const auto& r : rows) m.appendRow(r);
-  return m;
-}
+using testing::rowsOf;
 
 // Direct computation of the official weighting for instance i.
 std::vector<double> expectedOfficial(const std::vector<FeatureMatrix>& views, std::size_t i,

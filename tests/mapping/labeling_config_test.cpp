@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "mapping_fixtures.hpp"
 #include "og/core/error.hpp"
 #include "og/mapping/instance_map.hpp"
 #include "og/mapping/labeling.hpp"
@@ -10,11 +11,7 @@
 namespace og {
 namespace {
 
-FeatureMatrix rowsOf(const std::vector<std::vector<float>>& rows) {
-  FeatureMatrix m;
-  for (const auto& r : rows) m.appendRow(r);
-  return m;
-}
+using testing::rowsOf;
 
 std::vector<double> softmax(std::vector<double> z) {
   double s = 0;

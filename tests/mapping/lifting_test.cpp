@@ -7,28 +7,28 @@ namespace {
 
 // A plane z = 1 of vertices, one per pixel of a W×H camera at the origin: vertex j·W + i lands
 // on pixel (i, j) (fx = fy = 20, principal point (20, 15), spacing 0.05 m).
-constexpr int kW = 40, kH = 30;
+constexpr int kCamW = 40, kCamH = 30;
 
-Intrinsics camera() {
+Intrinsics pixelCamera() {
   Intrinsics K;
   K.fx = K.fy = 20;
   K.cx = 20;
   K.cy = 15;
-  K.width = kW;
-  K.height = kH;
+  K.width = kCamW;
+  K.height = kCamH;
   return K;
 }
 
-std::vector<Eigen::Vector3f> planeScene() {
+std::vector<Eigen::Vector3f> pixelPlane() {
   std::vector<Eigen::Vector3f> pts;
-  for (int j = 0; j < kH; ++j)
-    for (int i = 0; i < kW; ++i) pts.emplace_back((i - 20) / 20.0f, (j - 15) / 20.0f, 1.0f);
+  for (int j = 0; j < kCamH; ++j)
+    for (int i = 0; i < kCamW; ++i) pts.emplace_back((i - 20) / 20.0f, (j - 15) / 20.0f, 1.0f);
   return pts;
 }
 
-VertexId vid(int i, int j) { return static_cast<VertexId>(j * kW + i); }
+VertexId vid(int i, int j) { return static_cast<VertexId>(j * kCamW + i); }
 
-MaskImage rectMask(int x0, int y0, int x1, int y1, int w = kW, int h = kH) {
+MaskImage rectMask(int x0, int y0, int x1, int y1, int w = kCamW, int h = kCamH) {
   MaskImage m(w, h, 0);
   for (int y = y0; y < y1; ++y)
     for (int x = x0; x < x1; ++x) m(x, y) = 1;
@@ -36,9 +36,9 @@ MaskImage rectMask(int x0, int y0, int x1, int y1, int w = kW, int h = kH) {
 }
 
 TEST(Lifting, ProjectsEveryPlaneVertexToItsPixel) {
-  const auto pts = planeScene();
-  const DepthImage depth(kW, kH, 1.0f);
-  const auto vis = projectVisible(pts, Pose::identity(), camera(), depth, 0.1);
+  const auto pts = pixelPlane();
+  const DepthImage depth(kCamW, kCamH, 1.0f);
+  const auto vis = projectVisible(pts, Pose::identity(), pixelCamera(), depth, 0.1);
   ASSERT_EQ(vis.size(), pts.size());
   for (std::size_t k = 0; k < vis.size(); ++k) {
     EXPECT_EQ(vis.vertices[k], k);
@@ -47,7 +47,7 @@ TEST(Lifting, ProjectsEveryPlaneVertexToItsPixel) {
 }
 
 TEST(Lifting, VisibilityTests) {
-  auto pts = planeScene();
+  auto pts = pixelPlane();
   const VertexId behind = static_cast<VertexId>(pts.size());
   pts.emplace_back(0.0f, 0.0f, -1.0f);  // projects to (20, 15) but z < 0
   const VertexId near_ok = behind + 1;
@@ -56,9 +56,9 @@ TEST(Lifting, VisibilityTests) {
   pts.emplace_back(0.0f, 0.0f, 1.15f);  // 0.15 ≥ 0.1
   const VertexId outside = behind + 3;
   pts.emplace_back(5.0f, 0.0f, 1.0f);  // u = 120
-  DepthImage depth(kW, kH, 1.0f);
+  DepthImage depth(kCamW, kCamH, 1.0f);
   depth(3, 4) = 0.0f;  // no measurement: vertex (3, 4) invisible
-  const auto vis = projectVisible(pts, Pose::identity(), camera(), depth, 0.1);
+  const auto vis = projectVisible(pts, Pose::identity(), pixelCamera(), depth, 0.1);
   const auto has = [&](VertexId v) {
     return std::binary_search(vis.vertices.begin(), vis.vertices.end(), v);
   };
@@ -68,30 +68,30 @@ TEST(Lifting, VisibilityTests) {
   EXPECT_FALSE(has(outside));
   EXPECT_FALSE(has(vid(3, 4)));
   EXPECT_TRUE(has(vid(4, 4)));
-  EXPECT_EQ(vis.size(), static_cast<std::size_t>(kW * kH));  // −1 hole, +1 near_ok
+  EXPECT_EQ(vis.size(), static_cast<std::size_t>(kCamW * kCamH));  // −1 hole, +1 near_ok
 }
 
 // The pose is camera-to-world: a camera moved +0.25 m in x sees world x = 0.25 at the centre.
 TEST(Lifting, UsesThePoseInverse) {
-  const auto pts = planeScene();
+  const auto pts = pixelPlane();
   Pose pose;
   pose.matrix(0, 3) = 0.25;
-  const DepthImage depth(kW, kH, 1.0f);
-  const auto vis = projectVisible(pts, pose, camera(), depth, 0.1);
+  const DepthImage depth(kCamW, kCamH, 1.0f);
+  const auto vis = projectVisible(pts, pose, pixelCamera(), depth, 0.1);
   // World x = (i − 20)/20 lands on u = 20(x − 0.25) + 20 = i − 5: columns 0..4 leave the image.
-  EXPECT_EQ(vis.size(), static_cast<std::size_t>((kW - 5) * kH));
+  EXPECT_EQ(vis.size(), static_cast<std::size_t>((kCamW - 5) * kCamH));
   const auto it = std::find(vis.vertices.begin(), vis.vertices.end(), vid(25, 15));
   ASSERT_NE(it, vis.vertices.end());
   EXPECT_EQ(vis.pixels[static_cast<std::size_t>(it - vis.vertices.begin())],
-            static_cast<std::uint32_t>(15 * kW + 20));
+            static_cast<std::uint32_t>(15 * kCamW + 20));
 }
 
 // Half-way pixels round half to even, as numpy.round.
 TEST(Lifting, RoundsHalfToEven) {
-  Intrinsics K = camera();
+  Intrinsics K = pixelCamera();
   K.cx = 20.5;  // u = i + 0.5
-  const auto pts = planeScene();
-  const DepthImage depth(kW, kH, 1.0f);
+  const auto pts = pixelPlane();
+  const DepthImage depth(kCamW, kCamH, 1.0f);
   const auto vis = projectVisible(pts, Pose::identity(), K, depth, 0.1);
   const auto pixelOf = [&](VertexId v) {
     const auto it = std::find(vis.vertices.begin(), vis.vertices.end(), v);
@@ -103,20 +103,20 @@ TEST(Lifting, RoundsHalfToEven) {
 }
 
 TEST(Lifting, ErosionKeepsVerticesWhoseFourNeighboursAreInside) {
-  const auto pts = planeScene();
-  const DepthImage depth(kW, kH, 1.0f);
-  const auto vis = projectVisible(pts, Pose::identity(), camera(), depth, 0.1);
+  const auto pts = pixelPlane();
+  const DepthImage depth(kCamW, kCamH, 1.0f);
+  const auto vis = projectVisible(pts, Pose::identity(), pixelCamera(), depth, 0.1);
   const MaskImage rect = rectMask(10, 5, 20, 15);  // 10×10 pixels
   const MaskImage* masks[] = {&rect};
   const auto members = maskMembers(masks, vis);
   ASSERT_EQ(members.size(), 1u);
   EXPECT_EQ(members[0].size(), 64u);  // the 8×8 interior
   for (VertexId v : members[0]) {
-    const int i = static_cast<int>(v) % kW, j = static_cast<int>(v) / kW;
+    const int i = static_cast<int>(v) % kCamW, j = static_cast<int>(v) / kCamW;
     EXPECT_TRUE(i >= 11 && i < 19 && j >= 6 && j < 14) << i << "," << j;
   }
   // A diagonal neighbour outside does not matter: a plus shape keeps its centre.
-  MaskImage plus(kW, kH, 0);
+  MaskImage plus(kCamW, kCamH, 0);
   plus(5, 5) = plus(4, 5) = plus(6, 5) = plus(5, 4) = plus(5, 6) = 1;
   const MaskImage* pm[] = {&plus};
   EXPECT_EQ(maskMembers(pm, vis)[0], std::vector<VertexId>{vid(5, 5)});
@@ -124,21 +124,21 @@ TEST(Lifting, ErosionKeepsVerticesWhoseFourNeighboursAreInside) {
 
 // At the image edge the neighbour index is clamped, so edge pixels can belong to a mask.
 TEST(Lifting, ErosionClampsAtTheImageEdge) {
-  const auto pts = planeScene();
-  const DepthImage depth(kW, kH, 1.0f);
-  const auto vis = projectVisible(pts, Pose::identity(), camera(), depth, 0.1);
-  const MaskImage left = rectMask(0, 0, 5, kH);  // columns 0..4, every row
+  const auto pts = pixelPlane();
+  const DepthImage depth(kCamW, kCamH, 1.0f);
+  const auto vis = projectVisible(pts, Pose::identity(), pixelCamera(), depth, 0.1);
+  const MaskImage left = rectMask(0, 0, 5, kCamH);  // columns 0..4, every row
   const MaskImage* masks[] = {&left};
   const auto members = maskMembers(masks, vis);
-  EXPECT_EQ(members[0].size(), static_cast<std::size_t>(4 * kH));  // columns 0..3
+  EXPECT_EQ(members[0].size(), static_cast<std::size_t>(4 * kCamH));  // columns 0..3
   EXPECT_EQ(members[0].front(), vid(0, 0));
-  EXPECT_EQ(members[0].back(), vid(3, kH - 1));
+  EXPECT_EQ(members[0].back(), vid(3, kCamH - 1));
 }
 
 TEST(Lifting, ManyOverlappingMasks) {
-  const auto pts = planeScene();
-  const DepthImage depth(kW, kH, 1.0f);
-  const auto vis = projectVisible(pts, Pose::identity(), camera(), depth, 0.1);
+  const auto pts = pixelPlane();
+  const DepthImage depth(kCamW, kCamH, 1.0f);
+  const auto vis = projectVisible(pts, Pose::identity(), pixelCamera(), depth, 0.1);
   std::vector<MaskImage> store;
   for (int k = 0; k < 40; ++k) store.push_back(rectMask(k % 30, 0, k % 30 + 8, 10 + k % 15));
   std::vector<const MaskImage*> masks;
@@ -198,9 +198,9 @@ TEST(Lifting, CentredMeansNoPixelInTheTenPixelBand) {
 }
 
 TEST(Lifting, KeepsSegmentsWithAtLeastMinVertices) {
-  const auto pts = planeScene();
-  const DepthImage depth(kW, kH, 1.0f);
-  const auto vis = projectVisible(pts, Pose::identity(), camera(), depth, 0.1);
+  const auto pts = pixelPlane();
+  const DepthImage depth(kCamW, kCamH, 1.0f);
+  const auto vis = projectVisible(pts, Pose::identity(), pixelCamera(), depth, 0.1);
   // Interiors of 5×5 = 25 (kept) and 4×6 = 24 (dropped).
   const auto d = detectionsOf({rectMask(10, 5, 17, 12), rectMask(22, 5, 28, 13)}, {1, 1});
   LiftConfig c;
@@ -219,9 +219,9 @@ TEST(Lifting, KeepsSegmentsWithAtLeastMinVertices) {
 // DBSCAN denoise (eps 0.12 on the 0.05 m grid): the largest cluster replaces the segment when it
 // has ≥ 25 vertices, otherwise the segment stays whole.
 TEST(Lifting, DenoiseKeepsTheLargestClusterWhenBigEnough) {
-  const auto pts = planeScene();
-  const DepthImage depth(kW, kH, 1.0f);
-  const auto vis = projectVisible(pts, Pose::identity(), camera(), depth, 0.1);
+  const auto pts = pixelPlane();
+  const DepthImage depth(kCamW, kCamH, 1.0f);
+  const auto vis = projectVisible(pts, Pose::identity(), pixelCamera(), depth, 0.1);
   LiftConfig c;
   c.border_filter = false;
   c.denoise_eps = 0.12;

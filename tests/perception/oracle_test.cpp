@@ -12,6 +12,7 @@
 #include "og/perception/hash_text_encoder.hpp"
 #include "og/perception/oracle.hpp"
 #include "og/perception/perception_directory.hpp"
+#include "perception_fixtures.hpp"
 #include "testing.hpp"
 
 namespace og {
@@ -88,10 +89,6 @@ std::map<std::uint32_t, MaskImage> regionsOf(const TestFrame& f) {
     for (int y = r.y; y < r.y + r.h; ++y)
       for (int x = r.x; x < r.x + r.w; ++x) out.at(r.id)(x, y) = 1;
   return out;
-}
-
-std::size_t area(const MaskImage& m) {
-  return static_cast<std::size_t>(std::count(m.pixels().begin(), m.pixels().end(), 1));
 }
 
 MaskImage unite(const MaskImage& a, const MaskImage& b) {
@@ -206,11 +203,11 @@ TEST_F(Oracle, SplitRateAndPartsMatchConfig) {
       std::size_t total = 0;
       for (const auto* m : inside) {
         all = unite(all, *m);
-        total += area(*m);
-        EXPECT_GT(area(*m), area(region) / 10);  // parts are slabs of similar size
+        total += testing::maskArea(*m);
+        EXPECT_GT(testing::maskArea(*m), testing::maskArea(region) / 10);  // parts are slabs of similar size
       }
       EXPECT_EQ(all, region);            // parts cover the object
-      EXPECT_EQ(total, area(region));    // and do not overlap
+      EXPECT_EQ(total, testing::maskArea(region));    // and do not overlap
     }
   }
   const double rate = static_cast<double>(split) / static_cast<double>(large);
@@ -258,7 +255,7 @@ TEST_F(Oracle, SpuriousRateMatchesConfig) {
       if (is_object) continue;
       ++spurious;
       EXPECT_EQ(truth[k].kind, OracleTruth::Kind::Spurious);
-      EXPECT_LE(area(d.masks[k]), 3100u);
+      EXPECT_LE(testing::maskArea(d.masks[k]), 3100u);
       EXPECT_GE(d.scores[k], 0.3f);
       EXPECT_LE(d.scores[k], 0.9f);
     }

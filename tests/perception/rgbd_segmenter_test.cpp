@@ -11,14 +11,15 @@
 #include "og/core/config.hpp"
 #include "og/core/error.hpp"
 #include "og/io/dataset.hpp"
+#include "perception_fixtures.hpp"
 #include "testing.hpp"
 
 namespace og {
 namespace {
 
-constexpr int kW = 320, kH = 240;
+constexpr int kImageW = 320, kImageH = 240;
 
-Intrinsics camera() { return {262.5, 262.5, 159.5, 119.5, kW, kH}; }
+Intrinsics camera() { return {262.5, 262.5, 159.5, 119.5, kImageW, kImageH}; }
 
 /// Small deterministic noise in [-1, 1] per pixel and channel.
 float noise(int x, int y, int c) {
@@ -35,15 +36,15 @@ std::uint8_t clamp8(float v) { return static_cast<std::uint8_t>(std::clamp(v, 0.
 
 /// A frame whose depth and colour come from per-pixel functions, with ±3 colour levels and
 /// ±1 mm depth noise.
-Frame makeFrame(const std::function<float(int, int)>& depth,
+Frame syntheticFrame(const std::function<float(int, int)>& depth,
                 const std::function<Rgb8(int, int)>& colour) {
   Frame f;
   f.id = "synthetic";
   f.K = camera();
-  f.depth = DepthImage(kW, kH, 0.0f);
-  f.color = ColorImage(kW, kH);
-  for (int y = 0; y < kH; ++y)
-    for (int x = 0; x < kW; ++x) {
+  f.depth = DepthImage(kImageW, kImageH, 0.0f);
+  f.color = ColorImage(kImageW, kImageH);
+  for (int y = 0; y < kImageH; ++y)
+    for (int x = 0; x < kImageW; ++x) {
       const float d = depth(x, y);
       f.depth(x, y) = d > 0 ? d + 0.001f * noise(x, y, 3) : 0.0f;
       const Rgb8 c = colour(x, y);
@@ -54,7 +55,7 @@ Frame makeFrame(const std::function<float(int, int)>& depth,
 }
 
 MaskImage rectMask(int x0, int y0, int x1, int y1) {
-  MaskImage m(kW, kH, 0);
+  MaskImage m(kImageW, kImageH, 0);
   for (int y = y0; y < y1; ++y)
     for (int x = x0; x < x1; ++x) m(x, y) = 1;
   return m;
@@ -75,16 +76,12 @@ double bestIou(const SegmentedMasks& s, const MaskImage& target) {
   return best;
 }
 
-std::size_t area(const MaskImage& m) {
-  return static_cast<std::size_t>(std::count(m.pixels().begin(), m.pixels().end(), 1));
-}
-
 // Box A: x 40..120, y 60..180 at 1.5 m; box B: x 180..280, y 40..140 at 2.2 m; wall at 3 m.
 const MaskImage kBoxA = rectMask(40, 60, 120, 180);
 const MaskImage kBoxB = rectMask(180, 40, 280, 140);
 
 Frame twoBoxes(bool colour_differs = false) {
-  return makeFrame(
+  return syntheticFrame(
       [](int x, int y) {
         if (kBoxA(x, y)) return 1.5f;
         if (kBoxB(x, y)) return 2.2f;
@@ -119,7 +116,7 @@ TEST(RgbdSegmenter, TwoBoxesAndTheWallWhenLargeMasksAreKept) {
     RgbdSegmenter seg(c);
     const SegmentedMasks s = seg.segment(twoBoxes());
     ASSERT_EQ(s.size(), 3u) << "downsample " << downsample;
-    MaskImage wall(kW, kH, 1);
+    MaskImage wall(kImageW, kImageH, 1);
     for (std::size_t i = 0; i < wall.size(); ++i)
       wall.pixels()[i] = !kBoxA.pixels()[i] && !kBoxB.pixels()[i];
     EXPECT_GE(iou(s.masks[0], wall), 0.9);
@@ -135,29 +132,29 @@ TEST(RgbdSegmenter, TiltedPlaneWithAColourEdgeSplitsAtTheEdgeOnly) {
   // A floor-like plane seen at a slant (1/depth is linear in the pixel row): 3 m at the top,
   // 1 m at the bottom.
   const auto plane = [](int, int y) {
-    return 1.0f / (1.0f / 3.0f + (2.0f / 3.0f) * static_cast<float>(y) / kH);
+    return 1.0f / (1.0f / 3.0f + (2.0f / 3.0f) * static_cast<float>(y) / kImageH);
   };
-  const Frame edge = makeFrame(plane, [](int x, int) {
-    return x < kW / 2 ? Rgb8{180, 40, 40} : Rgb8{40, 60, 180};
+  const Frame edge = syntheticFrame(plane, [](int x, int) {
+    return x < kImageW / 2 ? Rgb8{180, 40, 40} : Rgb8{40, 60, 180};
   });
   RgbdSegmenter seg;
   const SegmentedMasks s = seg.segment(edge);
   ASSERT_EQ(s.size(), 2u);
-  EXPECT_GE(bestIou(s, rectMask(0, 0, kW / 2, kH)), 0.9);
-  EXPECT_GE(bestIou(s, rectMask(kW / 2, 0, kW, kH)), 0.9);
+  EXPECT_GE(bestIou(s, rectMask(0, 0, kImageW / 2, kImageH)), 0.9);
+  EXPECT_GE(bestIou(s, rectMask(kImageW / 2, 0, kImageW, kImageH)), 0.9);
 
   // The same plane in one colour stays one region: slant alone is no boundary.
   RgbdSegmenterConfig keep_all;
   keep_all.max_mask_fraction = 1.0;
-  const Frame uniform = makeFrame(plane, [](int, int) { return Rgb8{90, 140, 90}; });
+  const Frame uniform = syntheticFrame(plane, [](int, int) { return Rgb8{90, 140, 90}; });
   const SegmentedMasks one = RgbdSegmenter(keep_all).segment(uniform);
   ASSERT_EQ(one.size(), 1u);
-  EXPECT_EQ(area(one.masks[0]), static_cast<std::size_t>(kW * kH));
+  EXPECT_EQ(testing::maskArea(one.masks[0]), static_cast<std::size_t>(kImageW * kImageH));
 }
 
 TEST(RgbdSegmenter, ColourAloneSeparatesABoxOnTheWallPlane) {
   // Box A painted red but at the wall's depth: a colour-only boundary.
-  const Frame f = makeFrame([](int, int) { return 3.0f; }, [](int x, int y) {
+  const Frame f = syntheticFrame([](int, int) { return 3.0f; }, [](int x, int y) {
     return kBoxA(x, y) ? Rgb8{200, 60, 50} : Rgb8{128, 128, 128};
   });
   const SegmentedMasks s = RgbdSegmenter().segment(f);
@@ -169,7 +166,7 @@ TEST(RgbdSegmenter, EmptyAndZeroDepthFramesGiveNoMasks) {
   RgbdSegmenter seg;
   EXPECT_EQ(seg.segment(Frame{}).size(), 0u);
   const Frame zero =
-      makeFrame([](int, int) { return 0.0f; }, [](int, int) { return Rgb8{1, 2, 3}; });
+      syntheticFrame([](int, int) { return 0.0f; }, [](int, int) { return Rgb8{1, 2, 3}; });
   const SegmentedMasks s = seg.segment(zero);
   EXPECT_EQ(s.size(), 0u);
   EXPECT_EQ(s.scores.size(), 0u);
@@ -184,14 +181,14 @@ TEST(RgbdSegmenter, PixelsWithoutDepthBelongToNoMask) {
   // A hole in box A and a missing column through everything.
   for (int y = 100; y < 140; ++y)
     for (int x = 60; x < 100; ++x) f.depth(x, y) = 0.0f;
-  for (int y = 0; y < kH; ++y) f.depth(150, y) = 0.0f;
+  for (int y = 0; y < kImageH; ++y) f.depth(150, y) = 0.0f;
   RgbdSegmenterConfig c;
   c.max_mask_fraction = 1.0;
   const SegmentedMasks s = RgbdSegmenter(c).segment(f);
   ASSERT_GE(s.size(), 3u);
   for (const auto& m : s.masks)
-    for (int y = 0; y < kH; ++y)
-      for (int x = 0; x < kW; ++x)
+    for (int y = 0; y < kImageH; ++y)
+      for (int x = 0; x < kImageW; ++x)
         if (m(x, y)) {
           ASSERT_GT(f.depth(x, y), 0.0f) << x << "," << y;
         }
@@ -254,7 +251,7 @@ TEST(RgbdSegmenter, WithoutColourUsesGeometryOnly) {
 }
 
 TEST(RgbdSegmenter, OverlayColoursMaskPixelsOnly) {
-  const ColorImage image(kW, kH, Rgb8{10, 20, 30});
+  const ColorImage image(kImageW, kImageH, Rgb8{10, 20, 30});
   const ColorImage out = overlayMasks(image, {kBoxA, kBoxB}, 0.5);
   EXPECT_EQ(out(0, 0), image(0, 0));                  // outside
   EXPECT_NE(out(80, 120), image(80, 120));            // inside A
@@ -284,11 +281,11 @@ TEST(RgbdSegmenter, LivingRoomFramesGiveObjectLevelMasks) {
     std::vector<std::uint8_t> used(f.depth.size(), 0);
     std::size_t covered = 0, confident = 0;
     for (std::size_t m = 0; m < s.size(); ++m) {
-      const std::size_t a = area(s.masks[m]);
+      const std::size_t a = testing::maskArea(s.masks[m]);
       EXPECT_GE(a, static_cast<std::size_t>(config.min_mask_area));
       EXPECT_LE(static_cast<double>(a), config.max_mask_fraction * static_cast<double>(valid));
       if (m > 0) {
-        EXPECT_LE(a, area(s.masks[m - 1]));  // descending area
+        EXPECT_LE(a, testing::maskArea(s.masks[m - 1]));  // descending area
       }
       EXPECT_GE(s.scores[m], 0.0f);
       EXPECT_LE(s.scores[m], 1.0f);

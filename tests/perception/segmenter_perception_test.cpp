@@ -18,16 +18,16 @@ namespace fs = std::filesystem;
 namespace og {
 namespace {
 
-constexpr int kW = 160, kH = 120;
+constexpr int kFrameW = 160, kFrameH = 120;
 
 /// A box (x0..x1, y0..y1) at 1.2 m before a wall at 2.5 m; colour from depth.
 Frame boxFrame(std::size_t index, int x0, int y0, int x1, int y1) {
   Frame f;
   f.index = index;
   f.id = "frame" + std::to_string(index);
-  f.K = {131.25, 131.25, 79.5, 59.5, kW, kH};
-  f.depth = DepthImage(kW, kH, 2.5f);
-  f.color = ColorImage(kW, kH, Rgb8{120, 120, 120});
+  f.K = {131.25, 131.25, 79.5, 59.5, kFrameW, kFrameH};
+  f.depth = DepthImage(kFrameW, kFrameH, 2.5f);
+  f.color = ColorImage(kFrameW, kFrameH, Rgb8{120, 120, 120});
   for (int y = y0; y < y1; ++y)
     for (int x = x0; x < x1; ++x) {
       f.depth(x, y) = 1.2f;
@@ -43,7 +43,7 @@ class MemoryDataset final : public Dataset {
     frames_.push_back(boxFrame(0, 20, 20, 80, 90));
     frames_.push_back(boxFrame(1, 70, 30, 140, 100));
     Frame empty = boxFrame(2, 0, 0, 0, 0);
-    empty.depth = DepthImage(kW, kH, 0.0f);
+    empty.depth = DepthImage(kFrameW, kFrameH, 0.0f);
     frames_.push_back(empty);
   }
   std::string format() const override { return "memory"; }
@@ -106,7 +106,7 @@ TEST(SegmenterPerception, DetectsMasksAndScoresWithoutFeatures) {
 
 TEST(SegmenterPerception, RejectsSegmenterOutputWithoutAScorePerMask) {
   SegmentedMasks bad;
-  bad.masks.push_back(MaskImage(kW, kH, 1));
+  bad.masks.push_back(MaskImage(kFrameW, kFrameH, 1));
   SegmenterPerception p(std::make_unique<FixedSegmenter>(bad));
   EXPECT_THROW(p.detect(boxFrame(0, 0, 0, 1, 1)), InputError);
   EXPECT_THROW(SegmenterPerception(nullptr), InputError);

@@ -4,6 +4,7 @@
 
 #include "og/planning/planner.hpp"
 #include "planning_fixtures.hpp"
+#include "testing.hpp"
 
 namespace og {
 namespace {
@@ -19,7 +20,7 @@ PlannerConfig unitConfig(const std::string& algo = "astar") {
   return c;
 }
 
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+using testing::contains;
 
 TEST(PlannerConfig, ValidatesAndRoundTrips) {
   PlannerConfig c;

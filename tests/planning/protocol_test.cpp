@@ -20,7 +20,7 @@ std::string errorOf(const std::function<void()>& f) {
   return "";
 }
 
-bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+using testing::contains;
 
 /// Ground truth of plantest::roomInputs(): the room interior at 5 cm minus the box footprint.
 nlohmann::json roomFreeSpace() {

@@ -10,6 +10,10 @@
 #include <random>
 #include <sstream>
 
+#include <gtest/gtest.h>
+
+#include "og/core/error.hpp"
+
 namespace fs = std::filesystem;
 
 namespace og::testing {
@@ -110,6 +114,16 @@ CliResult runCli(const std::vector<std::string>& args) {
   result.out = readFileBytes(out_file);
   result.err = readFileBytes(err_file);
   return result;
+}
+
+std::string inputErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError thrown";
+  return "";
 }
 
 }  // namespace og::testing

@@ -40,6 +40,14 @@ CliResult runCli(const std::vector<std::string>& args);
 std::filesystem::path sharedFixture(const std::string& name, const std::string& key,
                                     const std::function<void(const std::filesystem::path&)>& make);
 
+/// True when `text` contains `part`.
+inline bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+/// The message of the og::InputError that `f` throws; a test failure and "" when it throws none.
+std::string inputErrorOf(const std::function<void()>& f);
+
 /// Whole file as bytes / text.
 std::string readFileBytes(const std::filesystem::path& file);
 void writeFileBytes(const std::filesystem::path& file, const std::string& bytes);

@@ -12,6 +12,8 @@ class FeatureMatrix {
   FeatureMatrix() = default;
   FeatureMatrix(std::size_t rows, std::size_t dim, float fill = 0.0f)
       : rows_(rows), dim_(dim), data_(rows * dim, fill) {}
+  /// The rows in order (appendRow each); throws std::invalid_argument when lengths differ.
+  static FeatureMatrix fromRows(std::span<const std::vector<float>> rows);
 
   std::size_t rows() const noexcept { return rows_; }
   std::size_t dim() const noexcept { return dim_; }
