@@ -15,6 +15,30 @@ endif()
 
 set(OG_STAGE_TARGETS "")
 
+# Unity builds for the programs (the CLI, the test executables): their files include the same
+# heavy headers (CLI11, GoogleTest, JSON, Eigen) and instantiate the same templates, which a
+# unity translation unit of up to OG_UNITY_BATCH files parses and compiles once. Measured on the
+# sanitized build: the CLI's 21 files 7x faster as one unit, test executables 1.5-2x
+# (docs/building.md). Stage libraries stay one object per file, so that touching one of their
+# files recompiles only that file. Names at file scope must therefore be unique per target.
+option(OG_UNITY "Unity-build the CLI and the test executables" ON)
+set(OG_UNITY_BATCH 8 CACHE STRING "Files per unity translation unit")
+function(og_unity_build target)
+  if(NOT OG_UNITY)
+    return()
+  endif()
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${OG_UNITY_BATCH})
+  # Networking headers pull in <resolv.h>, whose `_res` macro breaks Eigen included after it:
+  # files that include them are compiled on their own.
+  get_target_property(_srcs ${target} SOURCES)
+  foreach(src IN LISTS _srcs)
+    file(STRINGS ${src} _net REGEX "#include <(httplib\\.h|arpa/|netinet/|netdb\\.h)")
+    if(_net)
+      set_source_files_properties(${src} TARGET_DIRECTORY ${target} PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+    endif()
+  endforeach()
+endfunction()
+
 # Files named *_torch.cpp / *_torch_test.cpp use libtorch: they build into the libog_torch.so
 # plugin, test_torch and bench_*_torch (OG_WITH_TORCH only), never into the stage libraries.
 macro(og_filter_torch_sources var)
@@ -53,6 +77,7 @@ function(og_add_stage_test name)
     return()
   endif()
   add_executable(test_${name} ${_srcs})
+  og_unity_build(test_${name})
   if(name STREQUAL "cli")
     target_link_libraries(test_${name} PRIVATE octree_graph)
     add_dependencies(test_${name} octree-graph)
@@ -63,5 +88,11 @@ function(og_add_stage_test name)
   endif()
   target_link_libraries(test_${name} PRIVATE og_testing GTest::gtest_main GTest::gmock og_options)
   target_compile_definitions(test_${name} PRIVATE OG_DATA_DIR="${OG_DATA_DIR}")
-  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  # The CLI cases run whole pipelines: a higher COST starts them first under ctest -j, so
+  # the run does not end waiting on one of them (a fresh build has no timing history).
+  set(_cost 0)
+  if(name STREQUAL "cli")
+    set(_cost 50)
+  endif()
+  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 COST ${_cost})
 endfunction()

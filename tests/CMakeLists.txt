@@ -1,5 +1,17 @@
 include(GoogleTest)
 
+# Which suites to build and register: "all", or a list of names (core … server, cli, torch,
+# browser). CI's optimised half builds only torch;browser, the tests its sanitized half
+# cannot run (docs/building.md).
+set(OG_TEST_SUITES "all" CACHE STRING "Test suites to build: all or a list (core;io;…;cli;torch;browser)")
+function(og_suite_enabled suite out)
+  if("all" IN_LIST OG_TEST_SUITES OR suite IN_LIST OG_TEST_SUITES)
+    set(${out} TRUE PARENT_SCOPE)
+  else()
+    set(${out} FALSE PARENT_SCOPE)
+  endif()
+endfunction()
+
 # Helpers shared by every test executable (temporary folders, running the CLI).
 add_library(og_testing STATIC support/testing.cpp)
 target_include_directories(og_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
@@ -8,23 +20,31 @@ target_compile_definitions(og_testing PRIVATE OG_DATA_DIR="${OG_DATA_DIR}"
   OG_CLI_PATH="$<TARGET_FILE:octree-graph>")
 
 foreach(stage core io perception synth mapping eval octree graph query planning server cli)
-  og_add_stage_test(${stage})
+  og_suite_enabled(${stage} _enabled)
+  if(_enabled)
+    og_add_stage_test(${stage})
+  endif()
 endforeach()
 
 # The libtorch tests: tiny TorchScript models built with libtorch's C++ API, loaded through the
 # plugin (tests/*/*_torch_test.cpp).
-if(OG_WITH_TORCH)
+og_suite_enabled(torch _torch_enabled)
+if(OG_WITH_TORCH AND _torch_enabled)
   file(GLOB _torch_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*_torch_test.cpp)
   add_executable(test_torch ${_torch_tests})
+  og_unity_build(test_torch)
   target_link_libraries(test_torch PRIVATE octree_graph ${TORCH_LIBRARIES} og_testing
                         GTest::gtest_main GTest::gmock og_options)
   target_compile_definitions(test_torch PRIVATE OG_DATA_DIR="${OG_DATA_DIR}")
   add_dependencies(test_torch og_torch octree-graph)
-  gtest_discover_tests(test_torch DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
-  add_dependencies(test_cli og_torch)
+  gtest_discover_tests(test_torch DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900 COST 20)
+  if(TARGET test_cli)
+    add_dependencies(test_cli og_torch)
+  endif()
 endif()
 
 # Browser tests of the viewer (Chromium + playwright-core); not in the sanitized build.
-if(NOT OG_SANITIZE)
+og_suite_enabled(browser _browser_enabled)
+if(NOT OG_SANITIZE AND _browser_enabled)
   add_subdirectory(browser)
 endif()

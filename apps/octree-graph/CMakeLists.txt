@@ -1,5 +1,6 @@
 file(GLOB _cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(octree-graph ${_cli_srcs})
+og_unity_build(octree-graph)
 target_link_libraries(octree-graph PRIVATE octree_graph CLI11::CLI11 og_options)
 install(TARGETS octree-graph)
 # Where `demo` looks for the shared data when --data is not given ($OG_DATA_DIR overrides).
