@@ -13,6 +13,7 @@
 #include "og/core/resources.hpp"
 #include "og/eval/class_table.hpp"
 #include "og/eval/prediction_layout.hpp"
+#include "og/eval/protocol.hpp"
 #include "og/graph/export.hpp"
 #include "og/graph/from_instances.hpp"
 #include "og/graph/ogx.hpp"
@@ -40,6 +41,8 @@ struct BuildSettings {
   int width = 0;            ///< image size the frames are read at; 0 = the dataset's own
   int height = 0;
   std::string vocabulary;   ///< see BuildRequest::vocabulary
+  std::string semantic_vocabulary;  ///< see BuildRequest::semantic_vocabulary
+  std::string protocol = "paper";   ///< see BuildRequest::protocol
   std::string encoder;      ///< see BuildRequest::encoder
 
   template <class V>
@@ -48,10 +51,14 @@ struct BuildSettings {
     v("width", width);
     v("height", height);
     v("vocabulary", vocabulary);
+    v("semantic_vocabulary", semantic_vocabulary);
+    v("protocol", protocol);
     v("encoder", encoder);
   }
   void validate() const {
     configCheck(stride >= 1, "stride must be >= 1");
+    configCheck(protocol == "paper" || protocol == "benchmark",
+                "protocol must be \"paper\" or \"benchmark\"");
     configCheck(width >= 0 && height >= 0 && (width == 0) == (height == 0),
                 "width and height must both be 0 or both be positive");
   }
@@ -84,8 +91,14 @@ Settings loadSettings(const BuildRequest& r) {
   if (r.stride) s.build.stride = *r.stride;
   if (!r.vocabulary.empty()) s.build.vocabulary = r.vocabulary;
   if (!r.encoder.empty()) s.build.encoder = r.encoder;
+  if (!r.protocol.empty()) s.build.protocol = r.protocol;
+  if (!r.semantic_vocabulary.empty()) s.build.semantic_vocabulary = r.semantic_vocabulary;
   if (s.build.vocabulary.empty())
     s.build.vocabulary = s.mapping.preset == "replica" ? "replica" : "scannet200";
+  if (s.build.semantic_vocabulary.empty())
+    s.build.semantic_vocabulary = s.build.protocol == "paper" && s.build.vocabulary == "scannet200"
+                                      ? "scannet20"
+                                      : s.build.vocabulary;
   try {
     s.build.validate();
   } catch (const ConfigError& e) {
@@ -213,7 +226,12 @@ class StageClock {
 BuildResult runBuild(const BuildRequest& r) {
   const auto t_start = std::chrono::steady_clock::now();
   const Settings s = loadSettings(r);
+  const EvalProtocol protocol = evalProtocolFromName(s.build.protocol);
+  const ProtocolRules rules = protocolRules(protocol);
   const VocabularyTable vocabulary_table = loadVocabulary(s.build.vocabulary);
+  const bool own_semantic_vocabulary = s.build.semantic_vocabulary != s.build.vocabulary;
+  const VocabularyTable semantic_table =
+      own_semantic_vocabulary ? loadVocabulary(s.build.semantic_vocabulary) : vocabulary_table;
   if (r.out.empty()) throw InputError("build needs --out");
   const bool live_segmenter = isSegmenterSpec(r.perception);
   if (live_segmenter && r.clip.empty())
@@ -290,10 +308,17 @@ BuildResult runBuild(const BuildRequest& r) {
 
   // Mapping: lifting + CGSM, then IFA, then labels.
   DatasetFrames frames(*dataset);
+  std::vector<std::uint32_t> instance_classes;  // class id of each instance prediction
+  std::vector<double> instance_confidences;
+  std::vector<std::int32_t> semantic_classes;   // class id of each instance in the semantic vocabulary
   MappingReport mapping_report;
   MergedScan merged = clock.run("lift_merge", [&] {
     return mergeScan(frames, scene, *perception, s.mapping, &progress, &mapping_report);
   });
+  // The paper protocol scores class-agnostic AP on the merged instances, before IFA.
+  std::vector<VertexSet> merged_instances;
+  if (rules.agnostic_before_ifa)
+    for (const Instance& inst : merged.instances) merged_instances.push_back(inst.vertices);
   InstanceMap map = clock.run("ifa", [&] {
     return aggregateInstances(std::move(merged), frames, scene, *perception, s.mapping, &progress,
                               &mapping_report);
@@ -309,8 +334,26 @@ BuildResult runBuild(const BuildRequest& r) {
                                           "encoder that made them ({})",
                                           map.instances[0].feature.size(), encoder->name(),
                                           encoder->dim(), r.clip.empty() ? "--encoder" : "--clip"));
-    labelInstances(map, Vocabulary::fromEncoder(vocabulary_table.names, *encoder),
-                   s.mapping.labels);
+    const Vocabulary vocabulary = Vocabulary::fromEncoder(vocabulary_table.names, *encoder);
+    labelInstances(map, vocabulary, s.mapping.labels);
+    // Instance predictions: classes from the instance-evaluation IFA feature (paper) or the map's.
+    const LabelFeature instance_feature =
+        rules.instance_temperature ? LabelFeature::Instance : LabelFeature::Map;
+    for (const MapInstance& inst : map.instances) {
+      const LabelChoice c = chooseLabel(inst, vocabulary, s.mapping.labels, instance_feature);
+      instance_classes.push_back(vocabulary_table.ids[static_cast<std::size_t>(c.label)]);
+      instance_confidences.push_back(rules.unit_confidence ? 1.0 : c.confidence);
+    }
+    // Per-vertex labels: in the semantic vocabulary, from the map's feature.
+    const Vocabulary semantic_vocabulary =
+        own_semantic_vocabulary ? Vocabulary::fromEncoder(semantic_table.names, *encoder) : Vocabulary{};
+    for (const MapInstance& inst : map.instances) {
+      const int label = own_semantic_vocabulary
+                            ? chooseLabel(inst, semantic_vocabulary, s.mapping.labels).label
+                            : inst.label;
+      semantic_classes.push_back(
+          label >= 0 ? static_cast<std::int32_t>(semantic_table.ids[static_cast<std::size_t>(label)]) : 0);
+    }
   });
 
   // The Octree-Graph.
@@ -326,17 +369,18 @@ BuildResult runBuild(const BuildRequest& r) {
 
   // Outputs, all inside one folder that appears whole.
   AtomicDirectory out(r.out);
-  const std::vector<std::int32_t> painted_instances = paintInstances(map);
+  const PaintOrder paint_order =
+      rules.paint_in_map_order ? PaintOrder::MapOrder : PaintOrder::LargestFirst;
+  const std::vector<std::int32_t> painted_instances = paintInstances(map, paint_order);
   clock.run("write", [&] {
     saveInstanceMap(map, out.path() / "instances.npz");
-    // Labels follow the painted instances (what paintLabels paints, without painting twice).
+    // Labels follow the painted instances (painted once, for both arrays).
     std::vector<std::int32_t> vertex_class(painted_instances.size(), 0);
     std::vector<std::int32_t> vertex_instance(painted_instances.size(), 0);
     for (std::size_t v = 0; v < painted_instances.size(); ++v) {
       vertex_instance[v] = painted_instances[v] + 1;
-      if (painted_instances[v] < 0) continue;
-      const int label = map.instances[static_cast<std::size_t>(painted_instances[v])].label;
-      if (label >= 0) vertex_class[v] = static_cast<std::int32_t>(vocabulary_table.ids[label]);
+      if (painted_instances[v] >= 0)
+        vertex_class[v] = semantic_classes[static_cast<std::size_t>(painted_instances[v])];
     }
     writeNpy(out.path() / "vertex_labels.npy",
              NpyArray::from<std::int32_t>(vertex_class, {vertex_class.size()}));
@@ -354,14 +398,14 @@ BuildResult runBuild(const BuildRequest& r) {
     writePly(out.path() / "instances.ply", mesh);
 
     std::vector<InstancePrediction> predictions;
-    for (const MapInstance& inst : map.instances) {
-      InstancePrediction p;
-      p.vertices = inst.vertices;
-      p.class_id = inst.label >= 0 ? vocabulary_table.ids[inst.label] : 0;
-      p.confidence = inst.confidence;
-      predictions.push_back(std::move(p));
-    }
+    for (std::size_t i = 0; i < map.instances.size(); ++i)
+      predictions.push_back({map.instances[i].vertices, instance_classes[i], instance_confidences[i]});
     writeInstancePredictions(out.path() / "pred", scene_name, predictions, scene.size());
+    if (rules.agnostic_before_ifa) {
+      predictions.clear();
+      for (VertexSet& vertices : merged_instances) predictions.push_back({std::move(vertices), 0, 1.0});
+    }
+    writeInstancePredictions(out.path() / "pred_agnostic", scene_name, predictions, scene.size());
     saveOgx(graph, out.path() / "scene.ogx");
   });
 
@@ -383,6 +427,9 @@ BuildResult runBuild(const BuildRequest& r) {
                                       : perception->name()},
       {"text_encoder", {{"name", encoder->name()}, {"dim", encoder->dim()}}},
       {"vocabulary", {{"source", vocabulary_table.source}, {"classes", vocabulary_table.names.size()}}},
+      {"semantic_vocabulary",
+       {{"source", semantic_table.source}, {"classes", semantic_table.names.size()}}},
+      {"protocol", evalProtocolName(protocol)},
       {"stages", clock.json()},
       {"per_stage_peaks", clock.perStagePeaks()},
       {"peak_rss_bytes", peakResidentBytes()},
@@ -400,7 +447,8 @@ BuildResult runBuild(const BuildRequest& r) {
                   {"segmenter",
                    r.perception == "builtin" ? toJson(s.segmenter) : nlohmann::json()}}},
       {"outputs", {"instances.npz", "vertex_labels.npy", "vertex_instances.npy", "instances.ply",
-                   "pred/" + scene_name + ".txt", "scene.ogx", "report.json"}}};
+                   "pred/" + scene_name + ".txt", "pred_agnostic/" + scene_name + ".txt",
+                   "scene.ogx", "report.json"}}};
   report["seconds_total"] = since(t_start);
   writeFileAtomic(out.path() / "report.json",
                   [&](std::ostream& o) { o << report.dump(2) << "\n"; });
@@ -419,7 +467,7 @@ BuildResult runBuild(const BuildRequest& r) {
       "({} classes, text encoder {})\n"
       "Octree-Graph: {} nodes, {} edges, {} bytes\n{}"
       "wrote {}: instances.npz, vertex_labels.npy, vertex_instances.npy, instances.ply, pred/, "
-      "scene.ogx, report.json\n",
+      "pred_agnostic/, scene.ogx, report.json ({} protocol)\n",
       scene_name, dataset->frameCount(), s.build.stride, scene.size(),
       live_oracle      ? std::string("oracle (live)")
       : live_segmenter ? perception->name() + " (live)"
@@ -427,7 +475,7 @@ BuildResult runBuild(const BuildRequest& r) {
       mapping_report.lift.segments,
       map.instances.size(), merges, mapping_report.heavy_merges.size(), vocabulary_table.source,
       vocabulary_table.names.size(), encoder->name(), graph.nodes.size(), graph.edges.size(),
-      storage.total(), stages, r.out.string());
+      storage.total(), stages, r.out.string(), evalProtocolName(protocol));
   return result;
 }
 

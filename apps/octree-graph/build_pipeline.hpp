@@ -29,6 +29,12 @@ struct BuildRequest {
   /// Vocabulary: scannet200, scannet20, nyu40, replica, a class-table .tsv or a .txt of names.
   /// Empty: the config's, else "replica" for the replica preset and "scannet200" otherwise.
   std::string vocabulary;
+  /// Vocabulary of the per-vertex labels (same forms); empty: the config's, else the protocol's
+  /// choice (scannet20 for a scannet200 build under the paper protocol, else `vocabulary`).
+  std::string semantic_vocabulary;
+  /// Evaluation protocol of pred/, pred_agnostic/ and vertex_labels.npy: "paper" or
+  /// "benchmark"; empty: the config's, else "paper".
+  std::string protocol;
   std::optional<int> stride;  ///< overrides the config's frame stride
   std::filesystem::path data_dir;  ///< shared data (the CLIP table)
   std::filesystem::path out;

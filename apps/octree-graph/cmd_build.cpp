@@ -43,6 +43,13 @@ Registrar build_command{
        app.add_option("--vocabulary", r->vocabulary,
                       "Label vocabulary: scannet200 (default), scannet20, nyu40, replica, a "
                       "class-table .tsv or a .txt with one class name per line");
+       app.add_option("--semantic-vocabulary", r->semantic_vocabulary,
+                      "Vocabulary of vertex_labels.npy (same forms as --vocabulary); default: "
+                      "scannet20 for a scannet200 build under the paper protocol, else the "
+                      "label vocabulary");
+       app.add_option("--protocol", r->protocol,
+                      "Evaluation protocol the outputs follow: paper (the authors' evaluation, "
+                      "default) or benchmark (docs/evaluation.md#protocols)");
        app.add_option("--encoder", r->encoder,
                       "Text encoder for the vocabulary: auto, table (CLIP ViT-B table) or hash. "
                       "Default: the one recorded in the perception folder's oracle.json, else auto");
@@ -54,7 +61,8 @@ Registrar build_command{
        app.footer(
            "Writes OUT/instances.npz (the instance map), vertex_labels.npy and "
            "vertex_instances.npy (per scene vertex), instances.ply (coloured by instance), "
-           "pred/ (ScanNet benchmark layout, for `octree-graph eval instance|semantic --pred`), "
+           "pred/ and pred_agnostic/ (ScanNet benchmark layout, for `octree-graph eval "
+           "instance|semantic --pred` and `eval instance --class-agnostic --pred`), "
            "scene.ogx (the Octree-Graph) and report.json (per-stage time and peak memory, "
            "counts). See docs/mapping.md.");
        return [r, data_dir, stride, &global] {

@@ -15,6 +15,7 @@
 #include "og/eval/ground_truth_input.hpp"
 #include "og/eval/instance_ap.hpp"
 #include "og/eval/prediction_layout.hpp"
+#include "og/eval/protocol.hpp"
 #include "og/eval/semantic.hpp"
 #include "og/graph/octree_graph.hpp"
 #include "og/io/atomic_output.hpp"
@@ -91,32 +92,36 @@ BuildResult demoBuild(const DemoOptions& o, const fs::path& scan, const fs::path
   return result;
 }
 
-// 3. Evaluation against the scan's ground truth.
+// 3. Evaluation against the scan's ground truth, under the paper protocol (as `build` wrote).
 void demoEval(const fs::path& scan, const fs::path& out) {
   SceneGroundTruth gt = loadSceneGroundTruth(scan);
   const ClassTable table(gt.source + " (ground-truth classes)", gt.classes);
-  const auto predictions =
-      readInstancePredictions(out / "pred" / (gt.scene + ".txt"), gt.instance.size());
-  InstanceScene scene;
-  scene.name = gt.scene;
-  scene.predictions = predictions;
-  scene.gt_class = instanceClassesFromSemantic(gt.instance, gt.semantic);
-  scene.gt_instance = gt.instance;
+  const auto sceneOf = [&](const char* folder) {
+    InstanceScene scene;
+    scene.name = gt.scene;
+    scene.predictions = readInstancePredictions(out / folder / (gt.scene + ".txt"), gt.instance.size());
+    scene.gt_class = instanceClassesFromSemantic(gt.instance, gt.semantic);
+    scene.gt_instance = gt.instance;
+    return scene;
+  };
+  const InstanceScene aware_scene = sceneOf("pred"), agnostic_scene = sceneOf("pred_agnostic");
   const InstanceApResult aware =
-      evaluateInstances(std::span<const InstanceScene>(&scene, 1), table);
+      evaluateInstances(std::span<const InstanceScene>(&aware_scene, 1), table);
   InstanceEvalConfig agnostic_config;
   agnostic_config.class_agnostic = true;
-  const InstanceApResult agnostic =
-      evaluateInstances(std::span<const InstanceScene>(&scene, 1), table, agnostic_config);
+  const InstanceApResult agnostic = evaluateInstances(
+      std::span<const InstanceScene>(&agnostic_scene, 1), table, agnostic_config);
   const auto labels = readNpy(out / "vertex_labels.npy").as<std::int64_t>();
-  const SemanticResult sem = evaluateSemantic(labels, gt.semantic, gt.positions, table);
+  const SemanticTruth truth = semanticTruth(gt, EvalProtocol::Paper, "");
+  const SemanticResult sem = evaluateSemantic(labels, truth.ids, gt.positions, truth.table);
   std::cout << fmt::format(
-      "\n3. Evaluation against the ground truth (octree-graph eval instance|semantic):\n"
+      "\n3. Evaluation against the ground truth (octree-graph eval instance|semantic, paper "
+      "protocol):\n"
       "   instances, ScanNet200 classes: AP {:.3f}  AP50 {:.3f}  AP25 {:.3f}\n"
       "   instances, class-agnostic:     AP {:.3f}  AP50 {:.3f}  AP25 {:.3f}\n"
-      "   semantic (HOV-SG, 5-NN fill):  mIoU {:.3f}  F-mIoU {:.3f}  mAcc {:.3f} over {} classes\n",
-      aware.ap, aware.ap50, aware.ap25, agnostic.ap, agnostic.ap50, agnostic.ap25, sem.miou,
-      sem.fmiou, sem.macc, sem.classes.size());
+      "   semantic ({}, 5-NN fill): mIoU {:.3f}  F-mIoU {:.3f}  mAcc {:.3f} over {} classes\n",
+      aware.ap, aware.ap50, aware.ap25, agnostic.ap, agnostic.ap50, agnostic.ap25,
+      truth.table.source(), sem.miou, sem.fmiou, sem.macc, sem.classes.size());
 }
 
 int runDemo(const DemoOptions& o) {

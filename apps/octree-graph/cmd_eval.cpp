@@ -16,6 +16,7 @@
 #include "og/eval/ground_truth_input.hpp"
 #include "og/eval/instance_ap.hpp"
 #include "og/eval/prediction_layout.hpp"
+#include "og/eval/protocol.hpp"
 #include "og/eval/report.hpp"
 #include "og/eval/semantic.hpp"
 #include "og/io/atomic_output.hpp"
@@ -58,8 +59,13 @@ std::vector<std::uint32_t> idsFrom(const std::vector<std::int64_t>& values, cons
 // ---------------------------------------------------------------------------------------------
 // eval semantic
 
+constexpr const char* kProtocolHelp =
+    "Evaluation protocol: paper (the authors' evaluation scripts, default) or benchmark "
+    "(ScanNet-benchmark conventions); see docs/evaluation.md#protocols";
+
 struct SemanticArgs {
   std::string pred, gt, gt_semantic, positions, scene, classes, config_file, json;
+  std::string protocol = "paper";
   std::optional<int> k;
   std::string fill, ignore;
   std::vector<std::string> ignore_classes;
@@ -81,8 +87,10 @@ Action setupSemantic(CLI::App& app) {
                  "Vertex positions for the k-NN fill (.npy (N,>=3) or .ply); default: from --gt");
   app.add_option("--scene", a->scene, "Scene to read from a multi-scene ground-truth folder");
   app.add_option("--classes", a->classes,
-                 "Class table: scannet20, scannet200, nyu40, replica or a .tsv file (default: the "
-                 "ground truth's own table, else scannet20)");
+                 "Class table: scannet20, scannet200, nyu40, replica or a .tsv file (default: "
+                 "scannet20 for a ScanNet scan under the paper protocol, else the ground truth's "
+                 "own table, else scannet20)");
+  app.add_option("--protocol", a->protocol, kProtocolHelp);
   app.add_option("--ignore", a->ignore,
                  "Ignored classes: auto (replica rule for the replica table, else scannet), "
                  "scannet (names with wall/floor/ceiling/door/window), replica (… or other), none");
@@ -101,6 +109,7 @@ Action setupSemantic(CLI::App& app) {
       "GT_c; mAcc = mean TP/GT_c; pAcc = sum TP / sum GT_c. See docs/evaluation.md.");
 
   return [a] {
+    const EvalProtocol protocol = evalProtocolFromName(a->protocol);
     SemanticEvalConfig config = configFrom<SemanticEvalConfig>(a->config_file);
     if (a->k) config.k = *a->k;
     if (!a->fill.empty()) config.fill = a->fill;
@@ -124,6 +133,7 @@ Action setupSemantic(CLI::App& app) {
       throw InputError("eval semantic needs --gt or --gt-semantic");
     }
     if (gt.semantic.empty()) throw InputError(gt.source, "no semantic ground truth");
+    const SemanticTruth truth = semanticTruth(gt, protocol, a->classes);
     if (!a->positions.empty()) gt.positions = readVertexPositions(a->positions);
     if (config.fill != "none" && gt.positions.empty())
       throw InputError("the k-NN fill (--fill " + config.fill +
@@ -151,15 +161,16 @@ Action setupSemantic(CLI::App& app) {
                                       std::to_string(gt.semantic.size()));
     }
 
-    const ClassTable table = pickClassTable(a->classes, gt, "scannet20");
+    const ClassTable& table = truth.table;
     const SemanticResult result =
-        evaluateSemantic(predicted, gt.semantic, gt.positions, table, config);
+        evaluateSemantic(predicted, truth.ids, gt.positions, table, config);
     std::cout << formatSemanticTable(result);
     if (!a->json.empty()) {
       nlohmann::json j = semanticResultJson(result);
       j["kind"] = "semantic";
       j["scene"] = gt.scene;
       j["class_table"] = table.source();
+      j["protocol"] = evalProtocolName(protocol);
       j["config"] = toJson(config);
       writeJson(a->json, j);
     }
@@ -173,6 +184,7 @@ Action setupSemantic(CLI::App& app) {
 struct InstanceArgs {
   std::string pred, gt, gt_instance, gt_semantic, classes, config_file, json;
   std::vector<std::string> scenes, exclude;
+  std::string protocol;
   std::optional<int> min_region_size;
   bool class_agnostic = false, all_classes = false;
 };
@@ -201,7 +213,10 @@ Action setupInstance(CLI::App& app) {
                  "Classes left out (default wall,floor: ScanNet200 -> 198 classes; 'none' keeps all)")
       ->delimiter(',');
   app.add_flag("--class-agnostic", a->class_agnostic,
-               "One class for every prediction and every annotated GT instance");
+               "One class for every prediction; the ground-truth instances follow --protocol "
+               "(paper: every GT id, the unannotated vertices one more instance, wall and floor "
+               "included; benchmark: annotated instances of evaluated classes, the rest void)");
+  app.add_option("--protocol", a->protocol, kProtocolHelp);
   app.add_option("--min-region-size", a->min_region_size,
                  "Smallest GT instance / prediction in vertices (default 100)");
   app.add_flag("--all-classes", a->all_classes, "Print every class, also those without data");
@@ -216,6 +231,9 @@ Action setupInstance(CLI::App& app) {
     if (a->exclude == std::vector<std::string>{"none"}) config.exclude_classes.clear();
     else if (!a->exclude.empty()) config.exclude_classes = a->exclude;
     if (a->class_agnostic) config.class_agnostic = true;
+    if (!a->protocol.empty())
+      config.agnostic_ground_truth =
+          protocolRules(evalProtocolFromName(a->protocol)).agnostic_ground_truth;
     if (a->min_region_size) config.min_region_size = *a->min_region_size;
     try {
       config.validate();

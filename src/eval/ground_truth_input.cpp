@@ -244,6 +244,7 @@ SceneGroundTruth loadSceneGroundTruth(const fs::path& path, const std::string& s
     gt.instance = std::move(truth->instance);
     gt.semantic = std::move(truth->semantic);
     gt.classes = std::move(truth->classes);
+    gt.nyu40 = std::move(truth->nyu40);
     checkSameLength(gt);
     return gt;
   }

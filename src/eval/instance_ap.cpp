@@ -51,6 +51,8 @@ double overlapOf(std::size_t intersection, std::size_t gt_count, std::size_t pre
 
 void InstanceEvalConfig::validate() const {
   configCheck(min_region_size >= 0, "min_region_size must be >= 0");
+  configCheck(agnostic_ground_truth == "paper" || agnostic_ground_truth == "benchmark",
+              "agnostic_ground_truth must be \"paper\" or \"benchmark\"");
 }
 
 const std::vector<double>& evaluatorOverlaps() {
@@ -179,16 +181,29 @@ InstanceApResult evaluateInstances(std::span<const InstanceScene> scenes, const 
     m.gt_by_label.resize(labels.size());
     m.pred_by_label.resize(labels.size());
     const std::size_t nv = scene.gt_instance.size();
+    // The authors' class-agnostic ground truth: gt_ids % 1000 + 2000, so every id (the
+    // unannotated 0 included) is an instance of the one class. Shifted by one here, as 0
+    // means "no instance" below; the order of the ids is kept.
+    const bool paper_agnostic = config.class_agnostic && config.agnostic_ground_truth == "paper";
+    std::vector<std::uint32_t> paper_ids;
+    if (paper_agnostic) {
+      paper_ids.resize(nv);
+      for (std::size_t v = 0; v < nv; ++v) paper_ids[v] = scene.gt_instance[v] % 1000 + 1;
+    }
+    const std::span<const std::uint32_t> gt_ids =
+        paper_agnostic ? std::span<const std::uint32_t>(paper_ids) : scene.gt_instance;
 
     // GT instances in instance-id order; per vertex its GT index or -1 (void).
     std::map<std::uint32_t, std::size_t> counts;
-    for (auto id : scene.gt_instance)
+    for (auto id : gt_ids)
       if (id != 0) ++counts[id];
     std::vector<std::int64_t> gt_of_vertex(nv, -1);
     std::unordered_map<std::uint32_t, std::size_t> gt_index;
     for (const auto& [id, count] : counts) {
       std::optional<std::size_t> label;
-      if (config.class_agnostic) {
+      if (paper_agnostic) {
+        label = 0;
+      } else if (config.class_agnostic) {
         // Every instance of an evaluated class (an unknown class counts): excluded ones are void.
         label = 0;
         if (auto it = scene.gt_class.find(id); it != scene.gt_class.end() && table.contains(it->second)) {
@@ -206,7 +221,7 @@ InstanceApResult evaluateInstances(std::span<const InstanceScene> scenes, const 
       m.gts.push_back({*label, count, {}});
     }
     for (std::size_t v = 0; v < nv; ++v) {
-      auto it = gt_index.find(scene.gt_instance[v]);
+      auto it = gt_index.find(gt_ids[v]);
       if (it != gt_index.end()) gt_of_vertex[v] = static_cast<std::int64_t>(it->second);
     }
 

@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
 #include <set>
 #include <sstream>
 #include <unordered_map>
@@ -30,6 +31,7 @@ std::vector<std::string> splitTabs(const std::string& line) {
 struct LabelTable {
   std::unordered_map<std::string, std::uint32_t> by_raw, by_category;
   std::unordered_map<std::uint32_t, std::string> names;  ///< id → category (first row)
+  std::unordered_map<std::uint32_t, std::uint32_t> nyu40;  ///< id → nyu40id (when the column exists)
 };
 
 LabelTable readLabelTable(const fs::path& tsv) {
@@ -44,6 +46,8 @@ LabelTable readLabelTable(const fs::path& tsv) {
     return static_cast<std::size_t>(it - header.begin());
   };
   const std::size_t c_id = column("id"), c_raw = column("raw_category"), c_cat = column("category");
+  const auto nyu40_column = std::find(header.begin(), header.end(), "nyu40id");
+  const std::size_t c_nyu40 = static_cast<std::size_t>(nyu40_column - header.begin());
   LabelTable table;
   int row = 1;
   while (std::getline(in, line)) {
@@ -65,6 +69,14 @@ LabelTable readLabelTable(const fs::path& tsv) {
     table.by_raw.emplace(cells[c_raw], id);
     table.by_category.emplace(cells[c_cat], id);
     table.names.emplace(id, cells[c_cat]);
+    if (nyu40_column != header.end() && c_nyu40 < cells.size() && !cells[c_nyu40].empty()) {
+      const std::string& cell = cells[c_nyu40];
+      std::uint32_t nyu = 0;
+      const auto [end, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), nyu);
+      if (ec != std::errc() || end != cell.data() + cell.size() || nyu > 40)
+        throw InputError(tsv, fmt::format("row {}: nyu40id '{}' is not an NYU40 class id", row, cell));
+      table.nyu40.emplace(id, nyu);
+    }
   }
   return table;
 }
@@ -120,8 +132,10 @@ GroundTruth scannetGroundTruth(const fs::path& aggregation, const fs::path& segs
   std::vector<std::uint32_t> group_class(groups.size(), 0);
   std::set<std::uint32_t> used;
   GroundTruth gt;
+  std::unordered_map<std::uint32_t, std::uint32_t> nyu40_of_class;
   if (!tsv.empty()) {
     const LabelTable table = readLabelTable(tsv);
+    nyu40_of_class = table.nyu40;
     for (std::size_t i = 0; i < groups.size(); ++i) {
       std::uint32_t id = 0;
       if (auto raw = table.by_raw.find(groups[i].label); raw != table.by_raw.end())
@@ -150,6 +164,7 @@ GroundTruth scannetGroundTruth(const fs::path& aggregation, const fs::path& segs
 
   gt.instance.assign(vertex_count, 0);
   gt.semantic.assign(vertex_count, 0);
+  if (!nyu40_of_class.empty()) gt.nyu40.assign(vertex_count, 0);
   for (std::size_t v = 0; v < vertex_count; ++v) {
     const auto& s = seg_indices[v];
     if (!s.is_number_integer()) throw InputError(segs, "segIndices must be integers");
@@ -157,6 +172,9 @@ GroundTruth scannetGroundTruth(const fs::path& aggregation, const fs::path& segs
     if (it == segment_group.end()) continue;
     gt.instance[v] = groups[it->second].instance;
     gt.semantic[v] = group_class[it->second];
+    if (!gt.nyu40.empty())
+      if (auto n = nyu40_of_class.find(gt.semantic[v]); n != nyu40_of_class.end())
+        gt.nyu40[v] = n->second;
   }
   return gt;
 }

@@ -182,8 +182,16 @@ std::vector<std::vector<float>> meanViewFeatures(std::span<const FeatureMatrix> 
 
 std::vector<std::vector<float>> aggregateViewFeatures(std::span<const FeatureMatrix> views,
                                                       const IfaConfig& config) {
+  const double temperature = config.temperature;
+  return std::move(aggregateViewFeatures(views, config, std::span(&temperature, 1))[0]);
+}
+
+std::vector<std::vector<std::vector<float>>> aggregateViewFeatures(
+    std::span<const FeatureMatrix> views, const IfaConfig& config,
+    std::span<const double> temperatures) {
   const std::size_t count = views.size();
-  std::vector<std::vector<float>> out(count);
+  std::vector<std::vector<std::vector<float>>> out(temperatures.size(),
+                                                   std::vector<std::vector<float>>(count));
   if (count == 0) return out;
   const std::size_t dim = views[0].dim();
   for (const auto& v : views) {
@@ -202,7 +210,8 @@ std::vector<std::vector<float>> aggregateViewFeatures(std::span<const FeatureMat
   const auto k = static_cast<std::size_t>(config.neighbour_fraction * static_cast<double>(count));
   if (!paper && (count < static_cast<std::size_t>(config.min_instances) || k == 0)) {
     // The official code takes a mean over no neighbours here (NaN); the plain mean instead.
-    for (std::size_t i = 0; i < count; ++i) out[i].assign(mean[i].begin(), mean[i].end());
+    for (auto& at : out)
+      for (std::size_t i = 0; i < count; ++i) at[i].assign(mean[i].begin(), mean[i].end());
     return out;
   }
   std::vector<double> norm(count);
@@ -235,7 +244,8 @@ std::vector<std::vector<float>> aggregateViewFeatures(std::span<const FeatureMat
       if (!paper && !nb.empty()) other /= static_cast<double>(nb.size());
       score[r] = dotFD(row, centre[i]) - other;
     }
-    out[i] = weightedSum(f, score, paper ? 1.0 : config.temperature);
+    for (std::size_t t = 0; t < temperatures.size(); ++t)
+      out[t][i] = weightedSum(f, score, paper ? 1.0 : temperatures[t]);
   }
   return out;
 }

@@ -131,6 +131,11 @@ void saveInstanceMap(const InstanceMap& map, const std::filesystem::path& file) 
   writeLists(npz, "views", map, [](const MapInstance& i) -> const auto& { return i.views; });
   npz["features"] = rowsArray(map, &MapInstance::feature, file, "features");
   npz["caption_features"] = rowsArray(map, &MapInstance::caption_feature, file, "caption features");
+  const bool instance_features = std::any_of(map.instances.begin(), map.instances.end(),
+                                             [](const auto& i) { return !i.instance_feature.empty(); });
+  if (instance_features)
+    npz["instance_features"] =
+        rowsArray(map, &MapInstance::instance_feature, file, "instance features");
   std::vector<std::string> captions, label_names;
   std::vector<std::int32_t> labels;
   std::vector<float> confidences;
@@ -172,6 +177,10 @@ InstanceMap loadInstanceMap(const std::filesystem::path& file) {
   std::size_t dim = 0, caption_dim = 0;
   const auto features = r.rows("features", k, dim);
   const auto caption_features = r.rows("caption_features", k, caption_dim);
+  std::size_t instance_dim = 0;
+  const auto instance_features = r.has("instance_features")
+                                     ? r.rows("instance_features", k, instance_dim)
+                                     : std::vector<float>();
   const auto captions = r.strings("captions", k);
   const auto label_names = r.strings("label_names", k);
   const auto labels = r.values<std::int32_t>("labels", k);
@@ -202,6 +211,10 @@ InstanceMap loadInstanceMap(const std::filesystem::path& file) {
     inst.caption_feature.assign(
         caption_features.begin() + static_cast<std::ptrdiff_t>(i * caption_dim),
         caption_features.begin() + static_cast<std::ptrdiff_t>((i + 1) * caption_dim));
+    if (instance_dim > 0)
+      inst.instance_feature.assign(
+          instance_features.begin() + static_cast<std::ptrdiff_t>(i * instance_dim),
+          instance_features.begin() + static_cast<std::ptrdiff_t>((i + 1) * instance_dim));
     inst.caption = captions[i];
     inst.label_name = label_names[i];
     inst.label = labels[i];

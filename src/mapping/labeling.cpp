@@ -69,16 +69,24 @@ std::vector<double> labelProbabilities(std::span<const float> feature,
   return p;
 }
 
+LabelChoice chooseLabel(const MapInstance& inst, const Vocabulary& vocab,
+                        const LabelConfig& config, LabelFeature feature) {
+  if (vocab.names.empty()) throw InputError("labels: the vocabulary is empty");
+  const bool second = feature == LabelFeature::Instance && !inst.instance_feature.empty();
+  const auto p = labelProbabilities(second ? inst.instance_feature : inst.feature,
+                                    inst.caption_feature, vocab, config.visual_weight);
+  const auto best = static_cast<std::size_t>(std::max_element(p.begin(), p.end()) - p.begin());
+  return {static_cast<int>(best), static_cast<float>(p[best])};
+}
+
 void labelInstances(InstanceMap& map, const Vocabulary& vocab, const LabelConfig& config) {
   vocab.validate();
   if (vocab.names.empty()) throw InputError("labels: the vocabulary is empty");
   for (MapInstance& inst : map.instances) {
-    const auto p =
-        labelProbabilities(inst.feature, inst.caption_feature, vocab, config.visual_weight);
-    const auto best = static_cast<std::size_t>(std::max_element(p.begin(), p.end()) - p.begin());
-    inst.label = static_cast<int>(best);
-    inst.label_name = vocab.names[best];
-    inst.confidence = static_cast<float>(p[best]);
+    const LabelChoice choice = chooseLabel(inst, vocab, config);
+    inst.label = choice.label;
+    inst.label_name = vocab.names[static_cast<std::size_t>(choice.label)];
+    inst.confidence = choice.confidence;
   }
   map.vocabulary = vocab.names;
 }

@@ -490,6 +490,9 @@ InstanceMap aggregateInstances(MergedScan merged, const FrameSequence& frames,
 
   // Aggregation.
   std::vector<std::vector<float>> visual(kept.size()), caption_feat(kept.size());
+  std::vector<std::vector<float>> instance_visual;  // at ic.instance_temperature, when on
+  const bool second_temperature =
+      ic.enabled && ic.variant != "paper" && ic.instance_temperature > 0;
   if (ic.enabled) {
     std::vector<FeatureMatrix> vm(kept.size()), cm(kept.size());
     bool have_visual = true, have_caption = true;
@@ -515,7 +518,12 @@ InstanceMap aggregateInstances(MergedScan merged, const FrameSequence& frames,
     for (const auto& m : vm)
       if (!m.empty() && m.dim() != vdim)
         throw InputError("IFA: view features differ in dimension between instances");
-    if (have_visual && !kept.empty()) {
+    if (have_visual && !kept.empty() && second_temperature) {
+      const double temperatures[] = {ic.temperature, ic.instance_temperature};
+      auto both = aggregateViewFeatures(vm, ic, temperatures);
+      visual = std::move(both[0]);
+      instance_visual = std::move(both[1]);
+    } else if (have_visual && !kept.empty()) {
       visual = aggregateViewFeatures(vm, ic);
     } else {
       visual = meanViewFeatures(vm);
@@ -548,6 +556,7 @@ InstanceMap aggregateInstances(MergedScan merged, const FrameSequence& frames,
     m.vertices = std::move(in.vertices);
     m.detection_counts = std::move(in.counts);
     m.feature = std::move(visual[k]);
+    if (!instance_visual.empty()) m.instance_feature = std::move(instance_visual[k]);
     m.caption_feature = std::move(caption_feat[k]);
     m.merge_feature = in.feature_sum;
     normalize(m.merge_feature);

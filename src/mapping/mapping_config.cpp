@@ -71,6 +71,7 @@ void IfaConfig::validate() const {
   configCheck(cluster_min_points >= 1, "ifa.cluster_min_points must be ≥ 1");
   checkUnit(neighbour_fraction, "ifa.neighbour_fraction");
   checkPositive(temperature, "ifa.temperature");
+  configCheck(instance_temperature >= 0, "ifa.instance_temperature must be ≥ 0 (0 = off)");
   configCheck(min_instances >= 0, "ifa.min_instances must be ≥ 0");
   configCheck(neighbour_cosine >= -1 && neighbour_cosine <= 1,
               "ifa.neighbour_cosine must be in [-1, 1]");

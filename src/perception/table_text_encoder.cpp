@@ -31,7 +31,8 @@ const std::vector<std::pair<std::string, std::string>>& builtinAliases() {
       {"coffee mug", "cup"},       {"computer monitor", "monitor"}, {"screen", "monitor"},
       {"bath tub", "bathtub"},     {"tub", "bathtub"},            {"washbasin", "sink"},
       {"wash basin", "sink"},      {"basin", "sink"},             {"window blinds", "blinds"},
-      {"tv cabinet", "tv stand"},  {"sideboard", "cabinet"},      {"stool chair", "stool"}};
+      {"tv cabinet", "tv stand"},  {"sideboard", "cabinet"},      {"stool chair", "stool"},
+      {"otherfurniture", "furniture"}, {"other furniture", "furniture"}};
   return kAliases;
 }
 

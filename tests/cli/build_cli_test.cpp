@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "og/eval/class_table.hpp"
+#include "og/eval/prediction_layout.hpp"
 #include "og/graph/octree_graph.hpp"
 #include "og/io/npy.hpp"
 #include "og/mapping/instance_map.hpp"
@@ -60,25 +62,49 @@ class BuildEndToEnd : public ::testing::Test {
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
 
-  /// eval instance / semantic through the CLI, as JSON.
-  static nlohmann::json evalInstance(const fs::path& out, bool agnostic) {
+  /// eval instance / semantic through the CLI, as JSON, under the protocol the build used.
+  /// Class-agnostic AP scores pred_agnostic/ (the paper's: the instances before IFA).
+  static nlohmann::json evalInstance(const fs::path& out, bool agnostic,
+                                     const std::string& protocol = "paper") {
     const fs::path json = out / (agnostic ? "ap_agnostic.json" : "ap.json");
-    std::vector<std::string> args{"eval", "instance", "--pred", (out / "pred").string(), "--gt",
-                                  scan().string(), "--json", json.string()};
+    std::vector<std::string> args{"eval", "instance", "--pred",
+                                  (out / (agnostic ? "pred_agnostic" : "pred")).string(), "--gt",
+                                  scan().string(), "--json", json.string(), "--protocol", protocol};
     if (agnostic) args.push_back("--class-agnostic");
     const auto r = runCli(args);
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return readJson(json);
   }
-  static nlohmann::json evalSemantic(const fs::path& out, bool official) {
+  static nlohmann::json evalSemantic(const fs::path& out, bool official,
+                                     const std::string& protocol = "paper") {
     const fs::path json = out / (official ? "sem.json" : "sem_evaluated_only.json");
     std::vector<std::string> args{"eval", "semantic", "--pred",
                                   (out / "vertex_labels.npy").string(), "--gt", scan().string(),
-                                  "--json", json.string()};
+                                  "--json", json.string(), "--protocol", protocol};
     if (!official) args.push_back("--exclude-ignored-pred");
     const auto r = runCli(args);
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return readJson(json);
+  }
+
+  /// The figures of one build, printed for the docs.
+  struct Figures {
+    nlohmann::json agnostic, aware, semantic, evaluated_only;
+  };
+  static Figures figures(const fs::path& out, const std::string& protocol, const char* what) {
+    Figures f{evalInstance(out, true, protocol), evalInstance(out, false, protocol),
+              evalSemantic(out, true, protocol), evalSemantic(out, false, protocol)};
+    std::printf("[ measured ] %s, %s protocol: class-agnostic AP %.3f AP50 %.3f AP25 %.3f; "
+                "ScanNet200 AP %.3f AP50 %.3f AP25 %.3f; mIoU %.3f F-mIoU %.3f mAcc %.3f (%s, "
+                "official fill), mIoU %.3f (predictions counted on evaluated GT only)\n",
+                what, protocol.c_str(), f.agnostic["ap"].get<double>(),
+                f.agnostic["ap50"].get<double>(), f.agnostic["ap25"].get<double>(),
+                f.aware["ap"].get<double>(), f.aware["ap50"].get<double>(),
+                f.aware["ap25"].get<double>(), f.semantic["miou"].get<double>(),
+                f.semantic["fmiou"].get<double>(), f.semantic["macc"].get<double>(),
+                f.semantic["class_table"].get<std::string>().c_str(),
+                f.evaluated_only["miou"].get<double>());
+    return f;
   }
 
   static testing::TempDir* dir_;
@@ -88,56 +114,56 @@ testing::TempDir* BuildEndToEnd::dir_ = nullptr;
 fs::path* BuildEndToEnd::scan_ = nullptr;
 
 TEST_F(BuildEndToEnd, NoiseFreeOracleFindsEveryObject) {
-  const fs::path out = dir() / "perfect";
+  const fs::path out = dir() / "perfect", bench = dir() / "perfect_benchmark";
   build(out, {"--perception", "oracle", "--oracle-config", "perfect"});
-  const auto agnostic = evalInstance(out, true);
-  const auto aware = evalInstance(out, false);
-  const auto official = evalSemantic(out, true);
-  const auto evaluated_only = evalSemantic(out, false);
-  std::printf("[ measured ] noise-free oracle: class-agnostic AP %.3f AP50 %.3f AP25 %.3f; "
-              "ScanNet200 AP %.3f AP50 %.3f AP25 %.3f; mIoU %.3f F-mIoU %.3f mAcc %.3f (official "
-              "fill all), mIoU %.3f (predictions counted on evaluated GT only)\n",
-              agnostic["ap"].get<double>(), agnostic["ap50"].get<double>(),
-              agnostic["ap25"].get<double>(), aware["ap"].get<double>(),
-              aware["ap50"].get<double>(), aware["ap25"].get<double>(),
-              official["miou"].get<double>(), official["fmiou"].get<double>(),
-              official["macc"].get<double>(), evaluated_only["miou"].get<double>());
-  // Measured: 1.000 / 1.000 AP50, mIoU 0.882 official (wall points behind pictures and books
-  // pass the official 0.1 m depth test) and 0.910 with predictions counted on evaluated GT.
-  EXPECT_GE(agnostic["ap50"].get<double>(), 0.95);
-  EXPECT_GE(aware["ap50"].get<double>(), 0.95);
-  EXPECT_GE(agnostic["ap25"].get<double>(), 0.95);
-  EXPECT_GE(official["miou"].get<double>(), 0.86);
-  EXPECT_GE(evaluated_only["miou"].get<double>(), 0.9);
-  EXPECT_GE(official["macc"].get<double>(), 0.93);
+  build(bench, {"--perception", "oracle", "--oracle-config", "perfect", "--protocol", "benchmark"});
+  const Figures paper = figures(out, "paper", "noise-free oracle");
+  const Figures b = figures(bench, "benchmark", "noise-free oracle");
+  // Every object found: the benchmark protocol's class-agnostic AP (annotated objects only) and
+  // ScanNet200 AP50 are 1.000; its mIoU 0.882 official (wall points behind pictures and books
+  // pass the official 0.1 m depth test), 0.910 with predictions counted on evaluated GT.
+  EXPECT_GE(b.agnostic["ap50"].get<double>(), 0.95);
+  EXPECT_GE(b.aware["ap50"].get<double>(), 0.95);
+  EXPECT_GE(b.agnostic["ap25"].get<double>(), 0.95);
+  EXPECT_GE(b.semantic["miou"].get<double>(), 0.86);
+  EXPECT_GE(b.evaluated_only["miou"].get<double>(), 0.9);
+  EXPECT_GE(b.semantic["macc"].get<double>(), 0.93);
+  // The paper protocol, measured: class-agnostic AP50 0.899 (wall, floor, ceiling and the
+  // unannotated vertices count as instances), ScanNet200 AP50 1.000, mIoU 0.616 on the 20
+  // ScanNet classes (objects of other classes take one of the 20 labels, and larger instances
+  // painted later cover smaller ones).
+  EXPECT_GE(paper.agnostic["ap50"].get<double>(), 0.85);
+  EXPECT_GE(paper.aware["ap50"].get<double>(), 0.95);
+  EXPECT_GE(paper.semantic["miou"].get<double>(), 0.55);
+  EXPECT_GE(paper.semantic["macc"].get<double>(), 0.72);
+  EXPECT_EQ(paper.semantic["class_table"], "scannet20");
 }
 
 TEST_F(BuildEndToEnd, DefaultErrorModelFigures) {
-  const fs::path out = dir() / "default";
+  const fs::path out = dir() / "default", bench = dir() / "default_benchmark";
   build(out, {});  // SCAN/perception, the oracle's default error model
-  const auto agnostic = evalInstance(out, true);
-  const auto aware = evalInstance(out, false);
-  const auto official = evalSemantic(out, true);
-  std::printf("[ measured ] default error model: class-agnostic AP %.3f AP50 %.3f AP25 %.3f; "
-              "ScanNet200 AP %.3f AP50 %.3f AP25 %.3f; mIoU %.3f F-mIoU %.3f mAcc %.3f\n",
-              agnostic["ap"].get<double>(), agnostic["ap50"].get<double>(),
-              agnostic["ap25"].get<double>(), aware["ap"].get<double>(),
-              aware["ap50"].get<double>(), aware["ap25"].get<double>(),
-              official["miou"].get<double>(), official["fmiou"].get<double>(),
-              official["macc"].get<double>());
-  // Lower bounds a regression would break, a margin below what was measured.
-  // Measured: AP50 0.889 agnostic, 0.929 ScanNet200; mIoU 0.786, mAcc 0.882.
-  EXPECT_GE(agnostic["ap50"].get<double>(), 0.75);
-  EXPECT_GE(aware["ap50"].get<double>(), 0.80);
-  EXPECT_GE(official["miou"].get<double>(), 0.72);
-  EXPECT_GE(official["macc"].get<double>(), 0.82);
+  build(bench, {"--protocol", "benchmark"});
+  const Figures paper = figures(out, "paper", "default error model");
+  const Figures b = figures(bench, "benchmark", "default error model");
+  // Lower bounds a regression would break, a margin below what was measured. Paper: AP50
+  // 0.797 class-agnostic, 0.929 ScanNet200, mIoU 0.566, mAcc 0.787; benchmark: 0.889, 0.929,
+  // mIoU 0.786, mAcc 0.882.
+  EXPECT_GE(paper.agnostic["ap50"].get<double>(), 0.70);
+  EXPECT_GE(paper.aware["ap50"].get<double>(), 0.80);
+  EXPECT_GE(paper.semantic["miou"].get<double>(), 0.50);
+  EXPECT_GE(paper.semantic["macc"].get<double>(), 0.72);
+  EXPECT_GE(b.agnostic["ap50"].get<double>(), 0.75);
+  EXPECT_GE(b.aware["ap50"].get<double>(), 0.80);
+  EXPECT_GE(b.semantic["miou"].get<double>(), 0.72);
+  EXPECT_GE(b.semantic["macc"].get<double>(), 0.82);
 }
 
 TEST_F(BuildEndToEnd, OutputsAgreeWithEachOther) {
   const fs::path out = dir() / "outputs";
   build(out, {});
   for (const char* f : {"instances.npz", "vertex_labels.npy", "vertex_instances.npy",
-                        "instances.ply", "scene.ogx", "report.json", "pred/synth_small.txt"})
+                        "instances.ply", "scene.ogx", "report.json", "pred/synth_small.txt",
+                        "pred_agnostic/synth_small.txt"})
     EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
 
   const InstanceMap map = loadInstanceMap(out / "instances.npz");
@@ -145,13 +171,14 @@ TEST_F(BuildEndToEnd, OutputsAgreeWithEachOther) {
   EXPECT_EQ(map.vocabulary.size(), 200u);  // scannet200
   const auto vertex_instance = readNpy(out / "vertex_instances.npy").as<std::int32_t>();
   ASSERT_EQ(vertex_instance.size(), map.vertex_count);
-  const std::vector<std::int32_t> painted = paintInstances(map);
+  const std::vector<std::int32_t> painted = paintInstances(map, PaintOrder::MapOrder);  // paper
   for (std::size_t v = 0; v < painted.size(); ++v) ASSERT_EQ(vertex_instance[v], painted[v] + 1);
   for (const MapInstance& inst : map.instances) {
     EXPECT_GE(inst.label, 0);
     EXPECT_EQ(inst.label_name, map.vocabulary[inst.label]);
     EXPECT_GT(inst.confidence, 0.0f);
     EXPECT_EQ(inst.feature.size(), 512u);
+    EXPECT_EQ(inst.instance_feature.size(), 512u);  // the paper's temperature-10 pass
   }
 
   const OctreeGraph graph = OctreeGraph::load(out / "scene.ogx");
@@ -177,6 +204,69 @@ TEST_F(BuildEndToEnd, OutputsAgreeWithEachOther) {
   EXPECT_EQ(stages, (std::vector<std::string>{"open", "scene_cloud", "lift_merge", "ifa",
                                               "labels", "graph", "write"}));
   EXPECT_FALSE(report["mapping"]["heavy_merges"].empty());
+}
+
+// What each protocol makes build write (docs/evaluation.md#protocols); the map and the graph
+// are the same under both.
+TEST_F(BuildEndToEnd, ProtocolsWriteWhatTheirEvaluationReads) {
+  const fs::path paper = dir() / "protocol_paper", bench = dir() / "protocol_benchmark";
+  build(paper, {});
+  build(bench, {"--protocol", "benchmark"});
+  EXPECT_EQ(readJson(paper / "report.json")["protocol"], "paper");
+  EXPECT_EQ(readJson(bench / "report.json")["protocol"], "benchmark");
+  EXPECT_EQ(testing::readFileBytes(paper / "scene.ogx"), testing::readFileBytes(bench / "scene.ogx"));
+  const InstanceMap map = loadInstanceMap(paper / "instances.npz");
+  const std::size_t n = map.vertex_count;
+  const ClassTable s200 = builtinClassTable("scannet200"), s20 = builtinClassTable("scannet20");
+
+  // paper: confidence 1.0, the merged instances before IFA for class-agnostic AP, per-vertex
+  // labels in the 20 ScanNet classes painted in map order.
+  const auto paper_pred = readInstancePredictions(paper / "pred/synth_small.txt", n);
+  const auto paper_agnostic = readInstancePredictions(paper / "pred_agnostic/synth_small.txt", n);
+  ASSERT_EQ(paper_pred.size(), map.instances.size());
+  EXPECT_GE(paper_agnostic.size(), paper_pred.size());
+  for (const auto* preds : {&paper_pred, &paper_agnostic})
+    for (const InstancePrediction& p : *preds) EXPECT_EQ(p.confidence, 1.0);
+  std::size_t other_class = 0;
+  for (std::size_t i = 0; i < map.instances.size(); ++i) {
+    EXPECT_EQ(paper_pred[i].vertices, map.instances[i].vertices);
+    EXPECT_TRUE(s200.contains(paper_pred[i].class_id));
+    other_class += paper_pred[i].class_id != *s200.idOf(map.instances[i].label_name);
+  }
+  std::printf("[ measured ] %zu of %zu instances change class with IFA at temperature 10\n",
+              other_class, map.instances.size());
+  const auto paper_labels = readNpy(paper / "vertex_labels.npy").as<std::int32_t>();
+  const auto paper_instances = readNpy(paper / "vertex_instances.npy").as<std::int32_t>();
+  const auto map_order = paintInstances(map, PaintOrder::MapOrder);
+  for (std::size_t v = 0; v < n; ++v) {
+    ASSERT_EQ(paper_instances[v], map_order[v] + 1);
+    if (paper_labels[v] != 0) {
+      ASSERT_TRUE(s20.contains(static_cast<std::uint32_t>(paper_labels[v])));
+    }
+  }
+
+  // benchmark: the map's labels and confidences, pred_agnostic = pred, per-vertex labels in
+  // ScanNet200 painted largest first.
+  const auto bench_pred = readInstancePredictions(bench / "pred/synth_small.txt", n);
+  const auto bench_agnostic = readInstancePredictions(bench / "pred_agnostic/synth_small.txt", n);
+  ASSERT_EQ(bench_pred.size(), map.instances.size());
+  ASSERT_EQ(bench_agnostic.size(), bench_pred.size());
+  for (std::size_t i = 0; i < map.instances.size(); ++i) {
+    EXPECT_EQ(bench_pred[i].class_id, *s200.idOf(map.instances[i].label_name));
+    EXPECT_FLOAT_EQ(static_cast<float>(bench_pred[i].confidence), map.instances[i].confidence);
+    EXPECT_EQ(bench_agnostic[i].vertices, bench_pred[i].vertices);
+    EXPECT_EQ(bench_agnostic[i].confidence, bench_pred[i].confidence);
+  }
+  const auto bench_labels = readNpy(bench / "vertex_labels.npy").as<std::int32_t>();
+  const auto largest_first = paintInstances(map, PaintOrder::LargestFirst);
+  for (std::size_t v = 0; v < n; ++v) {
+    const std::int32_t want =
+        largest_first[v] < 0
+            ? 0
+            : static_cast<std::int32_t>(
+                  *s200.idOf(map.instances[static_cast<std::size_t>(largest_first[v])].label_name));
+    ASSERT_EQ(bench_labels[v], want) << v;
+  }
 }
 
 TEST_F(BuildEndToEnd, InstanceMapFileRoundTrips) {
@@ -276,7 +366,8 @@ TEST(BuildScanNetRender, QualityWithClipVocabulary) {
   double ap50[2] = {0, 0};
   for (int agnostic = 0; agnostic < 2; ++agnostic) {
     const fs::path json = dir / "ap.json";
-    std::vector<std::string> args{"eval", "instance", "--pred", (out / "pred").string(), "--gt",
+    std::vector<std::string> args{"eval", "instance", "--pred",
+                                  (out / (agnostic ? "pred_agnostic" : "pred")).string(), "--gt",
                                   scan.string(), "--json", json.string()};
     if (agnostic) args.push_back("--class-agnostic");
     r = runCli(args);
@@ -292,7 +383,7 @@ TEST(BuildScanNetRender, QualityWithClipVocabulary) {
               "class-agnostic AP50 %.3f, mIoU %.3f F-mIoU %.3f mAcc %.3f\n",
               ap50[0], ap50[1], sem["miou"].get<double>(), sem["fmiou"].get<double>(),
               sem["macc"].get<double>());
-  // Measured: 0.467, 0.347, mIoU 0.508, mAcc 0.676.
+  // Measured (paper protocol): 0.481, 0.417, mIoU 0.509, mAcc 0.729.
   EXPECT_GE(ap50[0], 0.38);
   EXPECT_GE(ap50[1], 0.27);
   EXPECT_GE(sem["miou"].get<double>(), 0.43);

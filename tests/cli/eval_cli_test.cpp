@@ -133,6 +133,42 @@ TEST(EvalCli, InstancePerfectPredictionsScoreOne) {
   EXPECT_TRUE(contains(squash(r.out), "average 1.000 1.000 1.000")) << r.out;
 }
 
+// Chair 0–149, wall 150–299, unannotated 300–449; one prediction, on the chair. The paper's
+// class-agnostic ground truth also counts the wall and the unannotated vertices: 1 of 3 found,
+// AP = (1/3)·(1 + 1)/2. The benchmark's voids them: 1 of 1.
+TEST(EvalCli, ClassAgnosticGroundTruthFollowsTheProtocol) {
+  testing::TempDir dir;
+  std::vector<std::uint32_t> ins(450, 0), sem(450, 0);
+  for (std::uint32_t v = 0; v < 300; ++v) {
+    ins[v] = v < 150 ? 1 : 2;
+    sem[v] = v < 150 ? 5 : 1;  // NYU40 chair, wall
+  }
+  writeArray<std::uint32_t>(dir / "ins.npy", ins, {450});
+  writeArray<std::uint32_t>(dir / "sem.npy", sem, {450});
+  std::vector<VertexId> chair;
+  for (VertexId v = 0; v < 150; ++v) chair.push_back(v);
+  const std::vector<InstancePrediction> preds{{VertexSet::fromSorted(chair), 5, 1.0}};
+  writeInstancePredictions(dir / "pred", "s", preds, 450);
+  const auto ap50 = [&](const std::vector<std::string>& extra) {
+    const auto json = (dir / "ap.json").string();
+    std::vector<std::string> args{"eval", "instance", "--pred", (dir / "pred").string(),
+                                  "--gt-instance", (dir / "ins.npy").string(), "--gt-semantic",
+                                  (dir / "sem.npy").string(), "--classes", "nyu40",
+                                  "--class-agnostic", "--json", json};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const auto r = runCli(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(testing::readFileBytes(json))["ap50"].get<double>();
+  };
+  EXPECT_NEAR(ap50({}), 1.0 / 3.0, 1e-12);
+  EXPECT_NEAR(ap50({"--protocol", "paper"}), 1.0 / 3.0, 1e-12);
+  EXPECT_DOUBLE_EQ(ap50({"--protocol", "benchmark"}), 1.0);
+  const auto r = runCli({"eval", "instance", "--pred", (dir / "pred").string(), "--gt-instance",
+                         (dir / "ins.npy").string(), "--class-agnostic", "--protocol", "ours"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(contains(r.err, "paper or benchmark")) << r.err;
+}
+
 TEST(EvalCli, InstanceErrorsExitTwo) {
   InstanceFiles f;
   auto r = runCli({"eval", "instance", "--pred", (f.dir / "short").string(), "--gt",

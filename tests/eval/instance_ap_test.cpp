@@ -5,46 +5,16 @@
 #include "og/core/error.hpp"
 #include "og/eval/ground_truth_input.hpp"
 #include "og/eval/instance_ap.hpp"
+#include "instance_fixtures.hpp"
 #include "testing.hpp"
 
 namespace og {
 namespace {
 
-VertexSet range(VertexId begin, VertexId end) {
-  std::vector<VertexId> ids;
-  for (VertexId v = begin; v < end; ++v) ids.push_back(v);
-  return VertexSet::fromSorted(std::move(ids));
-}
+using testing::baseScene;
+using testing::range;
 
 VertexSet join(const VertexSet& a, const VertexSet& b) { return setUnion(a, b); }
-
-const ClassTable& table() {
-  static const ClassTable t("test", {{1, "wall"}, {2, "chair"}, {3, "floor"}, {4, "table"}});
-  return t;
-}
-
-// 850 vertices: chair A 0–149 (instance 1), table B 150–349 (2), wall W 350–649 (3, a class the
-// benchmark leaves out, so void), unannotated 650–849.
-InstanceScene baseScene() {
-  InstanceScene s;
-  s.name = "scene";
-  s.gt_instance.assign(850, 0);
-  for (VertexId v = 0; v < 150; ++v) s.gt_instance[v] = 1;
-  for (VertexId v = 150; v < 350; ++v) s.gt_instance[v] = 2;
-  for (VertexId v = 350; v < 650; ++v) s.gt_instance[v] = 3;
-  s.gt_class = {{1, 2}, {2, 4}, {3, 1}};
-  return s;
-}
-
-const ClassAp& cls(const InstanceApResult& r, const std::string& name) {
-  for (const auto& c : r.classes)
-    if (c.name == name) return c;
-  throw std::runtime_error("no class " + name);
-}
-
-InstanceApResult run(const InstanceScene& s, const InstanceEvalConfig& config = {}) {
-  return evaluateInstances(std::span<const InstanceScene>(&s, 1), table(), config);
-}
 
 TEST(EvaluatorOverlaps, MatchNumpyArangeBitForBit) {
   const auto& o = evaluatorOverlaps();
@@ -78,13 +48,13 @@ TEST(EvaluatorAp, HandComputedCurves) {
 TEST(InstanceAp, PerfectPredictionsScoreOne) {
   InstanceScene s = baseScene();
   s.predictions = {{range(0, 150), 2, 1.0}, {range(150, 350), 4, 0.7}, {range(350, 650), 1, 1.0}};
-  const auto r = run(s);
+  const auto r = testing::runScene(s);
   ASSERT_EQ(r.classes.size(), 2u);  // wall and floor are left out
   EXPECT_DOUBLE_EQ(r.ap, 1.0);
   EXPECT_DOUBLE_EQ(r.ap50, 1.0);
   EXPECT_DOUBLE_EQ(r.ap25, 1.0);
-  EXPECT_EQ(cls(r, "chair").gt_instances, 1u);
-  EXPECT_EQ(cls(r, "chair").predictions, 1u);
+  EXPECT_EQ(testing::classResult(r, "chair").gt_instances, 1u);
+  EXPECT_EQ(testing::classResult(r, "chair").predictions, 1u);
 }
 
 TEST(InstanceAp, FalsePositiveAboveTheTruePositiveGivesTheEvaluatorsValue) {
@@ -92,11 +62,11 @@ TEST(InstanceAp, FalsePositiveAboveTheTruePositiveGivesTheEvaluatorsValue) {
   s.predictions = {{range(0, 150), 2, 0.5},
                    {range(150, 350), 4, 1.0},
                    {range(150, 270), 2, 0.9}};  // "chair" on table vertices: a false positive
-  const auto r = run(s);
-  EXPECT_DOUBLE_EQ(cls(r, "chair").ap, 0.25);
-  EXPECT_DOUBLE_EQ(cls(r, "chair").ap50, 0.25);
-  EXPECT_DOUBLE_EQ(cls(r, "chair").ap25, 0.25);
-  EXPECT_DOUBLE_EQ(cls(r, "table").ap, 1.0);
+  const auto r = testing::runScene(s);
+  EXPECT_DOUBLE_EQ(testing::classResult(r, "chair").ap, 0.25);
+  EXPECT_DOUBLE_EQ(testing::classResult(r, "chair").ap50, 0.25);
+  EXPECT_DOUBLE_EQ(testing::classResult(r, "chair").ap25, 0.25);
+  EXPECT_DOUBLE_EQ(testing::classResult(r, "table").ap, 1.0);
   EXPECT_DOUBLE_EQ(r.ap, 0.625);
 }
 
@@ -104,13 +74,13 @@ TEST(InstanceAp, PredictionsOnVoidAreNotFalsePositives) {
   for (const VertexSet& region : {range(650, 770), range(350, 470)}) {  // unannotated; wall
     InstanceScene s = baseScene();
     s.predictions = {{range(0, 150), 2, 0.5}, {region, 2, 0.9}};
-    EXPECT_DOUBLE_EQ(cls(run(s), "chair").ap, 1.0);
+    EXPECT_DOUBLE_EQ(testing::classResult(testing::runScene(s), "chair").ap, 1.0);
   }
   // 60 % void: ignored while 0.6 > threshold (0.5, 0.55, 0.25), a false positive from 0.6 on.
   InstanceScene s = baseScene();
   s.predictions = {{range(0, 150), 2, 0.5}, {join(range(650, 710), range(150, 190)), 2, 0.9}};
-  const auto r = run(s);
-  const auto& c = cls(r, "chair");
+  const auto r = testing::runScene(s);
+  const auto& c = testing::classResult(r, "chair");
   EXPECT_DOUBLE_EQ(c.ap_per_overlap[0], 1.0);
   EXPECT_DOUBLE_EQ(c.ap_per_overlap[1], 1.0);
   for (std::size_t i = 2; i < 9; ++i) EXPECT_DOUBLE_EQ(c.ap_per_overlap[i], 0.25) << i;
@@ -126,30 +96,30 @@ TEST(InstanceAp, MinimumRegionSize) {
   for (VertexId v = 0; v < 150; ++v) s.gt_instance[v] = v < 80 ? 4 : 0;
   s.gt_class[4] = 2;
   s.predictions = {{range(0, 80), 2, 1.0}, {range(0, 120), 2, 0.9}, {range(150, 350), 4, 1.0}};
-  auto r = run(s);
-  EXPECT_TRUE(std::isnan(cls(r, "chair").ap));
-  EXPECT_EQ(cls(r, "chair").gt_instances, 0u);
-  EXPECT_EQ(cls(r, "chair").predictions, 1u);
+  auto r = testing::runScene(s);
+  EXPECT_TRUE(std::isnan(testing::classResult(r, "chair").ap));
+  EXPECT_EQ(testing::classResult(r, "chair").gt_instances, 0u);
+  EXPECT_EQ(testing::classResult(r, "chair").predictions, 1u);
   EXPECT_DOUBLE_EQ(r.ap, 1.0);  // the NaN class is left out of the mean
 
   InstanceEvalConfig small;
   small.min_region_size = 50;
-  r = run(s, small);
-  EXPECT_EQ(cls(r, "chair").gt_instances, 1u);
-  EXPECT_DOUBLE_EQ(cls(r, "chair").ap, 1.0);  // both match; the second is a lower-scored FP
+  r = testing::runScene(s, small);
+  EXPECT_EQ(testing::classResult(r, "chair").gt_instances, 1u);
+  EXPECT_DOUBLE_EQ(testing::classResult(r, "chair").ap, 1.0);  // both match; the second is a lower-scored FP
 
   // A 99-vertex prediction of a real chair is dropped: the chair is missed.
   InstanceScene t = baseScene();
   t.predictions = {{range(0, 99), 2, 1.0}};
-  EXPECT_DOUBLE_EQ(cls(run(t), "chair").ap, 0.0);
+  EXPECT_DOUBLE_EQ(testing::classResult(testing::runScene(t), "chair").ap, 0.0);
 }
 
 TEST(InstanceAp, SecondMatchIsAFalsePositiveAndTheGtKeepsTheHigherScore) {
   // pred 1 = chair A (0.6); pred 2 = 120 of its 150 vertices (overlap 0.8, score 0.9).
   InstanceScene s = baseScene();
   s.predictions = {{range(0, 150), 2, 0.6}, {range(0, 120), 2, 0.9}};
-  const auto r = run(s);
-  const auto& c = cls(r, "chair");
+  const auto r = testing::runScene(s);
+  const auto& c = testing::classResult(r, "chair");
   for (std::size_t i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(c.ap_per_overlap[i], 1.0) << i;
   for (std::size_t i = 6; i < 9; ++i) EXPECT_DOUBLE_EQ(c.ap_per_overlap[i], 0.25) << i;
   EXPECT_DOUBLE_EQ(c.ap_per_overlap[9], 1.0);
@@ -161,18 +131,30 @@ TEST(InstanceAp, ClassAgnosticUsesEveryEvaluatedInstance) {
   s.predictions = {{range(0, 150), 999, 1.0},
                    {range(150, 350), 7, 1.0},
                    {range(350, 650), 1, 1.0},
-                   {range(650, 800), 2, 0.9}};  // unannotated: void
+                   {range(650, 800), 2, 0.9}};  // unannotated: void (benchmark)
   InstanceEvalConfig config;
   config.class_agnostic = true;
-  const auto r = run(s, config);
+  config.agnostic_ground_truth = "benchmark";
+  const auto r = testing::runScene(s, config);
   ASSERT_EQ(r.classes.size(), 1u);
   EXPECT_EQ(r.classes[0].name, "object");
   EXPECT_EQ(r.classes[0].gt_instances, 2u);  // the wall instance is void
   EXPECT_DOUBLE_EQ(r.ap, 1.0);
   config.exclude_classes.clear();
-  const auto all = run(s, config);
+  const auto all = testing::runScene(s, config);
   EXPECT_EQ(all.classes[0].gt_instances, 3u);
   EXPECT_DOUBLE_EQ(all.ap, 1.0);
+
+  // The paper's ground truth: the 200 unannotated vertices are a fourth instance. The last
+  // prediction covers 150 of them, IoU 0.75: a hit up to the threshold 0.70, then a false
+  // positive ranked below three hits with one miss, whose curve gives 3/4. AP = (5 + 4·3/4)/9.
+  config.agnostic_ground_truth = "paper";
+  const auto paper = testing::runScene(s, config);
+  EXPECT_EQ(paper.classes[0].gt_instances, 4u);
+  EXPECT_DOUBLE_EQ(paper.ap50, 1.0);
+  EXPECT_DOUBLE_EQ(paper.ap25, 1.0);
+  EXPECT_DOUBLE_EQ(paper.classes[0].ap_per_overlap[5], 0.75);
+  EXPECT_NEAR(paper.ap, 8.0 / 9.0, 1e-12);
 }
 
 TEST(InstanceAp, ScenesArePooled) {
@@ -181,17 +163,17 @@ TEST(InstanceAp, ScenesArePooled) {
   a.predictions = {{range(0, 150), 2, 1.0}};
   b.name = "other";
   const std::vector<InstanceScene> scenes{a, b};
-  const auto r = evaluateInstances(scenes, table());
+  const auto r = evaluateInstances(scenes, testing::instanceTable());
   EXPECT_EQ(r.scenes, 2u);
-  EXPECT_EQ(cls(r, "chair").gt_instances, 2u);
+  EXPECT_EQ(testing::classResult(r, "chair").gt_instances, 2u);
   EXPECT_DOUBLE_EQ(r.ap, 0.5);
-  EXPECT_TRUE(std::isnan(cls(r, "table").ap));
+  EXPECT_TRUE(std::isnan(testing::classResult(r, "table").ap));
 }
 
 TEST(InstanceAp, VertexOutsideTheSceneIsAnInputError) {
   InstanceScene s = baseScene();
   s.predictions = {{range(800, 900), 2, 1.0}};
-  EXPECT_THROW(run(s), InputError);
+  EXPECT_THROW(testing::runScene(s), InputError);
 }
 
 TEST(InstanceAp, ClassOfAnInstanceIsItsMostFrequentId) {
@@ -225,10 +207,26 @@ TEST(InstanceAp, ScanNetSceneGroundTruthAsPredictionsScoresOne) {
   EXPECT_DOUBLE_EQ(r.ap25, 1.0);
   InstanceEvalConfig agnostic;
   agnostic.class_agnostic = true;
+  agnostic.agnostic_ground_truth = "benchmark";
   EXPECT_DOUBLE_EQ(
       evaluateInstances(std::span<const InstanceScene>(&s, 1), builtinClassTable("nyu40"), agnostic)
           .ap,
       1.0);
+  // The paper's class-agnostic ground truth also has the unannotated vertices as one instance.
+  std::vector<VertexId> unannotated;
+  for (std::size_t v = 0; v < gt.instance.size(); ++v)
+    if (gt.instance[v] == 0) unannotated.push_back(static_cast<VertexId>(v));
+  agnostic.agnostic_ground_truth = "paper";
+  const auto scoreOf = [&](const InstanceScene& scene) {
+    return evaluateInstances(std::span<const InstanceScene>(&scene, 1), builtinClassTable("nyu40"),
+                             agnostic);
+  };
+  EXPECT_LT(scoreOf(s).ap50, 1.0);
+  s.predictions.push_back({VertexSet::fromSorted(std::move(unannotated)), 0, 1.0});
+  const auto paper = scoreOf(s);
+  EXPECT_DOUBLE_EQ(paper.ap, 1.0);
+  EXPECT_DOUBLE_EQ(paper.ap50, 1.0);
+  EXPECT_DOUBLE_EQ(paper.ap25, 1.0);
 }
 
 }  // namespace

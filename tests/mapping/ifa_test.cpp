@@ -133,6 +133,20 @@ TEST(Ifa, OfficialWeightingMatchesDirectComputation) {
   for (std::size_t d = 0; d < want10.size(); ++d) EXPECT_NEAR(got10[3][d], want10[d], 1e-5);
 }
 
+// Both temperatures from one pass equal two separate passes, bit for bit.
+TEST(Ifa, SeveralTemperaturesFromOnePass) {
+  std::mt19937 rng(3);
+  const auto views = randomViews(rng, 9);
+  const double temperatures[] = {25.0, 10.0};
+  const auto both = aggregateViewFeatures(views, IfaConfig{}, temperatures);
+  ASSERT_EQ(both.size(), 2u);
+  IfaConfig c10;
+  c10.temperature = 10;
+  EXPECT_EQ(both[0], aggregateViewFeatures(views, IfaConfig{}));
+  EXPECT_EQ(both[1], aggregateViewFeatures(views, c10));
+  EXPECT_NE(both[0], both[1]);
+}
+
 // With K < 4 instances there is no neighbour: the plain mean.
 TEST(Ifa, FewInstancesGiveTheMean) {
   std::mt19937 rng(4);

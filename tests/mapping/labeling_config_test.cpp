@@ -100,6 +100,25 @@ TEST(InstanceMap, PaintsLargerInstancesFirst) {
   map.instances = {small, big, other};
   EXPECT_EQ(paintInstances(map), (std::vector<std::int32_t>{1, 1, 0, 0, 1, 1, 2, -1}));
   EXPECT_EQ(paintLabels(map), (std::vector<std::int32_t>{7, 7, 9, 9, 7, 7, -1, -1}));
+  // The authors' order: instance order, the big one painted over the small one.
+  EXPECT_EQ(paintInstances(map, PaintOrder::MapOrder),
+            (std::vector<std::int32_t>{1, 1, 1, 1, 1, 1, 2, -1}));
+  EXPECT_EQ(paintLabels(map, PaintOrder::MapOrder),
+            (std::vector<std::int32_t>{7, 7, 7, 7, 7, 7, -1, -1}));
+}
+
+// Instance predictions take their class from the instance-evaluation feature when asked.
+TEST(Labeling, ChoosesFromTheInstanceFeature) {
+  MapInstance inst;
+  inst.feature = {1, 0};
+  inst.instance_feature = {0, 1};
+  const Vocabulary v = vocab();
+  const LabelChoice map_choice = chooseLabel(inst, v, LabelConfig{});
+  const LabelChoice inst_choice = chooseLabel(inst, v, LabelConfig{}, LabelFeature::Instance);
+  EXPECT_EQ(map_choice.label, 0);
+  EXPECT_EQ(inst_choice.label, 1);
+  inst.instance_feature.clear();  // none: the map feature
+  EXPECT_EQ(chooseLabel(inst, v, LabelConfig{}, LabelFeature::Instance).label, 0);
 }
 
 TEST(MappingConfig, PresetsDifferAsTheOfficialCode) {

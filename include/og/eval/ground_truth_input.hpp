@@ -31,6 +31,9 @@ struct SceneGroundTruth {
   std::vector<std::uint32_t> instance;     ///< instance id per vertex, 0 = unannotated
   std::vector<std::uint32_t> semantic;     ///< class id per vertex, 0 = none
   std::vector<ClassInfo> classes;          ///< the source's own class table, if it has one
+  /// NYU40 class id per vertex when the source maps its classes to NYU40 (a ScanNet scan's
+  /// labels table); the 20-class ScanNet evaluation scores against these.
+  std::vector<std::uint32_t> nyu40;
   /// Vertices: the length of the first non-empty array.
   std::size_t vertexCount() const;
 };

@@ -39,15 +39,23 @@ struct InstanceEvalConfig {
   /// Table classes left out of the evaluation (exact names): the benchmark drops wall and floor
   /// (ScanNet200: 198 classes; ScanNet: 18).
   std::vector<std::string> exclude_classes{"wall", "floor"};
-  /// Every prediction and every annotated GT instance as one class "object"; GT instances of
-  /// excluded classes stay void (set exclude_classes to [] to count them too).
+  /// Every prediction as one class "object", scored against the ground-truth instances that
+  /// `agnostic_ground_truth` defines.
   bool class_agnostic = false;
+  /// Ground-truth instances of the class-agnostic evaluation:
+  /// - "paper" (the authors' evaluation): every instance id modulo 1000 is one instance, all
+  ///   unannotated vertices together one more, wall and floor included; nothing is void
+  ///   (exclude_classes does not apply);
+  /// - "benchmark": the annotated instances of evaluated classes; unannotated vertices and
+  ///   excluded classes (wall, floor) are void, as in the class-aware evaluation.
+  std::string agnostic_ground_truth = "paper";
 
   template <class V>
   void fields(V& v) {
     v("min_region_size", min_region_size);
     v("exclude_classes", exclude_classes);
     v("class_agnostic", class_agnostic);
+    v("agnostic_ground_truth", agnostic_ground_truth);
   }
   void validate() const;
 };

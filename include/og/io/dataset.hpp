@@ -36,6 +36,9 @@ struct GroundTruth {
   std::vector<std::uint32_t> instance;  ///< instance id per vertex, 0 = unannotated
   std::vector<std::uint32_t> semantic;  ///< class id per vertex, 0 = none
   std::vector<ClassInfo> classes;       ///< the class table the semantic ids refer to
+  /// NYU40 class id per vertex (0 = none) when the labels table maps its classes to NYU40
+  /// (ScanNet's `nyu40id` column): the ground truth of the 20-class ScanNet evaluation.
+  std::vector<std::uint32_t> nyu40;
 };
 
 /// A posed RGB-D sequence with an optional scene cloud and ground truth. Several formats

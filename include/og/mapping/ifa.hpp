@@ -37,6 +37,13 @@ std::vector<InstanceView> selectViews(std::vector<InstanceView> views, double fr
 std::vector<std::vector<float>> aggregateViewFeatures(std::span<const FeatureMatrix> views,
                                                       const IfaConfig& config);
 
+/// The same aggregation at several softmax temperatures from one pass (centres, neighbours and
+/// view scores are computed once): result[t][i] is instance i at temperatures[t]. The paper
+/// variant has no temperature; it gives the same features for every entry.
+std::vector<std::vector<std::vector<float>>> aggregateViewFeatures(
+    std::span<const FeatureMatrix> views, const IfaConfig& config,
+    std::span<const double> temperatures);
+
 /// The mean of each matrix's rows (empty matrices give empty vectors).
 std::vector<std::vector<float>> meanViewFeatures(std::span<const FeatureMatrix> views);
 

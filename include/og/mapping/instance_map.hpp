@@ -13,6 +13,9 @@ struct MapInstance {
   VertexSet vertices;                         ///< scene vertex indices
   std::vector<std::uint32_t> detection_counts;  ///< per vertex: detections that covered it
   std::vector<float> feature;          ///< IFA visual feature (not normalised; cos is scale-free)
+  /// IFA visual feature at IfaConfig::instance_temperature, which classes instance predictions
+  /// (empty when that temperature is off or IFA did not run: use `feature`).
+  std::vector<float> instance_feature;
   std::vector<float> caption_feature;  ///< mean caption feature (empty when the source has none)
   std::string caption;                 ///< caption of the best view (empty when none)
   std::vector<float> merge_feature;    ///< normalised CGSM feature sum
@@ -36,11 +39,19 @@ struct InstanceMap {
   std::vector<std::string> vocabulary;  ///< label names, when labelled
 };
 
-/// One instance index per vertex (−1 = none): instances painted largest first, so a smaller
-/// instance wins where they overlap (ties: the later index wins).
-std::vector<std::int32_t> paintInstances(const InstanceMap& map);
+/// The order overlapping instances are painted in, for one-value-per-vertex views; the last
+/// instance painted on a vertex wins it.
+enum class PaintOrder {
+  LargestFirst,  ///< largest first, so a smaller instance wins where they overlap (ties: the later index)
+  MapOrder,      ///< instance order, a later one overwriting an earlier (the authors' evaluation)
+};
+
+/// One instance index per vertex (−1 = none).
+std::vector<std::int32_t> paintInstances(const InstanceMap& map,
+                                         PaintOrder order = PaintOrder::LargestFirst);
 
 /// One vocabulary label per vertex (−1 = none), by the same painting order.
-std::vector<std::int32_t> paintLabels(const InstanceMap& map);
+std::vector<std::int32_t> paintLabels(const InstanceMap& map,
+                                      PaintOrder order = PaintOrder::LargestFirst);
 
 }  // namespace og

@@ -32,7 +32,23 @@ std::vector<double> labelProbabilities(std::span<const float> feature,
                                        std::span<const float> caption_feature,
                                        const Vocabulary& vocabulary, double visual_weight);
 
-/// Sets label = argmax p (first on ties), label_name and confidence = max p of every instance,
+/// A label of one instance: vocabulary index (argmax p, first on ties) and max p.
+struct LabelChoice {
+  int label = -1;
+  float confidence = 0;
+};
+
+/// Which of an instance's visual features a label is computed from.
+enum class LabelFeature {
+  Map,       ///< MapInstance::feature (IFA at IfaConfig::temperature)
+  Instance,  ///< MapInstance::instance_feature when present (the instance-evaluation pass), else feature
+};
+
+/// The label of one instance against a vocabulary.
+LabelChoice chooseLabel(const MapInstance& instance, const Vocabulary& vocabulary,
+                        const LabelConfig& config, LabelFeature feature = LabelFeature::Map);
+
+/// Sets label, label_name and confidence of every instance (chooseLabel with the map feature),
 /// and the map's vocabulary.
 void labelInstances(InstanceMap& map, const Vocabulary& vocabulary, const LabelConfig& config);
 

@@ -163,7 +163,11 @@ struct IfaConfig {
   double cluster_eps = 0.01;         ///< cosine-distance DBSCAN over the views' features
   int cluster_min_points = 50;
   double neighbour_fraction = 0.3;  ///< ⌊fraction · K⌋ most similar instances
-  double temperature = 25;          ///< softmax temperature (10 for the ScanNet200 eval)
+  double temperature = 25;          ///< softmax temperature of the map's features (semantic eval)
+  /// Temperature of a second feature from the same pass (views, scores and neighbours are
+  /// shared) that classes the instance predictions: the authors' ScanNet200 instance evaluation
+  /// runs IFA at 10, their semantic one at 25. 0 = no second feature (classes from `temperature`).
+  double instance_temperature = 10;
   int min_instances = 4;            ///< with fewer instances the feature is the plain mean
   double neighbour_cosine = 0.7;    ///< paper variant τ_d
 
@@ -177,6 +181,7 @@ struct IfaConfig {
     v("cluster_min_points", cluster_min_points);
     v("neighbour_fraction", neighbour_fraction);
     v("temperature", temperature);
+    v("instance_temperature", instance_temperature);
     v("min_instances", min_instances);
     v("neighbour_cosine", neighbour_cosine);
   }
