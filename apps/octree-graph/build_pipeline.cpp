@@ -68,6 +68,7 @@ struct Settings {
   BuildSettings build;
   MappingConfig mapping;
   GraphConfig graph;
+  FloorLayerConfig floor_layer;   ///< the config's "floor_layer" section
   RgbdSegmenterConfig segmenter;  ///< the config's "segmenter" section (--perception builtin)
 };
 
@@ -79,15 +80,19 @@ Settings loadSettings(const BuildRequest& r) {
   nlohmann::json mapping = j.contains("mapping") ? j["mapping"] : nlohmann::json::object();
   nlohmann::json graph = j.contains("graph") ? j["graph"] : nlohmann::json::object();
   nlohmann::json segmenter = j.contains("segmenter") ? j["segmenter"] : nlohmann::json::object();
+  nlohmann::json floor_layer =
+      j.contains("floor_layer") ? j["floor_layer"] : nlohmann::json::object();
   j.erase("mapping");
   j.erase("graph");
   j.erase("segmenter");
+  j.erase("floor_layer");
   s.build = loadConfig<BuildSettings>(j, where);
   if (!r.preset.empty()) mapping["preset"] = r.preset;
   if (!mapping.is_object()) throw InputError(where, "'mapping' must be an object");
   s.mapping = mappingConfigFromJson(mapping, where + ": mapping");
   s.graph = loadConfig<GraphConfig>(graph, where + ": graph");
   s.segmenter = loadConfig<RgbdSegmenterConfig>(segmenter, where + ": segmenter");
+  s.floor_layer = loadConfig<FloorLayerConfig>(floor_layer, where + ": floor_layer");
   if (r.stride) s.build.stride = *r.stride;
   if (!r.vocabulary.empty()) s.build.vocabulary = r.vocabulary;
   if (!r.encoder.empty()) s.build.encoder = r.encoder;
@@ -357,7 +362,19 @@ BuildResult runBuild(const BuildRequest& r) {
   });
 
   // The Octree-Graph.
-  OctreeGraph graph = clock.run("graph", [&] { return buildOctreeGraph(map, scene, s.graph); });
+  OctreeGraph graph = clock.run("graph", [&] {
+    OctreeGraph g = buildOctreeGraph(map, scene, s.graph);
+    // What the scan saw of its floor, for ground planning whatever the merge made of it.
+    if (s.floor_layer.enabled) {
+      std::vector<Eigen::Vector3d> cameras;
+      for (std::size_t i = 0; i < dataset->frameCount(); ++i) {
+        const Eigen::Vector3d c = dataset->pose(i).translation();
+        if (c.allFinite()) cameras.push_back(c);
+      }
+      g.floor_layer = buildFloorLayer(scene.positions, cameras, s.floor_layer);
+    }
+    return g;
+  });
   const std::string scene_name = sceneNameOf(fs::absolute(r.dataset));
   graph.metadata = nlohmann::json{{"scene", scene_name},
                                   {"dataset", fs::absolute(r.dataset).lexically_normal().string()},
@@ -439,11 +456,18 @@ BuildResult runBuild(const BuildRequest& r) {
                   {"heavy_merge_boundaries", mapping_report.heavy_merges.size()},
                   {"loop_merges", merges},
                   {"graph_nodes", graph.nodes.size()},
+                  {"floor_layer_cells",
+                   graph.floor_layer
+                       ? nlohmann::json{{"observed", graph.floor_layer->count(FloorCell::Observed)},
+                                        {"traversed", graph.floor_layer->count(FloorCell::Traversed)},
+                                        {"unknown", graph.floor_layer->count(FloorCell::Unknown)}}
+                       : nlohmann::json()},
                   {"graph_edges", graph.edges.size()}}},
       {"storage_bytes", {{"ogx", storage.total()}, {"octrees", storage.octrees}}},
       {"config", {{"build", toJson(s.build)},
                   {"mapping", toJson(s.mapping)},
                   {"graph", toJson(s.graph)},
+                  {"floor_layer", toJson(s.floor_layer)},
                   {"segmenter",
                    r.perception == "builtin" ? toJson(s.segmenter) : nlohmann::json()}}},
       {"outputs", {"instances.npz", "vertex_labels.npy", "vertex_instances.npy", "instances.ply",

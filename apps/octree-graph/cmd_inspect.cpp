@@ -4,8 +4,10 @@
 #include <iostream>
 
 #include "command.hpp"
+#include "og/core/error.hpp"
 #include "og/graph/export.hpp"
 #include "og/graph/ogx.hpp"
+#include "og/io/image_io.hpp"
 
 namespace og::cli {
 namespace {
@@ -21,11 +23,18 @@ struct InspectOptions {
   bool json = false;
   bool edges = false;
   bool leaves = false;
+  std::string floor_png;
 };
 
 int runInspect(const InspectOptions& o) {
   const OctreeGraph graph = loadOgx(o.file);
   const OgxStorage storage = ogxStorage(graph);
+  if (!o.floor_png.empty()) {
+    if (!graph.floor_layer)
+      throw InputError(o.file, "the graph has no floor layer (built before .ogx version 2, or "
+                               "with floor_layer.enabled false)");
+    writePng(o.floor_png, floorLayerImage(*graph.floor_layer));
+  }
   if (o.json) {
     nlohmann::json j = graphToJson(graph, {.leaves = o.leaves, .features = false});
     j["storage"] = storage.toJson();
@@ -55,9 +64,16 @@ int runInspect(const InspectOptions& o) {
   }
   std::cout << fmt::format(
       "\nstorage  total {} B: header {}, metadata {}, nodes {}, text {}, octrees {}, visual "
-      "features {}, caption features {}, edges {}\n",
+      "features {}, caption features {}, edges {}, floor layer {}\n",
       storage.total(), storage.header, storage.metadata, storage.node_records, storage.text,
-      storage.octrees, storage.visual_features, storage.caption_features, storage.edges);
+      storage.octrees, storage.visual_features, storage.caption_features, storage.edges,
+      storage.floor_layer);
+  if (const auto& f = graph.floor_layer)
+    std::cout << fmt::format(
+        "floor layer  {} x {} cells at {} m, floor at z = {:.3f} m: {} observed floor, {} "
+        "traversed, {} occupied, {} unknown\n",
+        f->width, f->height, f->resolution, f->floor_z, f->count(FloorCell::Observed),
+        f->count(FloorCell::Traversed), f->count(FloorCell::Occupied), f->count(FloorCell::Unknown));
   return 0;
 }
 
@@ -68,6 +84,9 @@ Registrar inspect_command{{"inspect", "Show the nodes, edges and storage of an .
                  app.add_flag("--json", o->json, "Print the graph as JSON (with storage)");
                  app.add_flag("--edges", o->edges, "List every edge with its relation words");
                  app.add_flag("--leaves", o->leaves, "With --json: include occupied leaf boxes");
+                 app.add_option("--floor-png", o->floor_png,
+                                "Write the floor layer as a picture (unknown black, floor green, "
+                                "traversed blue, occupied red; 4 px per cell)");
                  return [o] { return runInspect(*o); };
                }}};
 

@@ -14,6 +14,7 @@
 #include "og/core/error.hpp"
 #include "og/graph/octree_graph.hpp"
 #include "og/io/atomic_output.hpp"
+#include "og/io/image_io.hpp"
 #include "og/planning/path_file.hpp"
 #include "og/query/graph_encoder.hpp"
 #include "og/query/retrieval.hpp"
@@ -25,7 +26,8 @@ namespace og::cli {
 namespace {
 
 struct PlanArgs {
-  std::string scene, from, to, to_query, config_file, agent, algo, ply, data = defaultDataDir();
+  std::string scene, from, to, to_query, config_file, agent, algo, ply, grid_png,
+      data = defaultDataDir();
   std::optional<std::uint32_t> to_node;
   std::optional<double> resolution, radius, snap;
   bool json = false, no_shorten = false;
@@ -142,6 +144,11 @@ int runPlan(const PlanArgs& a) {
       for (const auto& w : r.waypoints) std::cout << fmt::format("  {:.3f} {:.3f} {:.3f}\n", w.x(), w.y(), w.z());
     }
   }
+  if (!a.grid_png.empty()) {
+    const std::vector<Eigen::Vector3d> none;
+    const ColorImage picture = planarGridImage(grid, r.success ? r.waypoints : none);
+    writePng(a.grid_png, picture);
+  }
   if (!a.ply.empty() && r.success) writePathPly(a.ply, r.waypoints);
   if (!a.ply.empty() && !r.success) std::cerr << "no path, so " << a.ply << " was not written\n";
   return r.success ? 0 : 3;
@@ -170,11 +177,15 @@ std::function<int()> setupPlan(CLI::App& app, const GlobalOptions&) {
   app.add_option("--config", a->config_file, "JSON file with planner settings (og::PlannerConfig fields)");
   app.add_flag("--json", a->json, "Print the result as JSON");
   app.add_option("--ply", a->ply, "Write the path as a PLY polyline (vertices + edges)");
+  app.add_option("--grid-png", a->grid_png,
+                 "Write a top-down picture of the ground grid planned on (free white, blocked "
+                 "grey, the path red; 4 px per cell)");
   app.footer(
-      "The ground agent plans on the floor plane: obstacles are graph nodes reaching into 0.05-1.9 m above the "
-      "floor, and the path must lie over a floor node (or, without one, inside the graph bounds). The drone "
-      "plans in 3D. Exit status: 0 path found, 3 no path (the reason is printed), 2 bad input. See "
-      "docs/planning.md.");
+      "The ground agent plans on the floor plane. On a graph that build made, floor and obstacles come from "
+      "its floor layer (what the scan saw at floor level; unknown cells are walkable when enclosed by known "
+      "ones); on other graphs, obstacles are nodes reaching into 0.05-1.9 m above the floor and the path must "
+      "lie over a floor node. The drone plans in 3D on the nodes' octrees. Exit status: 0 path found, 3 no "
+      "path (the reason is printed), 2 bad input. See docs/planning.md.");
   return [a] { return runPlan(*a); };
 }
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <set>
@@ -38,6 +39,7 @@ class Writer {
     for (int i = 0; i < 8; ++i) out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
   }
   void f32(float v) { u32(std::bit_cast<std::uint32_t>(v)); }
+  void f64(double v) { u64(std::bit_cast<std::uint64_t>(v)); }
   void vec3(const Eigen::Vector3f& v) {
     for (int a = 0; a < 3; ++a) f32(v[a]);
   }
@@ -79,6 +81,7 @@ class Reader {
     return lo | std::uint64_t(u32(what)) << 32;
   }
   float f32(const std::string& what) { return std::bit_cast<float>(u32(what)); }
+  double f64(const std::string& what) { return std::bit_cast<double>(u64(what)); }
   Eigen::Vector3f vec3(const std::string& what) {
     Eigen::Vector3f v;
     for (int a = 0; a < 3; ++a) v[a] = f32(what);
@@ -123,6 +126,72 @@ void checkWritable(const OctreeGraph& g) {
 }
 
 // Serialises and, when `storage` is given, counts bytes per part.
+/// The floor layer section (version 2): u32 byte count (0 = none), then f64 origin x, origin y,
+/// resolution, floor z, u32 width, height, run count, and runs of (u8 state, u32 length).
+void writeFloorLayer(Writer& w, const std::optional<FloorLayer>& layer) {
+  if (!layer) {
+    w.u32(0);
+    return;
+  }
+  Writer body;
+  body.f64(layer->origin.x());
+  body.f64(layer->origin.y());
+  body.f64(layer->resolution);
+  body.f64(layer->floor_z);
+  body.length(static_cast<std::size_t>(layer->width), "floor layer width");
+  body.length(static_cast<std::size_t>(layer->height), "floor layer height");
+  Writer runs;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < layer->cells.size();) {
+    std::size_t j = i;
+    while (j < layer->cells.size() && layer->cells[j] == layer->cells[i]) ++j;
+    runs.out.push_back(static_cast<std::uint8_t>(layer->cells[i]));
+    runs.length(j - i, "floor layer run");
+    ++count;
+    i = j;
+  }
+  body.length(count, "floor layer runs");
+  body.bytes(runs.out.data(), runs.size());
+  w.length(body.size(), "floor layer");
+  w.bytes(body.out.data(), body.size());
+}
+
+FloorLayer readFloorLayer(Reader& r, std::uint32_t bytes, const std::filesystem::path& name) {
+  const std::size_t end = r.pos() + bytes;
+  FloorLayer layer;
+  layer.origin.x() = r.f64("floor layer");
+  layer.origin.y() = r.f64("floor layer");
+  layer.resolution = r.f64("floor layer");
+  layer.floor_z = r.f64("floor layer");
+  const std::uint32_t width = r.u32("floor layer"), height = r.u32("floor layer");
+  const std::uint32_t runs = r.u32("floor layer");
+  if (!layer.origin.allFinite() || !std::isfinite(layer.floor_z) ||
+      !(layer.resolution > 0 && std::isfinite(layer.resolution)))
+    throw InputError(name, "corrupt: the floor layer's origin, resolution or height is not finite");
+  const std::uint64_t cells = std::uint64_t(width) * height;
+  if (cells > 50'000'000u || std::uint64_t(runs) * 5 > r.left() || runs > cells)
+    throw InputError(name, "corrupt: floor layer of " + std::to_string(width) + " x " +
+                               std::to_string(height) + " cells in " + std::to_string(runs) +
+                               " runs does not fit the file");
+  layer.width = static_cast<int>(width);
+  layer.height = static_cast<int>(height);
+  layer.cells.reserve(cells);
+  for (std::uint32_t k = 0; k < runs; ++k) {
+    const std::uint8_t state = *r.take(1, "floor layer run");
+    const std::uint32_t length = r.u32("floor layer run");
+    if (state > static_cast<std::uint8_t>(FloorCell::Occupied) || length == 0 ||
+        layer.cells.size() + length > cells)
+      throw InputError(name, "corrupt: floor layer run " + std::to_string(k) + " (state " +
+                                 std::to_string(state) + ", length " + std::to_string(length) +
+                                 ")");
+    layer.cells.insert(layer.cells.end(), length, static_cast<FloorCell>(state));
+  }
+  if (layer.cells.size() != cells || r.pos() != end)
+    throw InputError(name, "corrupt: the floor layer's runs do not cover its " +
+                               std::to_string(cells) + " cells");
+  return layer;
+}
+
 std::vector<std::uint8_t> write(const OctreeGraph& g, const OgxOptions& options,
                                 OgxStorage* storage) {
   checkWritable(g);
@@ -181,6 +250,9 @@ std::vector<std::uint8_t> write(const OctreeGraph& g, const OgxOptions& options,
     w.u16(0);
   }
   s.edges = w.size() - mark;
+  mark = w.size();
+  writeFloorLayer(w, g.floor_layer);
+  s.floor_layer = w.size() - mark;
 
   // Header.
   Writer h;
@@ -216,6 +288,7 @@ nlohmann::json OgxStorage::toJson() const {
           {"visual_features", visual_features},
           {"caption_features", caption_features},
           {"edges", edges},
+          {"floor_layer", floor_layer},
           {"total", total()}};
 }
 
@@ -339,6 +412,13 @@ OctreeGraph parseOgx(std::span<const std::uint8_t> bytes, const std::filesystem:
     if ((bits & ~kRelationBitsMask) || reserved != 0)
       throw InputError(name, "corrupt: " + what + " has unknown relation bits");
     e.relation = RelationSet(bits);
+  }
+  if (version >= 2) {
+    const std::uint32_t layer_bytes = r.u32("floor layer");
+    if (layer_bytes > r.left())
+      throw InputError(name, "corrupt: the floor layer declares " + std::to_string(layer_bytes) +
+                                 " bytes but " + std::to_string(r.left()) + " are left");
+    if (layer_bytes > 0) g.floor_layer = readFloorLayer(r, layer_bytes, name);
   }
   if (r.left() != 0)
     throw InputError(name, "corrupt: " + std::to_string(r.left()) +

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "og/core/error.hpp"
+#include "og/graph/floor_layer.hpp"
 
 namespace og {
 
@@ -93,23 +94,71 @@ OccupancyGrid finish(const OccupancyGrid& obstacles, const std::vector<std::uint
   return grid;
 }
 
-/// The densest 2 cm slab of heights within 0.5 m above the 1st percentile: the median of its
-/// points (the floor of an indoor scan, robust to points below it and to tilt).
-double cloudFloorHeight(std::vector<double> z) {
-  const auto k = static_cast<std::ptrdiff_t>(static_cast<double>(z.size() - 1) * 0.01);
-  std::nth_element(z.begin(), z.begin() + k, z.end());
-  const double low = z[static_cast<std::size_t>(k)];
-  constexpr double kSlab = 0.02;
-  constexpr int kBins = 25;
-  std::array<std::size_t, kBins> count{};
-  for (double v : z)
-    if (v >= low && v < low + kSlab * kBins) ++count[static_cast<std::size_t>(std::min(kBins - 1, int((v - low) / kSlab)))];
-  const int best = static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
-  std::vector<double> slab;
-  for (double v : z)
-    if (v >= low + best * kSlab && v < low + (best + 1) * kSlab) slab.push_back(v);
-  std::nth_element(slab.begin(), slab.begin() + static_cast<std::ptrdiff_t>(slab.size() / 2), slab.end());
-  return slab[slab.size() / 2];
+/// The unknown-floor policy on a planar support mask: "enclosed" supports the cells that are
+/// neither supported nor obstacles and cannot reach the grid's edge through such cells
+/// (4-connected); "free" supports every cell; "blocked" leaves the mask as it is.
+void applyUnknownPolicy(const OccupancyGrid& obstacles, std::vector<std::uint8_t>& support,
+                        const std::string& policy) {
+  if (policy == "blocked") return;
+  if (policy == "free") {
+    std::fill(support.begin(), support.end(), 1);
+    return;
+  }
+  const int nx = obstacles.size.x(), ny = obstacles.size.y();
+  const auto open = [&](std::size_t i) { return !support[i] && !obstacles.blocked[i]; };
+  std::vector<std::uint8_t> outside(support.size(), 0);
+  std::vector<std::size_t> stack;
+  const auto seed = [&](int x, int y) {
+    const std::size_t i = obstacles.index({x, y, 0});
+    if (open(i) && !outside[i]) {
+      outside[i] = 1;
+      stack.push_back(i);
+    }
+  };
+  for (int x = 0; x < nx; ++x) seed(x, 0), seed(x, ny - 1);
+  for (int y = 0; y < ny; ++y) seed(0, y), seed(nx - 1, y);
+  while (!stack.empty()) {
+    const Eigen::Vector3i c = obstacles.cell(stack.back());
+    stack.pop_back();
+    const int dx[4] = {1, -1, 0, 0}, dy[4] = {0, 0, 1, -1};
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector3i n(c.x() + dx[k], c.y() + dy[k], 0);
+      if (obstacles.inside(n)) seed(n.x(), n.y());
+    }
+  }
+  for (std::size_t i = 0; i < support.size(); ++i)
+    if (open(i) && !outside[i]) support[i] = 1;
+}
+
+/// The floor layer on a planar grid: Occupied cells become obstacles, floor cells (Observed,
+/// Traversed) support. A grid cell takes the strongest state (Occupied > floor > Unknown) of the
+/// layer cell under its centre and of the layer cells whose centres it contains, so neither
+/// resolution loses cells.
+void markLayer(OccupancyGrid& grid, const FloorLayer& layer, std::vector<std::uint8_t>& support) {
+  const auto rank = [](FloorCell s) {
+    return s == FloorCell::Occupied ? 2 : s == FloorCell::Unknown ? 0 : 1;
+  };
+  std::vector<std::uint8_t> state(support.size(), 0);
+  for (std::size_t i = 0; i < support.size(); ++i) {
+    const Eigen::Vector3d c = grid.centre(grid.cell(i));
+    if (const auto k = layer.cellAt(c.x(), c.y())) state[i] = static_cast<std::uint8_t>(rank(layer.cells[*k]));
+  }
+  for (int y = 0; y < layer.height; ++y)
+    for (int x = 0; x < layer.width; ++x) {
+      const int r = rank(layer.at(x, y));
+      if (r == 0) continue;
+      const Eigen::Vector3d p(layer.origin.x() + (x + 0.5) * layer.resolution,
+                              layer.origin.y() + (y + 0.5) * layer.resolution, grid.plane_z);
+      const Eigen::Vector3i c = grid.cellOf(p);
+      if (grid.inside(c)) {
+        std::uint8_t& s = state[grid.index(c)];
+        s = std::max<std::uint8_t>(s, static_cast<std::uint8_t>(r));
+      }
+    }
+  for (std::size_t i = 0; i < state.size(); ++i) {
+    if (state[i] == 2) grid.blocked[i] = 1;
+    if (state[i] == 1) support[i] = 1;
+  }
 }
 
 }  // namespace
@@ -123,6 +172,7 @@ bool isFloorLabel(const std::string& label, const PlannerConfig& config) {
 
 double graphFloorHeight(const OctreeGraph& graph, const PlannerConfig& config) {
   if (config.floor_z) return *config.floor_z;
+  if (config.use_floor_layer && graph.floor_layer) return graph.floor_layer->floor_z;
   std::vector<double> z;
   for (const GraphNode& node : graph.nodes) {
     if (!isFloorLabel(node.label, config)) continue;
@@ -145,7 +195,16 @@ MapGrid graphGrid(const OctreeGraph& graph, const PlannerConfig& config) {
   const bool ground = config.agentKind() == AgentKind::Ground;
   out.floor_z = ground ? graphFloorHeight(graph, config) : double(bounds.min().z());
   const Eigen::Vector3d m = Eigen::Vector3d::Constant(config.margin);
-  const Eigen::Vector3d lo = bounds.min().cast<double>() - m, hi = bounds.max().cast<double>() + m;
+  Eigen::Vector3d lo = bounds.min().cast<double>() - m, hi = bounds.max().cast<double>() + m;
+  const FloorLayer* layer =
+      ground && config.use_floor_layer && graph.floor_layer && !graph.floor_layer->empty()
+          ? &*graph.floor_layer
+          : nullptr;
+  if (layer) {  // the ground the scan covered, beyond the nodes
+    lo.head<2>() = lo.head<2>().cwiseMin(layer->origin - m.head<2>());
+    hi.head<2>() = hi.head<2>().cwiseMax(
+        layer->origin + Eigen::Vector2d(layer->width, layer->height) * layer->resolution + m.head<2>());
+  }
   out.obstacles = gridOver(lo, hi, config.resolution, ground, out.floor_z, config.max_cells);
   OccupancyGrid& obstacles = out.obstacles;
 
@@ -160,20 +219,27 @@ MapGrid graphGrid(const OctreeGraph& graph, const PlannerConfig& config) {
   const double band_lo = out.floor_z + config.min_height, band_hi = out.floor_z + config.max_height;
   std::vector<std::uint8_t> support(obstacles.cellCount(), 0);
   bool any_floor = false;
-  for (const GraphNode& node : graph.nodes) {
-    const bool floor = isFloorLabel(node.label, config);
-    any_floor = any_floor || (floor && !node.octree.empty());
-    for (const Box3f& leaf : node.octree.leafBoxes()) {
-      if (floor) {
-        markBox(obstacles, leaf, support);
-      } else if (leaf.max().z() > band_lo && leaf.min().z() < band_hi) {
-        markBox(obstacles, leaf, obstacles.blocked);
+  if (layer) {
+    // The layer is made from the same scene points as the octrees, cell by cell; an octree leaf
+    // box only over-approximates its points, so the layer alone gives obstacles and floor.
+    markLayer(obstacles, *layer, support);
+  } else {
+    for (const GraphNode& node : graph.nodes) {
+      const bool floor = isFloorLabel(node.label, config);
+      any_floor = any_floor || (floor && !node.octree.empty());
+      for (const Box3f& leaf : node.octree.leafBoxes()) {
+        if (floor) {
+          markBox(obstacles, leaf, support);
+        } else if (leaf.max().z() > band_lo && leaf.min().z() < band_hi) {
+          markBox(obstacles, leaf, obstacles.blocked);
+        }
       }
     }
   }
   if (config.floor_support) {
-    if (any_floor) {
+    if (any_floor || layer) {
       support = dilate(obstacles, support);
+      applyUnknownPolicy(obstacles, support, config.unknown_floor);
     } else {  // no floor in the map: the footprint of its bounds
       for (std::size_t i = 0; i < support.size(); ++i) {
         const Eigen::Vector3d c = obstacles.centre(obstacles.cell(i));
@@ -206,7 +272,7 @@ MapGrid cloudGrid(std::span<const Eigen::Vector3f> points, const PlannerConfig& 
   if (config.floor_z) {
     out.floor_z = *config.floor_z;
   } else {
-    out.floor_z = ground ? cloudFloorHeight(z) : double(bounds.min().z());
+    out.floor_z = ground ? *estimateFloorHeight(points) : double(bounds.min().z());
   }
   const Eigen::Vector3d m = Eigen::Vector3d::Constant(config.margin);
   const Eigen::Vector3d lo = bounds.min().cast<double>() - m, hi = bounds.max().cast<double>() + m;
@@ -226,7 +292,10 @@ MapGrid cloudGrid(std::span<const Eigen::Vector3f> points, const PlannerConfig& 
     if (h >= config.min_height && h <= config.max_height) obstacles.blocked[i] = 1;
     if (h >= -config.cloud_floor_tolerance && h < config.min_height) support[i] = 1;
   }
-  if (ground && config.floor_support) support = dilate(obstacles, support);
+  if (ground && config.floor_support) {
+    support = dilate(obstacles, support);
+    applyUnknownPolicy(obstacles, support, config.unknown_floor);
+  }
   out.grid = finish(obstacles, ground && config.floor_support ? &support : nullptr, config.agent_radius);
   out.build_seconds = secondsSince(t0);
   return out;

@@ -23,6 +23,8 @@ void PlannerConfig::validate() const {
   configCheck(std::isfinite(cloud_floor_tolerance) && cloud_floor_tolerance >= 0,
               "planner.cloud_floor_tolerance must be >= 0");
   configCheck(max_cells >= 1, "planner.max_cells must be >= 1");
+  configCheck(unknown_floor == "enclosed" || unknown_floor == "blocked" || unknown_floor == "free",
+              "planner.unknown_floor must be \"enclosed\", \"blocked\" or \"free\"");
 }
 
 std::string algorithmName(SearchAlgorithm algorithm) {

@@ -70,6 +70,31 @@ std::vector<int> astar(const FloorGrid& g, const std::vector<std::uint8_t>& walk
   return path;
 }
 
+/// Cells reachable from `start` over walkable cells (4-neighbours; the same set as 8-neighbours
+/// without corner cutting).
+std::vector<std::uint8_t> reachable(const FloorGrid& g, const std::vector<std::uint8_t>& walk,
+                                    int start) {
+  std::vector<std::uint8_t> seen(walk.size(), 0);
+  std::vector<int> stack{start};
+  seen[static_cast<std::size_t>(start)] = 1;
+  while (!stack.empty()) {
+    const int i = stack.back();
+    stack.pop_back();
+    const int x = i % g.width, y = i / g.width;
+    const int dx[4] = {1, -1, 0, 0}, dy[4] = {0, 0, 1, -1};
+    for (int k = 0; k < 4; ++k) {
+      const int nx = x + dx[k], ny = y + dy[k];
+      if (!g.inside(nx, ny)) continue;
+      const std::size_t j = g.index(nx, ny);
+      if (walk[j] && !seen[j]) {
+        seen[j] = 1;
+        stack.push_back(static_cast<int>(j));
+      }
+    }
+  }
+  return seen;
+}
+
 }  // namespace
 
 void TrajectoryConfig::validate() const {
@@ -134,8 +159,15 @@ std::vector<Pose> planTrajectory(const FloorGrid& g, const std::vector<Trajector
           if (p.x() >= reg.min.x() && p.y() >= reg.min.y() && p.x() <= reg.max.x() && p.y() <= reg.max.y())
             region_cells.push_back(static_cast<int>(i));
         }
-      // Keep this radius when the previous position can reach the region.
-      if (!region_cells.empty() && (current < 0 || walk[static_cast<std::size_t>(current)])) break;
+      // Keep this radius when the previous position can reach the region (through a doorway
+      // the larger clearance may close); only the reachable cells of the region are visited.
+      if (current >= 0 && walk[static_cast<std::size_t>(current)]) {
+        const std::vector<std::uint8_t> seen = reachable(g, walk, current);
+        std::erase_if(region_cells, [&](int i) { return !seen[static_cast<std::size_t>(i)]; });
+      } else if (current >= 0) {
+        region_cells.clear();
+      }
+      if (!region_cells.empty()) break;
     }
     if (region_cells.empty()) continue;
     if (current >= 0 && !walk[static_cast<std::size_t>(current)]) walk[static_cast<std::size_t>(current)] = 1;

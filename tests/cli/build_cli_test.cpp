@@ -269,6 +269,31 @@ TEST_F(BuildEndToEnd, ProtocolsWriteWhatTheirEvaluationReads) {
   }
 }
 
+// Ground planning on the graph build made (not on ground truth): the floor layer makes it
+// independent of which instances the merge made of the floor. Measured: A* and JPS SR 100 %.
+TEST_F(BuildEndToEnd, PlansOnTheGraphItBuilt) {
+  const fs::path out = dir() / "planning";
+  build(out, {});
+  const OctreeGraph graph = OctreeGraph::load(out / "scene.ogx");
+  ASSERT_TRUE(graph.floor_layer);
+  EXPECT_GT(graph.floor_layer->count(FloorCell::Observed), 1000u);
+  EXPECT_GT(graph.floor_layer->count(FloorCell::Occupied), 100u);
+  EXPECT_GT(graph.floor_layer->count(FloorCell::Traversed), 0u);
+  const fs::path json = out / "planning.json";
+  const auto r = runCli({"eval", "planning", (out / "scene.ogx").string(), "--gt", scan().string(),
+                         "--no-cloud", "--json", json.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = readJson(json);
+  for (const auto& score : j["scores"]) {
+    std::printf("[ measured ] built graph, %s: SR@1 / 0.5 / 0.25 = %.2f / %.2f / %.2f\n",
+                score["algorithm"].get<std::string>().c_str(), score["success_rate"][0].get<double>(),
+                score["success_rate"][1].get<double>(), score["success_rate"][2].get<double>());
+    EXPECT_GE(score["success_rate"][0].get<double>(), 0.97);
+    EXPECT_GE(score["success_rate"][2].get<double>(), 0.95);
+  }
+  EXPECT_EQ(j["scores"].size(), 2u);
+}
+
 TEST_F(BuildEndToEnd, InstanceMapFileRoundTrips) {
   const fs::path out = dir() / "outputs_roundtrip";
   const fs::path names = dir() / "names.txt";

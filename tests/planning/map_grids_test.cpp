@@ -193,6 +193,77 @@ TEST(CloudGrid, DenseBaselineFromPoints) {
   EXPECT_FALSE(blockedAt(v.grid, 2.0, 1.5, 0.4));
 }
 
+/// A hand-made floor layer from rows (row k = y k): '.' observed floor, 'T' traversed, '#'
+/// occupied, '?' unknown; cells of `r` metres from the origin, floor at z = 0.
+FloorLayer layerFromRows(const std::vector<std::string>& rows, double r) {
+  FloorLayer l;
+  l.resolution = r;
+  l.height = static_cast<int>(rows.size());
+  l.width = static_cast<int>(rows[0].size());
+  for (const auto& row : rows)
+    for (char c : row)
+      l.cells.push_back(c == '.' ? FloorCell::Observed
+                        : c == 'T' ? FloorCell::Traversed
+                        : c == '#' ? FloorCell::Occupied
+                                   : FloorCell::Unknown);
+  return l;
+}
+
+// The layer gives floor and obstacles; its unknown cells follow the policy; an octree whose leaf
+// boxes cover observed floor does not block it (the layer holds the same points, cell by cell).
+TEST(GraphGrid, FloorLayerGivesFloorObstaclesAndTheUnknownPolicy) {
+  OctreeGraph graph = buildOctreeGraph({boxNode("cabinet", {0.8f, 0.0f, 0}, {1.0f, 0.2f, 1.0f})});
+  graph.floor_layer = layerFromRows({"..............",
+                                     "..##.......???",
+                                     "..##.......???",
+                                     "....?????..???",
+                                     "....?????..???",
+                                     "....?????..???",
+                                     "TT.........???",
+                                     "TT.........???"},
+                                    0.1);
+  PlannerConfig c;
+  c.resolution = 0.1;
+  c.agent_radius = 0;
+  c.margin = 0;
+  const MapGrid m = graphGrid(graph, c);
+  EXPECT_EQ(m.grid.size.x(), 14);
+  EXPECT_EQ(m.grid.size.y(), 8);
+  EXPECT_TRUE(blockedAt(m.grid, 0.25, 0.15));   // occupied
+  EXPECT_FALSE(blockedAt(m.grid, 0.55, 0.05));  // observed floor
+  EXPECT_FALSE(blockedAt(m.grid, 0.05, 0.65));  // traversed
+  EXPECT_FALSE(blockedAt(m.grid, 0.85, 0.05));  // the cabinet's leaves, but the scan saw floor
+  EXPECT_FALSE(blockedAt(m.grid, 0.65, 0.45));  // unknown, enclosed by known cells
+  EXPECT_TRUE(blockedAt(m.grid, 1.35, 0.45));   // unknown, open to the map's edge
+  c.unknown_floor = "blocked";
+  EXPECT_TRUE(blockedAt(graphGrid(graph, c).grid, 0.65, 0.45));
+  c.unknown_floor = "free";
+  EXPECT_FALSE(blockedAt(graphGrid(graph, c).grid, 1.35, 0.45));
+  // Without the layer: the octrees alone, the cabinet blocks.
+  c.unknown_floor = "enclosed";
+  c.use_floor_layer = false;
+  EXPECT_TRUE(blockedAt(graphGrid(graph, c).obstacles, 0.85, 0.05));
+  c.unknown_floor = "sometimes";
+  EXPECT_THROW(c.validate(), ConfigError);
+}
+
+// The dense baseline takes the same unknown policy: a hole in its floor points enclosed by floor
+// is walkable, unless unknown floor is blocked.
+TEST(CloudGrid, EnclosedHolesInTheFloorAreWalkable) {
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i <= 50; ++i)
+    for (int j = 0; j <= 50; ++j) {
+      const float x = 0.02f * i, y = 0.02f * j;
+      if (std::abs(x - 0.5f) < 0.1f && std::abs(y - 0.5f) < 0.1f) continue;
+      pts.emplace_back(x, y, 0.0f);
+    }
+  PlannerConfig c;
+  c.agent_radius = 0;
+  EXPECT_FALSE(blockedAt(cloudGrid(pts, c, 0.02).grid, 0.5, 0.5));
+  c.unknown_floor = "blocked";
+  EXPECT_TRUE(blockedAt(cloudGrid(pts, c, 0.02).grid, 0.5, 0.5));
+}
+
 TEST(MapGrids, BadInput) {
   EXPECT_THROW(graphGrid(OctreeGraph{}, PlannerConfig{}), InputError);
   EXPECT_THROW(cloudGrid({}, PlannerConfig{}, 0.02), InputError);

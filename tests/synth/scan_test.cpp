@@ -201,6 +201,25 @@ TEST(SynthScan, TrajectoryWalksAtHeadHeightThroughFreeSpace) {
   for (int v : visits) EXPECT_GT(v, 30);
 }
 
+// Two 3 × 3 m rooms joined by a 0.5 m doorway, narrower than the path's preferred clearance
+// (0.35 m): the path still visits the second room, through the doorway at a smaller clearance.
+TEST(SynthScan, TrajectoryVisitsARoomBehindANarrowDoorway) {
+  FloorGrid grid;
+  grid.resolution = 0.05;
+  grid.width = 120;
+  grid.height = 60;
+  grid.cells.assign(static_cast<std::size_t>(grid.width * grid.height), 1);
+  for (int y = 0; y < grid.height; ++y) {
+    const double cy = grid.center(60, y).y();
+    if (cy < 1.3 || cy > 1.8) grid.cells[grid.index(60, y)] = 0;  // the wall between the rooms
+  }
+  const std::vector<TrajectoryRegion> regions{{{0, 0}, {3, 3}}, {{3.05, 0}, {6, 3}}};
+  const auto poses = planTrajectory(grid, regions, TrajectoryConfig{}, 1);
+  std::size_t second = 0;
+  for (const Pose& p : poses) second += p.translation().x() > 3.05;
+  EXPECT_GT(second, 30u) << poses.size() << " frames";
+}
+
 TEST(CloudScan, ScanNetRenderCoversInstancesAndDepthLiesOnTheVertices) {
   OG_REQUIRE_DATA("scannet-scene0000/scene0000_00_vert_all.npy");
   const LabelledCloud cloud = readLabelledCloud(og::testing::dataDir() / "scannet-scene0000" / "scene0000_00_vert_all.npy");

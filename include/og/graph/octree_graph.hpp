@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "og/core/config.hpp"
+#include "og/graph/floor_layer.hpp"
 #include "og/graph/relations.hpp"
 #include "og/octree/octree.hpp"
 
@@ -47,6 +48,9 @@ struct OctreeGraph {
   std::vector<GraphNode> nodes;
   std::vector<GraphEdge> edges;
   std::string metadata;  ///< e.g. {"graph_config": ...}; stored in the .ogx file
+  /// What the scan saw of its floor (ground planning); absent for graphs not built from a scan
+  /// and for .ogx files of format version 1.
+  std::optional<FloorLayer> floor_layer;
 
   /// Union of the node boxes (empty box when there are no nodes).
   Box3f bounds() const;

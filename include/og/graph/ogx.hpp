@@ -13,7 +13,8 @@
 namespace og {
 
 /// Newest format version this build reads and the one it writes.
-inline constexpr std::uint32_t kOgxVersion = 1;
+/// 2 added the floor layer after the edges; version 1 files are still read.
+inline constexpr std::uint32_t kOgxVersion = 2;
 /// Size of the fixed header.
 inline constexpr std::size_t kOgxHeaderBytes = 72;
 
@@ -32,9 +33,10 @@ struct OgxStorage {
   std::size_t visual_features = 0;
   std::size_t caption_features = 0;
   std::size_t edges = 0;
+  std::size_t floor_layer = 0;       ///< length + run-length encoded floor layer
   std::size_t total() const {
     return header + metadata + node_records + text + octrees + visual_features +
-           caption_features + edges;
+           caption_features + edges + floor_layer;
   }
   nlohmann::json toJson() const;
 };

@@ -13,8 +13,9 @@ namespace og {
 /// True when a node label is one of config.floor_labels (case-insensitive).
 bool isFloorLabel(const std::string& label, const PlannerConfig& config);
 
-/// The floor height of a graph: config.floor_z when set; else the median height of the
-/// floor-like nodes' occupied-leaf centres; else the bottom of the graph bounds.
+/// The floor height of a graph: config.floor_z when set; else its floor layer's (with
+/// use_floor_layer); else the median height of the floor-like nodes' occupied-leaf centres;
+/// else the bottom of the graph bounds.
 double graphFloorHeight(const OctreeGraph& graph, const PlannerConfig& config);
 
 /// Blocked cells of the Octree-Graph before inflation, over graph.bounds() grown by
@@ -22,8 +23,10 @@ double graphFloorHeight(const OctreeGraph& graph, const PlannerConfig& config);
 /// occupied octree leaf of some node (SceneOccupancy's occupancy).
 /// - ground (planar): a column is an obstacle when a non-floor node's leaf overlaps it between
 ///   floor + min_height and floor + max_height; with floor_support, a column is walkable only
-///   over a floor-like node's leaf (dilated by one cell to close seams), or, when the graph has
-///   no floor-like node, inside the footprint of the graph bounds.
+///   over known floor: a floor-like node's leaf or a known cell of the graph's floor layer
+///   (use_floor_layer), dilated by one cell to close seams, then the unknown_floor policy; when
+///   the graph has neither, inside the footprint of the graph bounds. The grid also spans the
+///   floor layer.
 /// - drone (3D): a cell is an obstacle when any node's leaf overlaps it.
 /// Also returns the obstacle cells alone (without the unsupported ones) in `obstacles`, which
 /// is what inflation grows. Throws InputError for an empty graph or a grid over max_cells.
@@ -39,8 +42,8 @@ MapGrid graphGrid(const OctreeGraph& graph, const PlannerConfig& config);
 /// scene points at `voxel` metres (config.resolution is not used) over the points' bounds grown
 /// by config.margin. Ground: a column is an obstacle when a point lies in the height band and is
 /// walkable when a point lies within cloud_floor_tolerance below to min_height above the floor
-/// (the floor: config.floor_z, else the median of the densest 2 cm slab of heights within 0.5 m
-/// above the 1st percentile); drone: a voxel is an obstacle when
+/// (the floor: config.floor_z, else estimateFloorHeight, as the floor layer of a build), then the
+/// same unknown_floor policy as the graph; drone: a voxel is an obstacle when
 /// it holds a point. Throws InputError for an empty cloud or a grid over max_cells.
 MapGrid cloudGrid(std::span<const Eigen::Vector3f> points, const PlannerConfig& config,
                   double voxel);

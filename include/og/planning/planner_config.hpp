@@ -35,6 +35,13 @@ struct PlannerConfig {
   bool shorten = true;      ///< line-of-sight shortening of the grid path (stays collision-free)
   std::optional<double> floor_z;  ///< floor height; default: estimated from the map
   bool floor_support = true;      ///< ground: a cell must lie over the floor to be walkable
+  /// Ground: use the graph's floor layer (floor seen by the scan, ground the camera crossed) as
+  /// floor support and its floor height, besides floor-labelled nodes.
+  bool use_floor_layer = true;
+  /// Ground, with floor_support: cells neither known floor nor obstacle. "enclosed" (default):
+  /// walkable when surrounded by known floor and obstacles (not connected to the map's edge
+  /// through other such cells); "blocked": never; "free": always.
+  std::string unknown_floor = "enclosed";
   /// Node labels (lower case) that count as floor: walkable, and the floor support of the grid.
   std::vector<std::string> floor_labels = {"floor", "carpet", "rug", "mat", "floor mat"};
   double cloud_floor_tolerance = 0.1;  ///< point clouds: floor points lie within this below floor
@@ -58,6 +65,8 @@ struct PlannerConfig {
     v("shorten", shorten);
     v("floor_z", floor_z);
     v("floor_support", floor_support);
+    v("use_floor_layer", use_floor_layer);
+    v("unknown_floor", unknown_floor);
     v("floor_labels", floor_labels);
     v("cloud_floor_tolerance", cloud_floor_tolerance);
     v("max_cells", max_cells);

@@ -1,0 +1,167 @@
+// The floor layer: what a scan saw at floor level, its estimate of the floor height, and its
+// place in the .ogx file (format version 2; version 1 files still read).
+#include "og/graph/floor_layer.hpp"
+
+#include <gtest/gtest.h>
+#include <zlib.h>
+
+#include <cstring>
+
+#include "og/core/error.hpp"
+#include "og/graph/ogx.hpp"
+#include "staged_scenes.hpp"
+#include "testing.hpp"
+
+namespace og {
+namespace {
+
+using V3 = Eigen::Vector3f;
+
+// A 2 × 1 m floor at z = 0.30 sampled every 2 cm, a box standing on it (x 1.0–1.2, y 0.4–0.6,
+// up to 0.8 m), a few points below the floor, and a table top at 0.75 m over x 0.2–0.4.
+std::vector<V3> roomPoints() {
+  std::vector<V3> p;
+  for (int i = 0; i <= 100; ++i)
+    for (int j = 0; j <= 50; ++j) p.emplace_back(0.02f * i, 0.02f * j, 0.30f);
+  for (const V3& q : staged::boxSurface(V3(1.0f, 0.4f, 0.30f), V3(1.2f, 0.6f, 1.10f))) p.push_back(q);
+  for (int i = 0; i < 5; ++i) p.emplace_back(0.1f * i, 0.9f, -0.5f);
+  for (int i = 0; i <= 10; ++i)
+    for (int j = 0; j <= 10; ++j) p.emplace_back(0.2f + 0.02f * i, 0.1f + 0.02f * j, 1.05f);
+  return p;
+}
+
+FloorCell at(const FloorLayer& layer, double x, double y) {
+  const auto cell = layer.cellAt(x, y);
+  EXPECT_TRUE(cell) << x << ", " << y;
+  return cell ? layer.cells[*cell] : FloorCell::Unknown;
+}
+
+TEST(FloorLayer, FloorHeightIsTheDominantLowSurface) {
+  const auto z = estimateFloorHeight(roomPoints());
+  ASSERT_TRUE(z);
+  EXPECT_NEAR(*z, 0.30, 1e-6);
+  EXPECT_FALSE(estimateFloorHeight(std::vector<V3>{}));
+  const std::vector<V3> nan{V3(NAN, 0, 0)};
+  EXPECT_FALSE(estimateFloorHeight(nan));
+}
+
+TEST(FloorLayer, CellsAreFloorObstacleTravelledOrUnknown) {
+  const std::vector<Eigen::Vector3d> cameras{{0.5, 0.5, 1.7},    // over observed floor
+                                             {3.0, 0.5, 1.7},    // beyond the cloud: traversed
+                                             {5.0, 0.5, 9.0}};   // a drone: ignored
+  FloorLayerConfig config;
+  const FloorLayer layer = buildFloorLayer(roomPoints(), cameras, config);
+  EXPECT_NEAR(layer.floor_z, 0.30, 1e-6);
+  EXPECT_EQ(layer.resolution, 0.05);
+  EXPECT_EQ(at(layer, 0.51, 0.51), FloorCell::Observed);
+  EXPECT_EQ(at(layer, 1.11, 0.51), FloorCell::Occupied);  // the box, in the obstacle band
+  EXPECT_EQ(at(layer, 0.31, 0.21), FloorCell::Occupied);  // floor under the table top
+  EXPECT_EQ(at(layer, 3.01, 0.51), FloorCell::Traversed);
+  EXPECT_EQ(at(layer, 2.55, 0.51), FloorCell::Unknown);   // between the cloud and the camera
+  EXPECT_FALSE(layer.cellAt(4.9, 0.5));                   // the drone did not extend it
+  EXPECT_EQ(layer.count(FloorCell::Observed) + layer.count(FloorCell::Occupied) +
+                layer.count(FloorCell::Traversed) + layer.count(FloorCell::Unknown),
+            layer.cells.size());
+  // A table top above the band (a ground robot passes under it) is not an obstacle.
+  config.max_height = 0.6;
+  EXPECT_EQ(at(buildFloorLayer(roomPoints(), cameras, config), 0.31, 0.21), FloorCell::Observed);
+  config.floor_z = 5.0;  // nothing lies at that floor
+  const FloorLayer high = buildFloorLayer(roomPoints(), {}, config);
+  EXPECT_EQ(high.count(FloorCell::Observed) + high.count(FloorCell::Occupied), 0u);
+  EXPECT_THROW(buildFloorLayer(std::vector<V3>{}, cameras, {}), InputError);
+  FloorLayerConfig bad;
+  bad.resolution = 0;
+  EXPECT_THROW(buildFloorLayer(roomPoints(), cameras, bad), ConfigError);
+}
+
+OctreeGraph graphWithLayer() {
+  std::vector<NodeInput> in{staged::object("box", V3(1.0f, 0.4f, 0.3f), V3(1.2f, 0.6f, 1.1f), 4, 1)};
+  OctreeGraph g = buildOctreeGraph(std::move(in));
+  g.floor_layer = buildFloorLayer(roomPoints(), std::vector<Eigen::Vector3d>{{0.5, 0.5, 1.7}});
+  return g;
+}
+
+std::uint32_t u32At(const std::vector<std::uint8_t>& b, std::size_t at) {
+  std::uint32_t v;
+  std::memcpy(&v, b.data() + at, 4);
+  return v;
+}
+
+TEST(FloorLayer, OgxRoundTripsItRunLengthEncoded) {
+  const OctreeGraph g = graphWithLayer();
+  const auto bytes = serializeOgx(g);
+  EXPECT_EQ(u32At(bytes, 8), 2u);
+  const OctreeGraph back = parseOgx(bytes, "layer.ogx");
+  ASSERT_TRUE(back.floor_layer);
+  EXPECT_EQ(*back.floor_layer, *g.floor_layer);
+  const OgxStorage s = ogxStorage(g);
+  EXPECT_EQ(s.total(), bytes.size());
+  EXPECT_GT(s.floor_layer, 4u);
+  // Runs: fewer bytes than one per cell.
+  EXPECT_LT(s.floor_layer, g.floor_layer->cells.size());
+  OctreeGraph none = g;
+  none.floor_layer.reset();
+  EXPECT_FALSE(parseOgx(serializeOgx(none), "none.ogx").floor_layer);
+  EXPECT_EQ(ogxStorage(none).floor_layer, 4u);
+}
+
+/// The bytes of a version 1 file: the version 2 file of a graph without a layer, less its
+/// empty floor-layer section, with the header's version, payload size and checksum redone.
+std::vector<std::uint8_t> asVersion1(std::vector<std::uint8_t> b) {
+  b.resize(b.size() - 4);
+  const std::uint32_t version = 1;
+  std::memcpy(b.data() + 8, &version, 4);
+  const std::uint64_t payload = b.size() - kOgxHeaderBytes;
+  std::memcpy(b.data() + 60, &payload, 8);
+  const auto crc = static_cast<std::uint32_t>(
+      crc32(0L, b.data() + kOgxHeaderBytes, static_cast<uInt>(payload)));
+  std::memcpy(b.data() + 68, &crc, 4);
+  return b;
+}
+
+TEST(FloorLayer, Version1FilesStillRead) {
+  OctreeGraph g = graphWithLayer();
+  g.floor_layer.reset();
+  const OctreeGraph v1 = parseOgx(asVersion1(serializeOgx(g)), "old.ogx");
+  EXPECT_FALSE(v1.floor_layer);
+  ASSERT_EQ(v1.nodes.size(), 1u);
+  EXPECT_EQ(v1.nodes[0].octree, g.nodes[0].octree);
+}
+
+TEST(FloorLayer, CorruptLayersAreNamedErrors) {
+  const OctreeGraph g = graphWithLayer();
+  auto bytes = serializeOgx(g);
+  // The first run's state byte: after the section length (4), origin, resolution, floor (4 × 8),
+  // width, height and run count (3 × 4) at the end of the edges.
+  const std::size_t section = bytes.size() - ogxStorage(g).floor_layer;
+  const std::size_t state = section + 4 + 32 + 12;
+  ASSERT_LE(bytes[state], 3u);
+  bytes[state] = 7;
+  const std::uint64_t payload = bytes.size() - kOgxHeaderBytes;
+  const auto crc = static_cast<std::uint32_t>(
+      crc32(0L, bytes.data() + kOgxHeaderBytes, static_cast<uInt>(payload)));
+  std::memcpy(bytes.data() + 68, &crc, 4);
+  try {
+    parseOgx(bytes, "bad_layer.ogx");
+    FAIL() << "no error for a corrupt floor layer";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad_layer.ogx"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("floor layer run 0"), std::string::npos) << e.what();
+  }
+}
+
+TEST(FloorLayer, PictureHasOnePixelBlockPerCell) {
+  const OctreeGraph g = graphWithLayer();
+  const ColorImage img = floorLayerImage(*g.floor_layer, 3);
+  EXPECT_EQ(img.width(), g.floor_layer->width * 3);
+  EXPECT_EQ(img.height(), g.floor_layer->height * 3);
+  // The box's cell is red, north up: row y of the layer is image row (height − 1 − y).
+  const auto cell = *g.floor_layer->cellAt(1.11, 0.51);
+  const int x = static_cast<int>(cell % g.floor_layer->width), y = static_cast<int>(cell / g.floor_layer->width);
+  const Rgb8 c = img(3 * x + 1, 3 * (g.floor_layer->height - 1 - y) + 1);
+  EXPECT_EQ(c.r, 210);
+  EXPECT_EQ(c.g, 40);
+}
+
+}  // namespace
+}  // namespace og
