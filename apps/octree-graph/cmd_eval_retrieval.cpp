@@ -64,8 +64,9 @@ int runEvalRetrieval(const EvalRetrievalArgs& a) {
       graph.nodes.size(), encoder.encoder->name(), encoder.reason, queries.size(), gen.seed);
   std::cout << formatRetrievalTable(ev);
   std::cout << fmt::format(
-      "\nparsed as generated: {}/{}. Paper (Sr3D+, 526 queries, 8 ScanNet scenes): Acc@0.1 0.26, "
-      "Acc@0.25 0.23.\n",
+      "\nbound: the accuracy of always answering with the node that overlaps the target most "
+      "(what the graph allows).\nparsed as generated: {}/{}. Paper (Sr3D+, 526 queries, 8 "
+      "ScanNet scenes): Acc@0.1 0.26, Acc@0.25 0.23.\n",
       ev.overall.plan_matches, ev.overall.queries);
   if (a.list) {
     std::cout << "\n";

@@ -69,7 +69,14 @@ int runQuery(const QueryOptions& o) {
     const LlmPlanner llm(resolveLlmConfig(o.llm_config), retriever.vocabulary());
     const PlannedQuery planned = planQuery(o.utterance, retriever.parser(), &llm);
     if (!planned.ok()) return notUnderstood(o, planned.reason());
-    answer = retriever.execute(*planned.plan);
+    // A noun the text encoder cannot encode is not understood either (exit 1, as the parser's).
+    TextFeatures features;
+    try {
+      features = retriever.encodeNouns(*planned.plan);
+    } catch (const InputError& e) {
+      return notUnderstood(o, e.what());
+    }
+    answer = retriever.execute(*planned.plan, features);
     if (planned.source == PlanSource::Llm)
       answer.notes.push_back("plan from the LLM planner (the parser: " + planned.parser_reason + ")");
   }

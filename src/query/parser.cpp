@@ -684,7 +684,7 @@ class Parse {
         contains(kNegations, w))
       return true;
     if (role == Role::Viewpoint && contains(kVerbs, w)) return true;
-    if (w == "please" || w == "thanks") return true;
+    if (w == "please" || w == "thanks" || w == "having") return true;
     if (matchFrameIntro(i)) return true;
     return matchClauseRelation(i).has_value();
   }
@@ -833,6 +833,7 @@ class Parse {
       throw Fail{"empty target before " + quote(word(pos_))};
     }
     QueryPlan plan = makeNoun(np);
+    if (parseWithClause(plan, depth)) return plan;
     auto m = matchClauseRelation(pos_, role != Role::Anchor);
     if (!m) return plan;
     checkDepth(depth);
@@ -872,6 +873,50 @@ class Parse {
     }
     plan.anchors.push_back(parseAnchor(depth, phrase));
     return plan;
+  }
+
+  // The relation of X to Y when Y is in `r` to X ("a tv on the cabinet" → the cabinet under it).
+  static std::optional<QueryRelation> inverseRelation(QueryRelation r) {
+    switch (r) {
+      case QueryRelation::On: return QueryRelation::Under;
+      case QueryRelation::Under: return QueryRelation::On;
+      case QueryRelation::Above: return QueryRelation::Below;
+      case QueryRelation::Below: return QueryRelation::Above;
+      case QueryRelation::Inside: return QueryRelation::Contains;
+      case QueryRelation::Contains: return QueryRelation::Inside;
+      case QueryRelation::Near: return QueryRelation::Near;
+      default: return std::nullopt;  // directions need a viewpoint; closest/between read otherwise
+    }
+  }
+
+  // "the X with a Y on (top of) it", "the X that has a Y on top", "having a Y under it": X is in
+  // the inverse relation to Y. Consumes the clause and returns true, or leaves pos_ unchanged.
+  bool parseWithClause(QueryPlan& plan, int depth) {
+    std::size_t j = pos_;
+    if (is(j, "with") || is(j, "having")) {
+      ++j;
+    } else if (in(j, kClauseWords) && (is(j + 1, "has") || is(j + 1, "have"))) {
+      j += 2;
+    } else {
+      return false;
+    }
+    const std::size_t begin = pos_;
+    pos_ = j;
+    NounPhrase y = parseNoun(Role::Anchor);
+    const auto m = y.words.empty() ? std::nullopt : matchRelation(pos_);
+    const auto relation = m ? inverseRelation(m->relation) : std::nullopt;
+    if (!relation) {
+      pos_ = begin;
+      return false;
+    }
+    pos_ += m->length;
+    static const WordSet kBackReferences{"it", "them", "that", "this"};
+    if (is(pos_, "of") && in(pos_ + 1, kBackReferences)) pos_ += 2;  // "on top of it"
+    else if (in(pos_, kBackReferences)) ++pos_;                       // "on it", "under it"
+    checkDepth(depth);
+    plan.relation = *relation;
+    plan.anchors.push_back(makeNoun(y));
+    return true;
   }
 
   static std::string directionPhrase(QueryRelation relation, const std::string& anchor) {

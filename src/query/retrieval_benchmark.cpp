@@ -340,6 +340,8 @@ RetrievalEvaluation evaluateRetrieval(const Retriever& retriever, const GroundTr
     const auto target = by_id.find(q.target_id);
     if (target == by_id.end())
       throw InputError(scene.source, fmt::format("query {}: target id {} is not an object", k, q.target_id));
+    for (const GraphNode& n : retriever.graph().nodes)
+      r.best_iou = std::max(r.best_iou, boxIoU(n.bbox, target->second->bbox));
     const ParseResult parsed = parser.parse(q.utterance);
     if (!parsed.ok()) {
       r.failure = "not understood: " + parsed.failure().reason;
@@ -366,6 +368,8 @@ RetrievalEvaluation evaluateRetrieval(const Retriever& retriever, const GroundTr
       t->plan_matches += r.plan_matches;
       t->hits_010 += r.iou >= 0.1f;
       t->hits_025 += r.iou >= 0.25f;
+      t->oracle_010 += r.best_iou >= 0.1f;
+      t->oracle_025 += r.best_iou >= 0.25f;
     }
     ev.results.push_back(std::move(r));
   }
@@ -379,7 +383,8 @@ namespace {
 nlohmann::json tallyJson(const RetrievalTally& t) {
   return {{"queries", t.queries},       {"parsed", t.parsed},   {"plan_matches", t.plan_matches},
           {"coverage", t.coverage()},   {"acc_010", t.acc010()}, {"acc_025", t.acc025()},
-          {"hits_010", t.hits_010},     {"hits_025", t.hits_025}};
+          {"hits_010", t.hits_010},     {"hits_025", t.hits_025},
+          {"bound_010", t.bound010()},  {"bound_025", t.bound025()}};
 }
 }  // namespace
 
@@ -398,7 +403,8 @@ nlohmann::json toJson(const RetrievalEvaluation& ev, const std::vector<Benchmark
                      {"distractor_ids", q.distractor_ids},
                      {"parsed", r.parsed},
                      {"plan_matches", r.plan_matches},
-                     {"iou", r.iou}};
+                     {"iou", r.iou},
+                     {"best_iou", r.best_iou}};
     e["answer_id"] = r.answer_id ? nlohmann::json(*r.answer_id) : nlohmann::json(nullptr);
     if (!r.failure.empty()) e["failure"] = r.failure;
     j["queries"].push_back(std::move(e));
@@ -407,11 +413,12 @@ nlohmann::json toJson(const RetrievalEvaluation& ev, const std::vector<Benchmark
 }
 
 std::string formatRetrievalTable(const RetrievalEvaluation& ev) {
-  std::string s = fmt::format("{:<10} {:>7} {:>8} {:>8} {:>9}\n", "relation", "queries", "parsed",
-                              "Acc@0.1", "Acc@0.25");
+  std::string s = fmt::format("{:<10} {:>7} {:>8} {:>8} {:>9}   {:>16}\n", "relation", "queries",
+                              "parsed", "Acc@0.1", "Acc@0.25", "bound 0.1 / 0.25");
   auto row = [&](const std::string& name, const RetrievalTally& t) {
-    s += fmt::format("{:<10} {:>7} {:>7.0f}% {:>8.3f} {:>9.3f}\n", name, t.queries,
-                     100 * t.coverage(), t.acc010(), t.acc025());
+    s += fmt::format("{:<10} {:>7} {:>7.0f}% {:>8.3f} {:>9.3f}   {:>7.3f} / {:.3f}\n", name,
+                     t.queries, 100 * t.coverage(), t.acc010(), t.acc025(), t.bound010(),
+                     t.bound025());
   };
   for (const auto& [name, t] : ev.per_relation) row(name, t);
   row("overall", ev.overall);

@@ -94,6 +94,16 @@ TEST_F(QueryCli, NotUnderstoodExitsOne) {
   EXPECT_EQ(json::parse(j.out)["understood"], false);
 }
 
+// A noun the text encoder cannot encode is "not understood" too: exit 1, the reason on stderr.
+TEST_F(QueryCli, UnencodableNounExitsOne) {
+  OG_REQUIRE_DATA("clip/scannet200_text_features_vitb.npy");
+  const auto r = runCli({"query", ogx(), "the chair closest to the flibbertigibbet", "--encoder",
+                         "table", "--data", testing::dataDir().string()});
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("not understood"));
+  EXPECT_THAT(r.err, HasSubstr("flibbertigibbet"));
+}
+
 TEST_F(QueryCli, BadInputExitsTwo) {
   testing::writeFileBytes(dir_ / "junk.ogx", "not a graph");
   const auto r = runCli({"query", (dir_ / "junk.ogx").string(), "the chair"});
@@ -117,7 +127,7 @@ TEST_F(QueryCli, EvalRetrieval) {
   const std::string report = (dir_ / "report.json").string();
   const auto r = runCli({"eval", "retrieval", ogx(), "--gt", scan(), "--json", report});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_THAT(r.out, HasSubstr("relation   queries   parsed  Acc@0.1  Acc@0.25\n"));
+  EXPECT_THAT(r.out, HasSubstr("relation   queries   parsed  Acc@0.1  Acc@0.25   bound 0.1 / 0.25\n"));
   EXPECT_THAT(r.out, HasSubstr("overall"));
   const json j = json::parse(testing::readFileBytes(report));
   EXPECT_EQ(j["kind"], "retrieval");

@@ -67,7 +67,20 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"the closest chair to the door",
              R"({"target":"chair","relation":"closest","anchors":["door"]})"},
         Case{"the farthest lamp from the bed",
-             R"({"target":"lamp","relation":"farthest","anchors":["bed"]})"}));
+             R"({"target":"lamp","relation":"farthest","anchors":["bed"]})"},
+        // "with a Y <relation> it": the target is in the inverse relation to Y (Sr3D+ phrasing).
+        Case{"the cabinet with a tv on top of it",
+             R"({"target":"cabinet","relation":"under","anchors":["tv"]})"},
+        Case{"select the bed with a tv on top",
+             R"({"target":"bed","relation":"under","anchors":["tv"]})"},
+        Case{"the table that has a lamp on it",
+             R"({"target":"table","relation":"under","anchors":["lamp"]})"},
+        Case{"the lamp having a table under it",
+             R"({"target":"lamp","relation":"on","anchors":["table"]})"},
+        Case{"the box with a ball inside it",
+             R"({"target":"box","relation":"contains","anchors":["ball"]})"},
+        Case{"the chair with the desk next to it",
+             R"({"target":"chair","relation":"near","anchors":["desk"]})"}));
 
 // --- one case per relation synonym ---------------------------------------------------------
 

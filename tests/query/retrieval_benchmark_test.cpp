@@ -138,7 +138,7 @@ TEST(RetrievalEval, UpperBoundOnTheStudy) {
   EXPECT_EQ(j["queries"].size(), queries.size());
   EXPECT_EQ(j["per_relation"].size(), ev.per_relation.size());
   const std::string table = formatRetrievalTable(ev);
-  EXPECT_THAT(table, HasSubstr("relation   queries   parsed  Acc@0.1  Acc@0.25\n"));
+  EXPECT_THAT(table, HasSubstr("relation   queries   parsed  Acc@0.1  Acc@0.25   bound 0.1 / 0.25\n"));
   EXPECT_THAT(table, HasSubstr("overall"));
 }
 
@@ -163,6 +163,10 @@ TEST(RetrievalEval, UnparsedAndWrongAnswersCount) {
   EXPECT_EQ(ev.overall.parsed, 1u);
   EXPECT_EQ(ev.overall.hits_010, 0u);
   EXPECT_DOUBLE_EQ(ev.overall.coverage(), 0.5);
+  // The graph holds the target's own node, so the bound counts both queries, understood or not.
+  EXPECT_FLOAT_EQ(ev.results[0].best_iou, 1.0f);
+  EXPECT_FLOAT_EQ(ev.results[1].best_iou, 1.0f);
+  EXPECT_DOUBLE_EQ(ev.overall.bound025(), 1.0);
   queries[1].target_id = 999;
   EXPECT_THROW(evaluateRetrieval(retriever, scene, queries), InputError);
 }

@@ -131,14 +131,21 @@ struct QueryEvaluation {
   std::string failure;         ///< why it was not parsed / not executed
   std::optional<std::uint32_t> answer_id;  ///< the best node's id
   float iou = 0;               ///< of the best node's bbox with the target's
+  /// The highest IoU of any node's bbox with the target's: what a perfect choice among the
+  /// graph's nodes would score (the oracle bound of the graph).
+  float best_iou = 0;
 };
 
 /// Counts over a set of queries.
 struct RetrievalTally {
   std::size_t queries = 0, parsed = 0, plan_matches = 0, hits_010 = 0, hits_025 = 0;
+  std::size_t oracle_010 = 0, oracle_025 = 0;  ///< queries some node of the graph would answer
   double coverage() const { return queries ? double(parsed) / double(queries) : 0.0; }
   double acc010() const { return queries ? double(hits_010) / double(queries) : 0.0; }
   double acc025() const { return queries ? double(hits_025) / double(queries) : 0.0; }
+  /// The oracle bound: the accuracy of always picking the node that overlaps the target most.
+  double bound010() const { return queries ? double(oracle_010) / double(queries) : 0.0; }
+  double bound025() const { return queries ? double(oracle_025) / double(queries) : 0.0; }
 };
 
 /// Acc@0.1 / Acc@0.25 overall and per relation, and the parser's coverage.
