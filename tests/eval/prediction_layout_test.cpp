@@ -17,16 +17,6 @@ std::vector<InstancePrediction> sample() {
           {VertexSet{}, 2, 1e-7}};
 }
 
-std::string expectThrowMessage(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError";
-  return {};
-}
-
 TEST(PredictionLayout, RoundTripIsExact) {
   testing::TempDir dir;
   const auto preds = sample();
@@ -69,7 +59,7 @@ TEST(PredictionLayout, RewriteRemovesStaleMasksOfThatSceneOnly) {
 
 TEST(PredictionLayout, WriterRejectsVerticesOutsideTheScene) {
   testing::TempDir dir;
-  const auto msg = expectThrowMessage([&] { writeInstancePredictions(dir.path(), "s", sample(), 40); });
+  const auto msg = testing::inputErrorOf([&] { writeInstancePredictions(dir.path(), "s", sample(), 40); });
   EXPECT_NE(msg.find("vertex 49"), std::string::npos) << msg;
   EXPECT_FALSE(fs::exists(dir / "s.txt"));
   EXPECT_THROW(writeInstancePredictions(dir.path(), "bad name", sample(), 50), InputError);
@@ -82,11 +72,11 @@ TEST(PredictionLayout, ReaderErrorsNameFileAndLine) {
   const auto read = [&](std::size_t n = 50) { return readInstancePredictions(dir / "t.txt", n); };
 
   write("pred_mask/s_0.txt 5 0.5\npred_mask/missing.txt 5 0.5\n");
-  auto msg = expectThrowMessage([&] { read(); });
+  auto msg = testing::inputErrorOf([&] { read(); });
   EXPECT_NE(msg.find("missing.txt"), std::string::npos) << msg;
 
   write("pred_mask/s_0.txt 5\n");
-  msg = expectThrowMessage([&] { read(); });
+  msg = testing::inputErrorOf([&] { read(); });
   EXPECT_NE(msg.find("line 1"), std::string::npos) << msg;
 
   write("pred_mask/s_0.txt chair 0.5\n");
@@ -96,11 +86,11 @@ TEST(PredictionLayout, ReaderErrorsNameFileAndLine) {
   write("/etc/passwd 5 0.5\n");
   EXPECT_THROW(read(), InputError);
   write("../outside.txt 5 0.5\n");
-  msg = expectThrowMessage([&] { read(); });
+  msg = testing::inputErrorOf([&] { read(); });
   EXPECT_NE(msg.find("outside"), std::string::npos) << msg;
 
   write("pred_mask/s_0.txt 5 0.5\n");
-  msg = expectThrowMessage([&] { read(60); });
+  msg = testing::inputErrorOf([&] { read(60); });
   EXPECT_NE(msg.find("50 lines"), std::string::npos) << msg;
   EXPECT_NE(msg.find("60 vertices"), std::string::npos) << msg;
 

@@ -56,15 +56,6 @@ void expectSameGraph(const OctreeGraph& a, const OctreeGraph& b, bool exact_feat
   }
 }
 
-std::string messageOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no InputError";
-}
-
 TEST(Ogx, SaveLoadSaveIsByteIdentical) {
   testing::TempDir dir;
   const OctreeGraph g = sampleGraph();
@@ -153,7 +144,7 @@ TEST(Ogx, RejectsWrongMagicNewerVersionAndTruncation) {
   auto write = [&](const std::vector<std::uint8_t>& b) {
     testing::writeFileBytes(file, std::string(b.begin(), b.end()));
   };
-  auto load = [&] { return messageOf([&] { loadOgx(file); }); };
+  auto load = [&] { return testing::inputErrorOf([&] { loadOgx(file); }); };
 
   auto bad = good;
   bad[1] = 'X';
@@ -171,11 +162,11 @@ TEST(Ogx, RejectsWrongMagicNewerVersionAndTruncation) {
   // Every truncation fails with "truncated".
   for (std::size_t n = 0; n < good.size(); n += (n < 100 ? 1 : 37)) {
     const std::string m =
-        messageOf([&] { parseOgx(std::span(good).first(n), "cut.ogx"); });
+        testing::inputErrorOf([&] { parseOgx(std::span(good).first(n), "cut.ogx"); });
     ASSERT_NE(m.find("truncated"), std::string::npos) << n << ": " << m;
     ASSERT_EQ(m.rfind("cut.ogx: ", 0), 0u) << m;
   }
-  EXPECT_NE(messageOf([&] { loadOgx(dir / "missing.ogx"); }).find("missing.ogx"),
+  EXPECT_NE(testing::inputErrorOf([&] { loadOgx(dir / "missing.ogx"); }).find("missing.ogx"),
             std::string::npos);
 }
 
@@ -185,19 +176,19 @@ TEST(Ogx, RejectsCorruptedBytes) {
   for (std::size_t at = kOgxHeaderBytes; at < good.size(); at += 97) {
     auto bad = good;
     bad[at] ^= 0x10;
-    const std::string m = messageOf([&] { parseOgx(bad, "c.ogx"); });
+    const std::string m = testing::inputErrorOf([&] { parseOgx(bad, "c.ogx"); });
     ASSERT_NE(m.find("checksum"), std::string::npos) << at << ": " << m;
   }
   auto longer = good;
   longer.push_back(0);
-  EXPECT_NE(messageOf([&] { parseOgx(longer, "c.ogx"); }).find("after the payload"),
+  EXPECT_NE(testing::inputErrorOf([&] { parseOgx(longer, "c.ogx"); }).find("after the payload"),
             std::string::npos);
   auto bad = good;
   bad[12] = 80;  // header size
-  EXPECT_NE(messageOf([&] { parseOgx(bad, "c.ogx"); }).find("header size"), std::string::npos);
+  EXPECT_NE(testing::inputErrorOf([&] { parseOgx(bad, "c.ogx"); }).find("header size"), std::string::npos);
   bad = good;
   bad[8] = 0;
-  EXPECT_NE(messageOf([&] { parseOgx(bad, "c.ogx"); }).find("version 0"), std::string::npos);
+  EXPECT_NE(testing::inputErrorOf([&] { parseOgx(bad, "c.ogx"); }).find("version 0"), std::string::npos);
 }
 
 // A payload that passes the checksum but is inconsistent is still rejected cleanly.
@@ -205,11 +196,11 @@ TEST(Ogx, RejectsInconsistentContentWithValidChecksum) {
   OctreeGraph g = sampleGraph();
   g.edges[0].relation = RelationSet(0x8000);  // an unknown relation bit
   const auto bytes = serializeOgx(g);
-  EXPECT_NE(messageOf([&] { parseOgx(bytes, "c.ogx"); }).find("relation bits"),
+  EXPECT_NE(testing::inputErrorOf([&] { parseOgx(bytes, "c.ogx"); }).find("relation bits"),
             std::string::npos);
   OctreeGraph dup = sampleGraph();
   dup.nodes[1].id = dup.nodes[0].id;
-  EXPECT_NE(messageOf([&] { parseOgx(serializeOgx(dup), "c.ogx"); }).find("repeats id"),
+  EXPECT_NE(testing::inputErrorOf([&] { parseOgx(serializeOgx(dup), "c.ogx"); }).find("repeats id"),
             std::string::npos);
 }
 
