@@ -322,6 +322,7 @@ BuildResult runBuild(const BuildRequest& r) {
   });
   // The paper protocol scores class-agnostic AP on the merged instances, before IFA.
   std::vector<VertexSet> merged_instances;
+  const std::vector<std::uint32_t> visibility = merged.visible_count;
   if (rules.agnostic_before_ifa)
     for (const Instance& inst : merged.instances) merged_instances.push_back(inst.vertices);
   InstanceMap map = clock.run("ifa", [&] {
@@ -403,6 +404,8 @@ BuildResult runBuild(const BuildRequest& r) {
              NpyArray::from<std::int32_t>(vertex_class, {vertex_class.size()}));
     writeNpy(out.path() / "vertex_instances.npy",
              NpyArray::from<std::int32_t>(vertex_instance, {vertex_instance.size()}));
+    writeNpy(out.path() / "vertex_visibility.npy",
+             NpyArray::from<std::uint32_t>(visibility, {visibility.size()}));
 
     PlyMesh mesh;
     mesh.cloud.positions = scene.positions;
@@ -470,7 +473,8 @@ BuildResult runBuild(const BuildRequest& r) {
                   {"floor_layer", toJson(s.floor_layer)},
                   {"segmenter",
                    r.perception == "builtin" ? toJson(s.segmenter) : nlohmann::json()}}},
-      {"outputs", {"instances.npz", "vertex_labels.npy", "vertex_instances.npy", "instances.ply",
+      {"outputs", {"instances.npz", "vertex_labels.npy", "vertex_instances.npy",
+                   "vertex_visibility.npy", "instances.ply",
                    "pred/" + scene_name + ".txt", "pred_agnostic/" + scene_name + ".txt",
                    "scene.ogx", "report.json"}}};
   report["seconds_total"] = since(t_start);
@@ -490,7 +494,8 @@ BuildResult runBuild(const BuildRequest& r) {
       "{} segments → {} instances ({} merges in {} heavy-merge boundaries), labelled against {} "
       "({} classes, text encoder {})\n"
       "Octree-Graph: {} nodes, {} edges, {} bytes\n{}"
-      "wrote {}: instances.npz, vertex_labels.npy, vertex_instances.npy, instances.ply, pred/, "
+      "wrote {}: instances.npz, vertex_labels.npy, vertex_instances.npy, vertex_visibility.npy, "
+      "instances.ply, pred/, "
       "pred_agnostic/, scene.ogx, report.json ({} protocol)\n",
       scene_name, dataset->frameCount(), s.build.stride, scene.size(),
       live_oracle      ? std::string("oracle (live)")

@@ -34,7 +34,8 @@ Registrar build_command{
                       "With --perception oracle: 'perfect' (no errors) or a JSON error model; "
                       "default: the one in DATASET/perception/oracle.json, else the defaults");
        app.add_option("--preset", r->preset,
-                      "Mapping preset: scannet (official ScanNet behaviour) or replica");
+                      "Mapping preset: scannet (the authors' ScanNet merge, default), improved (keeps "
+                      "large surfaces whole, docs/mapping.md#improved) or replica");
        app.add_option("--config", r->config_file,
                       "JSON build config: stride, width, height, vocabulary, encoder, and "
                       "'mapping', 'graph' and 'segmenter' (builtin segmenter) sections "
@@ -59,8 +60,8 @@ Registrar build_command{
                       "Output folder (replaced whole on success, untouched on error)")
            ->required();
        app.footer(
-           "Writes OUT/instances.npz (the instance map), vertex_labels.npy and "
-           "vertex_instances.npy (per scene vertex), instances.ply (coloured by instance), "
+           "Writes OUT/instances.npz (the instance map), vertex_labels.npy, "
+           "vertex_instances.npy and vertex_visibility.npy (per scene vertex), instances.ply (coloured by instance), "
            "pred/ and pred_agnostic/ (ScanNet benchmark layout, for `octree-graph eval "
            "instance|semantic --pred` and `eval instance --class-agnostic --pred`), "
            "scene.ogx (the Octree-Graph) and report.json (per-stage time and peak memory, "

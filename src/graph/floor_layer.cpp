@@ -31,30 +31,6 @@ std::size_t FloorLayer::count(FloorCell state) const {
   return static_cast<std::size_t>(std::count(cells.begin(), cells.end(), state));
 }
 
-std::optional<double> estimateFloorHeight(std::span<const Eigen::Vector3f> points) {
-  std::vector<double> z;
-  z.reserve(points.size());
-  for (const auto& p : points)
-    if (p.allFinite()) z.push_back(p.z());
-  if (z.empty()) return std::nullopt;
-  const auto k = static_cast<std::ptrdiff_t>(static_cast<double>(z.size() - 1) * 0.01);
-  std::nth_element(z.begin(), z.begin() + k, z.end());
-  const double low = z[static_cast<std::size_t>(k)];
-  constexpr double kSlab = 0.02;
-  constexpr int kBins = 25;
-  std::array<std::size_t, kBins> count{};
-  for (double v : z)
-    if (v >= low && v < low + kSlab * kBins)
-      ++count[static_cast<std::size_t>(std::min(kBins - 1, int((v - low) / kSlab)))];
-  const int best = static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
-  std::vector<double> slab;
-  for (double v : z)
-    if (v >= low + best * kSlab && v < low + (best + 1) * kSlab) slab.push_back(v);
-  std::nth_element(slab.begin(), slab.begin() + static_cast<std::ptrdiff_t>(slab.size() / 2),
-                   slab.end());
-  return slab[slab.size() / 2];
-}
-
 FloorLayer buildFloorLayer(std::span<const Eigen::Vector3f> points,
                            std::span<const Eigen::Vector3d> camera_positions,
                            const FloorLayerConfig& config) {

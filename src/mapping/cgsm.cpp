@@ -1,6 +1,7 @@
 #include "og/mapping/cgsm.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <deque>
 #include <stdexcept>
@@ -96,6 +97,37 @@ void eraseIndices(std::vector<Instance>& list, std::span<const std::uint32_t> dr
 
 }  // namespace
 
+FrameVisibilityBits::FrameVisibilityBits(std::size_t vertex_count, std::size_t frame_count)
+    : words_((frame_count + 63) / 64), frames_(frame_count), bits_(vertex_count * words_, 0) {}
+
+void FrameVisibilityBits::add(std::span<const VertexId> visible, std::uint32_t frame) {
+  if (frame >= frames_) throw std::out_of_range("FrameVisibilityBits::add: frame out of range");
+  const std::size_t word = frame / 64;
+  const std::uint64_t bit = std::uint64_t{1} << (frame % 64);
+  for (VertexId v : visible) bits_[static_cast<std::size_t>(v) * words_ + word] |= bit;
+}
+
+std::vector<std::uint64_t> FrameVisibilityBits::mask(std::span<const std::uint32_t> frames) const {
+  std::vector<std::uint64_t> m(words_, 0);
+  for (std::uint32_t f : frames)
+    if (f < frames_) m[f / 64] |= std::uint64_t{1} << (f % 64);
+  return m;
+}
+
+std::uint32_t FrameVisibilityBits::countIn(VertexId v, std::span<const std::uint64_t> m) const {
+  const std::uint64_t* b = bits_.data() + static_cast<std::size_t>(v) * words_;
+  std::uint32_t n = 0;
+  for (std::size_t w = 0; w < words_; ++w) n += static_cast<std::uint32_t>(std::popcount(b[w] & m[w]));
+  return n;
+}
+
+bool FrameVisibilityBits::seenIn(VertexId v, std::span<const std::uint64_t> m) const {
+  const std::uint64_t* b = bits_.data() + static_cast<std::size_t>(v) * words_;
+  for (std::size_t w = 0; w < words_; ++w)
+    if (b[w] & m[w]) return true;
+  return false;
+}
+
 std::size_t groupInterval(std::size_t frame_count, const CgsmConfig& config) {
   if (config.group_interval > 0) return static_cast<std::size_t>(config.group_interval);
   if (frame_count >= 100) return std::min(frame_count / 100 * 100 / 4, frame_count);
@@ -153,6 +185,24 @@ void filterByVisibility(std::vector<Instance>& list, std::span<const std::uint32
     std::vector<std::uint8_t> keep(inst.size());
     for (std::size_t k = 0; k < inst.size(); ++k) {
       const float seen = std::max(static_cast<float>(vis[inst.vertices[k]]), 1e-6f);
+      keep[k] = !(static_cast<float>(inst.counts[k]) / seen < t);
+    }
+    keepVertices(inst, keep);
+  }
+}
+
+void filterByOwnVisibility(std::vector<Instance>& list, const FrameVisibilityBits& bits,
+                           double ratio) {
+  const float t = static_cast<float>(ratio);
+  std::size_t work = 0;
+  for (const Instance& inst : list) work += inst.size();
+#pragma omp parallel for schedule(dynamic) if (work > 200000)
+  for (long i = 0; i < static_cast<long>(list.size()); ++i) {
+    Instance& inst = list[static_cast<std::size_t>(i)];
+    const std::vector<std::uint64_t> own = bits.mask(inst.frames);
+    std::vector<std::uint8_t> keep(inst.size());
+    for (std::size_t k = 0; k < inst.size(); ++k) {
+      const float seen = std::max(static_cast<float>(bits.countIn(inst.vertices[k], own)), 1e-6f);
       keep[k] = !(static_cast<float>(inst.counts[k]) / seen < t);
     }
     keepVertices(inst, keep);
@@ -253,8 +303,12 @@ SplitResult splitCentred(std::span<const Instance> list, const CgsmConfig& c,
 
 MergeLoopReport runMergeLoop(std::vector<Instance>& list, const MergeLoopConfig& lc,
                              const CgsmConfig& c, const SceneClusterer* clusterer,
-                             std::size_t vertex_count) {
+                             std::size_t vertex_count, const FrameVisibilityBits* visibility) {
   MergeLoopReport report;
+  const bool co_observed = c.heavy_overlap == "co_observed";
+  if (co_observed && (!visibility || visibility->empty()))
+    throw std::invalid_argument("runMergeLoop: co-observed overlaps need the frame visibility");
+  const auto co_min = static_cast<std::size_t>(c.co_observed_min);
   const Ratio ratio(c.ratio_epsilon);
   const float offset = static_cast<float>(c.weight_offset);
   double r = lc.recall, u = lc.iou, s = lc.cosine;
@@ -265,6 +319,17 @@ MergeLoopReport runMergeLoop(std::vector<Instance>& list, const MergeLoopConfig&
                  st = std::max(s, lc.cosine_floor);
     const auto rows = pairwiseOverlaps(list, vertex_count);
     const auto norms = featureNorms(list);
+    std::vector<std::vector<std::uint64_t>> seen_by;  // frames of each instance, as masks
+    if (co_observed) {
+      seen_by.reserve(list.size());
+      for (const Instance& inst : list) seen_by.push_back(visibility->mask(inst.frames));
+    }
+    // |a ∩ V_b|: the vertices of a that some frame of b saw.
+    const auto coObserved = [&](std::size_t a, std::size_t b) {
+      std::size_t n = 0;
+      for (VertexId v : list[a].vertices) n += visibility->seenIn(v, seen_by[b]);
+      return n;
+    };
     std::vector<std::vector<std::uint32_t>> adj(list.size());
     for (std::size_t i = 0; i < list.size(); ++i) {
       for (const Overlap& o : rows[i]) {
@@ -275,6 +340,13 @@ MergeLoopReport runMergeLoop(std::vector<Instance>& list, const MergeLoopConfig&
         float iou = ratio(o.count, list[i].size() + list[j].size() - o.count);
         float rij = ratio(o.count, list[i].size());
         float rji = ratio(o.count, list[j].size());
+        if (co_observed) {  // on what each could have seen of the other
+          const std::size_t aij = coObserved(i, j), aji = coObserved(j, i);
+          const std::size_t uni = aij + aji - o.count;
+          rij = aij >= co_min ? ratio(o.count, aij) : 0.0f;
+          rji = aji >= co_min ? ratio(o.count, aji) : 0.0f;
+          iou = uni >= co_min ? ratio(o.count, uni) : 0.0f;
+        }
         if (lc.cosine_weighting) {
           const float w = cs + offset;
           iou *= w;
@@ -327,7 +399,7 @@ MergeLoopReport runMergeLoop(std::vector<Instance>& list, const MergeLoopConfig&
 }
 
 Cgsm::Cgsm(std::size_t vertex_count, const CgsmConfig& config, const SceneClusterer& denoise,
-           const SceneClusterer& component)
+           const SceneClusterer& component, std::size_t frame_count)
     : vertex_count_(vertex_count),
       config_(config),
       denoise_(&denoise),
@@ -335,13 +407,19 @@ Cgsm::Cgsm(std::size_t vertex_count, const CgsmConfig& config, const SceneCluste
       index_(vertex_count),
       visible_count_(vertex_count, 0) {
   config_.validate();
+  if (config_.visibility_frames == "own" || config_.heavy_overlap == "co_observed") {
+    if (frame_count == 0)
+      throw std::invalid_argument("Cgsm: the improved options need the frame count");
+    frame_bits_ = FrameVisibilityBits(vertex_count, frame_count);
+  }
 }
 
-void Cgsm::observe(std::span<const VertexId> visible) {
+void Cgsm::observe(std::span<const VertexId> visible, std::uint32_t frame) {
   for (VertexId v : visible) {
     if (v >= vertex_count_) throw std::out_of_range("Cgsm::observe: vertex id out of range");
     ++visible_count_[v];
   }
+  if (!frame_bits_.empty()) frame_bits_.add(visible, frame);
 }
 
 LightMergeStats Cgsm::lightMerge(std::vector<Instance> segments,
@@ -417,7 +495,10 @@ HeavyMergeReport Cgsm::heavyMerge(std::size_t frame) {
   // A. clean-up.
   denoiseInstances(instances_, *denoise_, static_cast<std::size_t>(c.denoise_min_points),
                    static_cast<std::size_t>(c.denoise_min_cluster));
-  filterByVisibility(instances_, visible_count_, c.visibility_ratio);
+  if (c.visibility_frames == "own")
+    filterByOwnVisibility(instances_, frame_bits_, c.visibility_ratio);
+  else
+    filterByVisibility(instances_, visible_count_, c.visibility_ratio);
   filterBySize(instances_, c.min_vertices, c.median_filter);
   rep.after_cleanup = instances_.size();
   // B. under-segment removal.
@@ -432,10 +513,11 @@ HeavyMergeReport Cgsm::heavyMerge(std::size_t frame) {
   rep.centred_set = centred.size();
   rep.rest_set = rest.size();
   // D, E, F.
-  rep.loop_centred = runMergeLoop(centred, c.loop_centred, c, denoise_, vertex_count_);
-  rep.loop_rest = runMergeLoop(rest, c.loop_rest, c, denoise_, vertex_count_);
+  const FrameVisibilityBits* seen = frame_bits_.empty() ? nullptr : &frame_bits_;
+  rep.loop_centred = runMergeLoop(centred, c.loop_centred, c, denoise_, vertex_count_, seen);
+  rep.loop_rest = runMergeLoop(rest, c.loop_rest, c, denoise_, vertex_count_, seen);
   for (auto& inst : centred) rest.push_back(std::move(inst));
-  rep.loop_all = runMergeLoop(rest, c.loop_all, c, denoise_, vertex_count_);
+  rep.loop_all = runMergeLoop(rest, c.loop_all, c, denoise_, vertex_count_, seen);
   instances_ = std::move(rest);
   index_.rebuild(instances_);
   rep.instances_after = instances_.size();

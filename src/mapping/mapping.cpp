@@ -160,6 +160,12 @@ nlohmann::json MappingReport::toJson() const {
         {"without_views", instances_without_views},
         {"final", instances}}},
       {"views", {{"total", views}, {"extracted", views_extracted}, {"stored", views_stored}}},
+      {"surface_merge",
+       {{"surfaces", surfaces.surfaces},
+        {"floor_pieces", surfaces.floor_pieces},
+        {"floor_merges", surfaces.floor_merges},
+        {"contact_merges", surfaces.contact_merges},
+        {"merged", surfaces.merged}}},
       {"neighbour_graph_bytes", neighbour_graph_bytes},
       {"warnings", warnings},
   };
@@ -197,7 +203,7 @@ MergedScan mergeScan(const FrameSequence& frames, const PointCloud& scene,
   rep.neighbour_graph_bytes = clusterers.bytes();
   rep.seconds.index += since(t);
 
-  Cgsm cgsm(scene.size(), cc, denoise, component);
+  Cgsm cgsm(scene.size(), cc, denoise, component, n_frames);
   const std::size_t interval = groupInterval(n_frames, cc);
   rep.group_interval = interval;
   std::size_t dim = SIZE_MAX, caption_dim = SIZE_MAX;
@@ -272,7 +278,7 @@ MergedScan mergeScan(const FrameSequence& frames, const PointCloud& scene,
       if (w.sel.masks.empty()) {
         ++rep.frames_without_masks;
       } else {
-        cgsm.observe(w.vis.vertices);
+        cgsm.observe(w.vis.vertices, static_cast<std::uint32_t>(idx));
         if (w.segs.empty()) ++rep.frames_without_segments;
       }
       if (!w.segs.empty()) {
@@ -305,9 +311,14 @@ MergedScan mergeScan(const FrameSequence& frames, const PointCloud& scene,
   t = Clock::now();
   rep.instances_before_post = cgsm.finish();
   rep.instances_after_post = cgsm.instances().size();
-  rep.seconds.post += since(t);
   out.visible_count.assign(cgsm.visibleCount().begin(), cgsm.visibleCount().end());
   out.instances = cgsm.takeInstances();
+  if (config.surfaces.enabled) {
+    rep.surfaces = mergeSurfaces(out.instances, scene.positions, estimateFloorHeight(scene.positions),
+                                 config.surfaces);
+    rep.instances_after_post = out.instances.size();
+  }
+  rep.seconds.post += since(t);
   rep.seconds.total += since(t_start);
   return out;
 }

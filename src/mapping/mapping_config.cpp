@@ -41,6 +41,11 @@ void CgsmConfig::validate() const {
   configCheck(group_interval >= 0, "cgsm.group_interval must be ≥ 0 (0 = official rule)");
   checkPositive(denoise_eps, "cgsm.denoise_eps");
   configCheck(denoise_min_points >= 1, "cgsm.denoise_min_points must be ≥ 1");
+  configCheck(visibility_frames == "all" || visibility_frames == "own",
+              "cgsm.visibility_frames must be \"all\" or \"own\"");
+  configCheck(heavy_overlap == "all" || heavy_overlap == "co_observed",
+              "cgsm.heavy_overlap must be \"all\" or \"co_observed\"");
+  configCheck(co_observed_min >= 1, "cgsm.co_observed_min must be ≥ 1");
   configCheck(denoise_min_cluster >= 1, "cgsm.denoise_min_cluster must be ≥ 1");
   configCheck(visibility_ratio >= 0, "cgsm.visibility_ratio must be ≥ 0");
   configCheck(min_vertices >= 0, "cgsm.min_vertices must be ≥ 0");
@@ -77,13 +82,27 @@ void IfaConfig::validate() const {
               "ifa.neighbour_cosine must be in [-1, 1]");
 }
 
+void SurfaceMergeConfig::validate() const {
+  configCheck(min_vertices >= 3, "surfaces.min_vertices must be ≥ 3");
+  checkPositive(plane_tolerance, "surfaces.plane_tolerance");
+  checkUnit(min_inlier_share, "surfaces.min_inlier_share");
+  configCheck(max_angle_deg >= 0 && max_angle_deg <= 90, "surfaces.max_angle_deg must be in [0, 90]");
+  configCheck(max_offset >= 0, "surfaces.max_offset must be ≥ 0");
+  configCheck(floor_cosine >= -1 && floor_cosine <= 1, "surfaces.floor_cosine must be in [-1, 1]");
+  checkPositive(contact_distance, "surfaces.contact_distance");
+  configCheck(min_contact >= 1, "surfaces.min_contact must be ≥ 1");
+  configCheck(contact_cosine >= -1 && contact_cosine <= 1,
+              "surfaces.contact_cosine must be in [-1, 1]");
+}
+
 void LabelConfig::validate() const { checkUnit(visual_weight, "labels.visual_weight"); }
 
 void MappingConfig::validate() const {
-  configCheck(preset == "scannet" || preset == "replica",
-              "preset must be \"scannet\" or \"replica\"");
+  configCheck(preset == "scannet" || preset == "improved" || preset == "replica",
+              "preset must be \"scannet\", \"improved\" or \"replica\"");
   lift.validate();
   cgsm.validate();
+  surfaces.validate();
   ifa.validate();
   labels.validate();
 }
@@ -91,6 +110,16 @@ void MappingConfig::validate() const {
 namespace presets {
 
 MappingConfig scannet() { return MappingConfig{}; }
+
+MappingConfig improved() {
+  MappingConfig c;
+  c.preset = "improved";
+  c.lift.denoise_min_points = 5;
+  c.cgsm.denoise_min_points = 5;
+  c.cgsm.heavy_overlap = "co_observed";
+  c.surfaces.enabled = true;
+  return c;
+}
 
 MappingConfig replica() {
   MappingConfig c;
@@ -117,7 +146,8 @@ MappingConfig replica() {
 MappingConfig mappingPreset(const std::string& name) {
   if (name == "scannet") return presets::scannet();
   if (name == "replica") return presets::replica();
-  throw ConfigError("unknown mapping preset '" + name + "' (known: scannet, replica)");
+  if (name == "improved") return presets::improved();
+  throw ConfigError("unknown mapping preset '" + name + "' (known: scannet, improved, replica)");
 }
 
 MappingConfig mappingConfigFromJson(const nlohmann::json& object, const std::string& where) {

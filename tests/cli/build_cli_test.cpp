@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "og/eval/class_table.hpp"
+#include "og/eval/ground_truth_input.hpp"
 #include "og/eval/prediction_layout.hpp"
 #include "og/graph/octree_graph.hpp"
 #include "og/io/npy.hpp"
@@ -162,7 +163,7 @@ TEST_F(BuildEndToEnd, OutputsAgreeWithEachOther) {
   const fs::path out = dir() / "outputs";
   build(out, {});
   for (const char* f : {"instances.npz", "vertex_labels.npy", "vertex_instances.npy",
-                        "instances.ply", "scene.ogx", "report.json", "pred/synth_small.txt",
+                        "vertex_visibility.npy", "instances.ply", "scene.ogx", "report.json", "pred/synth_small.txt",
                         "pred_agnostic/synth_small.txt"})
     EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
 
@@ -173,6 +174,15 @@ TEST_F(BuildEndToEnd, OutputsAgreeWithEachOther) {
   ASSERT_EQ(vertex_instance.size(), map.vertex_count);
   const std::vector<std::int32_t> painted = paintInstances(map, PaintOrder::MapOrder);  // paper
   for (std::size_t v = 0; v < painted.size(); ++v) ASSERT_EQ(vertex_instance[v], painted[v] + 1);
+  // Every vertex an instance holds was seen in some frame with masks, none in more frames
+  // than the scan has.
+  const auto visibility = readNpy(out / "vertex_visibility.npy").as<std::uint32_t>();
+  ASSERT_EQ(visibility.size(), map.vertex_count);
+  for (const MapInstance& inst : map.instances)
+    for (VertexId v : inst.vertices.ids()) ASSERT_GE(visibility[v], 1u) << v;
+  const auto frames = readJson(out / "report.json")["mapping"]["frames"]["total"].get<std::uint32_t>();
+  EXPECT_LE(*std::max_element(visibility.begin(), visibility.end()), frames);
+  EXPECT_GT(*std::max_element(visibility.begin(), visibility.end()), frames / 4);
   for (const MapInstance& inst : map.instances) {
     EXPECT_GE(inst.label, 0);
     EXPECT_EQ(inst.label_name, map.vocabulary[inst.label]);
@@ -413,6 +423,70 @@ TEST(BuildScanNetRender, QualityWithClipVocabulary) {
   EXPECT_GE(ap50[1], 0.27);
   EXPECT_GE(sem["miou"].get<double>(), 0.43);
   EXPECT_GE(sem["macc"].get<double>(), 0.58);
+}
+
+// scene0000_00 rendered along a path dense enough for a hand-held scan (368 frames), default
+// error model: the improved preset keeps the floor whole and scores above the authors' merge.
+TEST(BuildScanNetRender, ImprovedPresetKeepsTheFloorWhole) {
+  OG_REQUIRE_DATA("scannet-scene0000/scene0000_00_vert_all.npy");
+  OG_REQUIRE_DATA("clip/scannet200_text_features_vitb.npy");
+  const fs::path scan =
+      testing::sharedFixture("scene0000_00_dense_render", testing::dataDir().string(),
+                             [](const fs::path& folder) {
+                               const fs::path config = folder / "dense.json";
+                               testing::writeFileBytes(config, R"({"trajectory": {"frame_stride": 4}})");
+                               const auto r = runCli(
+                                   {"render-cloud",
+                                    (testing::dataDir() /
+                                     "scannet-scene0000/scene0000_00_vert_all.npy")
+                                        .string(),
+                                    "--config", config.string(), "--data",
+                                    testing::dataDir().string(), "--out",
+                                    (folder / "scene0000_00").string(), "-q"});
+                               if (r.exit_code != 0)
+                                 throw std::runtime_error("render-cloud failed: " + r.err);
+                             }) /
+      "scene0000_00";
+  const SceneGroundTruth gt = loadSceneGroundTruth(scan);
+  testing::TempDir dir;
+  struct Result {
+    double ap50 = 0, floor_iou = 0;
+  };
+  const auto run = [&](const std::string& preset) {
+    const fs::path out = dir / preset;
+    auto r = runCli({"build", scan.string(), "--stride", "1", "--preset", preset, "--data",
+                     testing::dataDir().string(), "--out", out.string(), "-q"});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    const fs::path json = dir / (preset + ".json");
+    r = runCli({"eval", "instance", "--class-agnostic", "--pred", (out / "pred_agnostic").string(),
+                "--gt", scan.string(), "--json", json.string()});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    Result res;
+    res.ap50 = readJson(json)["ap50"].get<double>();
+    // The floor's observable part (NYU40 floor = 2, seen in some frame) against its best instance.
+    const auto seen = readNpy(out / "vertex_visibility.npy").as<std::uint32_t>();
+    std::vector<std::uint8_t> floor(gt.vertexCount(), 0);
+    std::size_t floor_size = 0;
+    for (std::size_t v = 0; v < floor.size(); ++v)
+      floor_size += floor[v] = gt.nyu40[v] == 2 && seen[v] > 0;
+    for (const InstancePrediction& p :
+         readInstancePredictions(out / "pred_agnostic" / "scene0000_00.txt", gt.vertexCount())) {
+      std::size_t inter = 0;
+      for (VertexId v : p.vertices) inter += floor[v];
+      res.floor_iou = std::max(res.floor_iou, static_cast<double>(inter) /
+                                                  static_cast<double>(p.vertices.size() + floor_size - inter));
+    }
+    return res;
+  };
+  const Result official = run("scannet"), improved = run("improved");
+  std::printf("[ measured ] scene0000_00 dense render: class-agnostic AP50 scannet %.3f, improved "
+              "%.3f; floor IoU %.3f, %.3f\n",
+              official.ap50, improved.ap50, official.floor_iou, improved.floor_iou);
+  // Measured: AP50 0.512 → 0.565, floor IoU 0.110 → 0.833.
+  EXPECT_GT(improved.ap50, official.ap50);
+  EXPECT_GE(improved.ap50, 0.50);
+  EXPECT_GE(improved.floor_iou, 0.75);
+  EXPECT_LT(official.floor_iou, 0.3);
 }
 
 }  // namespace

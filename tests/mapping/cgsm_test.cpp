@@ -619,5 +619,94 @@ TEST(Cgsm, LightMergeWithoutFeatures) {
   EXPECT_EQ(f.cgsm.instances().size(), 1u);
 }
 
+// --- the improved merge's options --------------------------------------------------------
+
+FrameVisibilityBits seenIn(const std::vector<VertexSet>& frames) {
+  FrameVisibilityBits bits(kN, frames.size());
+  for (std::size_t f = 0; f < frames.size(); ++f)
+    bits.add(frames[f].ids(), static_cast<std::uint32_t>(f));
+  return bits;
+}
+
+TEST(Cgsm, FrameVisibilityBitsCountFramesOfAMask) {
+  const FrameVisibilityBits bits = seenIn({range(0, 10), range(5, 15), range(0, 3)});
+  const std::vector<std::uint32_t> all{0, 1, 2}, second{1};
+  EXPECT_EQ(bits.countIn(2, bits.mask(all)), 2u);
+  EXPECT_EQ(bits.countIn(7, bits.mask(all)), 2u);
+  EXPECT_EQ(bits.countIn(12, bits.mask(all)), 1u);
+  EXPECT_EQ(bits.countIn(20, bits.mask(all)), 0u);
+  EXPECT_TRUE(bits.seenIn(12, bits.mask(second)));
+  EXPECT_FALSE(bits.seenIn(2, bits.mask(second)));
+  FrameVisibilityBits many(10, 130);  // masks of more than one word
+  const std::vector<VertexId> v{3};
+  many.add(v, 129);
+  const std::vector<std::uint32_t> last{129};
+  EXPECT_EQ(many.countIn(3, many.mask(last)), 1u);
+  EXPECT_THROW(many.add(v, 130), std::out_of_range);
+}
+
+// Two fragments of one object, each detected once (frames 0 and 5), share vertices 50–99; every
+// vertex was visible in all 11 frames. The official ratio, 1 detection / 11 frames < 0.1, drops
+// every vertex of both; over each fragment's own frame it is 1, and both keep theirs.
+TEST(Cgsm, VisibilityRatioOverOwnFramesKeepsSharedVertices) {
+  std::vector<VertexSet> frames(11, range(0, 200));
+  const FrameVisibilityBits bits = seenIn(frames);
+  std::vector<Instance> official{seg(0, 100, 1.0, false, true, 0), seg(50, 150, 1.0, false, true, 5)};
+  std::vector<Instance> own = official;
+  filterByVisibility(official, std::vector<std::uint32_t>(kN, 11), 0.1);
+  EXPECT_TRUE(official[0].empty());
+  EXPECT_TRUE(official[1].empty());
+  filterByOwnVisibility(own, bits, 0.1);
+  EXPECT_EQ(own[0].vertices, range(0, 100));
+  EXPECT_EQ(own[1].vertices, range(50, 150));
+}
+
+// Fragment i (0–99) was detected in frame 0, which saw only 0–99; fragment j (70–269) in frame
+// 1, which saw only 70–269. On all vertices R = 0.3 / 0.15 and IoU 30/270: never merged. On what
+// each could see of the other (30 vertices each way) R = 1: merged.
+TEST(Cgsm, LoopOnCoObservedVerticesMergesFragmentsOfDifferentViews) {
+  const FrameVisibilityBits bits = seenIn({range(0, 100), range(70, 270)});
+  const std::vector<Instance> pair{seg(0, 100, 1.0, false, true, 0), seg(70, 270, 1.0, false, true, 1)};
+  std::vector<Instance> official = pair;
+  runMergeLoop(official, kScanNet.loop_centred, kScanNet, &clusterer(), kN, &bits);
+  EXPECT_EQ(official.size(), 2u);
+  CgsmConfig co = kScanNet;
+  co.heavy_overlap = "co_observed";
+  std::vector<Instance> merged = pair;
+  runMergeLoop(merged, co.loop_centred, co, &clusterer(), kN, &bits);
+  ASSERT_EQ(merged.size(), 1u);
+  EXPECT_EQ(merged[0].vertices, range(0, 270));
+  std::vector<Instance> none = pair;
+  EXPECT_THROW(runMergeLoop(none, co.loop_centred, co, &clusterer(), kN), std::invalid_argument);
+}
+
+// Two distinct objects sharing a 5-vertex seam, both wholly visible in both frames: co-observed
+// ratios are the plain ones (R 0.05, IoU 0.025), so they stay apart. And ratios whose
+// denominator has fewer than co_observed_min vertices do not count.
+TEST(Cgsm, LoopOnCoObservedVerticesKeepsDistinctObjectsApart) {
+  CgsmConfig co = kScanNet;
+  co.heavy_overlap = "co_observed";
+  const FrameVisibilityBits both = seenIn({range(0, 200), range(0, 200)});
+  std::vector<Instance> seam{seg(0, 100, 1.0, false, true, 0), seg(95, 200, 1.0, false, true, 1)};
+  runMergeLoop(seam, co.loop_centred, co, &clusterer(), kN, &both);
+  EXPECT_EQ(seam.size(), 2u);
+  // i saw by j's frame: 10 vertices (< 25), so R_ij, R_ji and the IoU are not counted.
+  const FrameVisibilityBits apart = seenIn({range(0, 100), range(90, 290)});
+  std::vector<Instance> few{seg(0, 100, 1.0, false, true, 0), seg(90, 290, 1.0, false, true, 1)};
+  runMergeLoop(few, co.loop_centred, co, &clusterer(), kN, &apart);
+  EXPECT_EQ(few.size(), 2u);
+  co.co_observed_min = 5;
+  runMergeLoop(few, co.loop_centred, co, &clusterer(), kN, &apart);
+  EXPECT_EQ(few.size(), 1u);
+}
+
+TEST(Cgsm, ImprovedOptionsNeedTheFrameCount) {
+  const CgsmConfig improved = presets::improved().cgsm;
+  EXPECT_THROW(Cgsm(kN, improved, clusterer(), clusterer()), std::invalid_argument);
+  Cgsm cgsm(kN, improved, clusterer(), clusterer(), 3);
+  cgsm.observe(range(0, 10).ids(), 2);
+  EXPECT_EQ(cgsm.visibleCount()[5], 1u);
+}
+
 }  // namespace
 }  // namespace og

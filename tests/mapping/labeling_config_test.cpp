@@ -121,6 +121,31 @@ TEST(Labeling, ChoosesFromTheInstanceFeature) {
   EXPECT_EQ(chooseLabel(inst, v, LabelConfig{}, LabelFeature::Instance).label, 0);
 }
 
+// improved = scannet plus the three documented changes, nothing else.
+TEST(MappingConfig, ImprovedIsScanNetWithThreeChanges) {
+  MappingConfig i = presets::improved();
+  EXPECT_EQ(i.preset, "improved");
+  EXPECT_EQ(i.lift.denoise_min_points, 5);
+  EXPECT_EQ(i.cgsm.denoise_min_points, 5);
+  EXPECT_EQ(i.cgsm.visibility_frames, "all");  // "own" measured worse (docs/mapping.md#improved)
+  EXPECT_EQ(i.cgsm.heavy_overlap, "co_observed");
+  EXPECT_TRUE(i.surfaces.enabled);
+  MappingConfig s = presets::scannet();
+  EXPECT_FALSE(s.surfaces.enabled);
+  s.preset = i.preset;
+  s.lift.denoise_min_points = i.lift.denoise_min_points;
+  s.cgsm.denoise_min_points = i.cgsm.denoise_min_points;
+  s.cgsm.heavy_overlap = i.cgsm.heavy_overlap;
+  s.surfaces.enabled = true;
+  EXPECT_EQ(toJson(s), toJson(i));
+  EXPECT_EQ(toJson(mappingPreset("improved")), toJson(i));
+  EXPECT_EQ(mappingConfigFromJson({{"preset", "improved"}}, "test").cgsm.heavy_overlap, "co_observed");
+  EXPECT_THROW(mappingConfigFromJson({{"cgsm", {{"heavy_overlap", "sometimes"}}}}, "test"), InputError);
+  EXPECT_THROW(mappingConfigFromJson({{"cgsm", {{"visibility_frames", "some"}}}}, "test"), InputError);
+  EXPECT_THROW(mappingConfigFromJson({{"surfaces", {{"max_angle_deg", 95}}}}, "test"), InputError);
+  EXPECT_THROW(mappingConfigFromJson({{"surfaces", {{"flat", true}}}}, "test"), InputError);
+}
+
 TEST(MappingConfig, PresetsDifferAsTheOfficialCode) {
   const MappingConfig s = presets::scannet(), r = presets::replica();
   EXPECT_EQ(s.preset, "scannet");

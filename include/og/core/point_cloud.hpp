@@ -2,6 +2,8 @@
 // Point clouds with optional colours and normals.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <optional>
+#include <span>
 #include <vector>
 
 #include "og/core/image.hpp"
@@ -30,5 +32,10 @@ struct PointCloud {
 /// included; at least one step per axis, so a flat box gives its two faces). Synthetic object
 /// surfaces for graphs built from boxes.
 std::vector<Eigen::Vector3f> boxSurfacePoints(const Box3f& box, float spacing);
+
+/// The height of the dominant low horizontal surface of a cloud: the median of the densest
+/// 2 cm slab of heights within 0.5 m above the 1st percentile (robust to points below the
+/// floor and to tilt). Non-finite points are skipped; nullopt for a cloud without finite points.
+std::optional<double> estimateFloorHeight(std::span<const Eigen::Vector3f> points);
 
 }  // namespace og

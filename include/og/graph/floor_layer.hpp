@@ -11,6 +11,7 @@
 
 #include "og/core/config.hpp"
 #include "og/core/image.hpp"
+#include "og/core/point_cloud.hpp"
 
 namespace og {
 
@@ -65,11 +66,6 @@ struct FloorLayerConfig {
   }
   void validate() const;
 };
-
-/// The height of the dominant low horizontal surface of a cloud: the median of the densest
-/// 2 cm slab of heights within 0.5 m above the 1st percentile (robust to points below the
-/// floor and to tilt). Non-finite points are skipped; nullopt for a cloud without finite points.
-std::optional<double> estimateFloorHeight(std::span<const Eigen::Vector3f> points);
 
 /// The layer of a scan: cells holding scene points in [floor_z + above, floor_z + max_height]
 /// are Occupied; otherwise cells holding points within [floor_z − below, floor_z + above) are

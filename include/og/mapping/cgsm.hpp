@@ -25,6 +25,26 @@ bool isGroupBoundary(std::size_t idx, std::size_t frame_count, std::size_t inter
 /// cos of two feature sums in single precision; 1 when both are empty, 0 when one is zero.
 float featureCosine(std::span<const float> a, std::span<const float> b);
 
+/// In which frames each scene vertex was visible: one bit per (vertex, strided frame). The
+/// improved merge's visibility ratio and co-observed overlaps read it.
+class FrameVisibilityBits {
+ public:
+  FrameVisibilityBits() = default;
+  FrameVisibilityBits(std::size_t vertex_count, std::size_t frame_count);
+  bool empty() const noexcept { return words_ == 0; }
+  /// Marks `visible` as seen in `frame` (< frame_count).
+  void add(std::span<const VertexId> visible, std::uint32_t frame);
+  /// A set of frames as a mask for countIn / seenIn.
+  std::vector<std::uint64_t> mask(std::span<const std::uint32_t> frames) const;
+  /// Frames of `mask` in which v was visible.
+  std::uint32_t countIn(VertexId v, std::span<const std::uint64_t> mask) const;
+  bool seenIn(VertexId v, std::span<const std::uint64_t> mask) const;
+
+ private:
+  std::size_t words_ = 0, frames_ = 0;
+  std::vector<std::uint64_t> bits_;  ///< vertex-major, words_ per vertex
+};
+
 /// One merge loop's outcome.
 struct MergeLoopReport {
   std::vector<std::size_t> merged;  ///< per iteration: instances absorbed into others
@@ -49,6 +69,9 @@ std::size_t denoiseInstances(std::vector<Instance>& instances, const SceneCluste
 /// A. Drops vertices whose count / visible_count[v] < ratio (single precision).
 void filterByVisibility(std::vector<Instance>& instances, std::span<const std::uint32_t> visible_count,
                         double ratio);
+/// A, improved: the same with visible_count taken over each instance's own frames.
+void filterByOwnVisibility(std::vector<Instance>& instances, const FrameVisibilityBits& visibility,
+                           double ratio);
 /// A. Keeps instances with |S| > min_vertices and (when median) |S| > median detection size.
 void filterBySize(std::vector<Instance>& instances, int min_vertices, bool median);
 /// B. Indices (ascending) of the instances the under-segment rule deletes.
@@ -61,10 +84,12 @@ struct SplitResult {
 };
 SplitResult splitCentred(std::span<const Instance> instances, const CgsmConfig& config,
                          std::size_t vertex_count);
-/// D/E/F. Runs one merge loop in place. `clusterer` is used when loop.denoise is set.
+/// D/E/F. Runs one merge loop in place. `clusterer` is used when loop.denoise is set;
+/// `visibility` when config.heavy_overlap is "co_observed".
 MergeLoopReport runMergeLoop(std::vector<Instance>& instances, const MergeLoopConfig& loop,
                              const CgsmConfig& config, const SceneClusterer* clusterer,
-                             std::size_t vertex_count);
+                             std::size_t vertex_count,
+                             const FrameVisibilityBits* visibility = nullptr);
 
 /// Counts of one frame's light merge.
 struct LightMergeStats {
@@ -76,12 +101,13 @@ struct LightMergeStats {
 class Cgsm {
  public:
   /// `denoise` has eps = config.denoise_eps, `component` eps = config.component_eps (they may be
-  /// the same object); both must outlive the Cgsm.
+  /// the same object); both must outlive the Cgsm. `frame_count` (strided frames) is needed by
+  /// the improved options (visibility_frames "own", heavy_overlap "co_observed").
   Cgsm(std::size_t vertex_count, const CgsmConfig& config, const SceneClusterer& denoise,
-       const SceneClusterer& component);
+       const SceneClusterer& component, std::size_t frame_count = 0);
 
-  /// Adds one to visible_count of each visible vertex.
-  void observe(std::span<const VertexId> visible);
+  /// Adds one to visible_count of each visible vertex (and records the frame when needed).
+  void observe(std::span<const VertexId> visible, std::uint32_t frame = 0);
   /// Light merge of one frame's segments (in mask order) given the frame's visible vertices.
   LightMergeStats lightMerge(std::vector<Instance> segments, std::span<const VertexId> visible);
   /// Steps A–F on the whole list.
@@ -102,6 +128,7 @@ class Cgsm {
   std::vector<Instance> instances_;
   VertexSetIndex index_;
   std::vector<std::uint32_t> visible_count_;
+  FrameVisibilityBits frame_bits_;  ///< only for the improved options
 };
 
 }  // namespace og

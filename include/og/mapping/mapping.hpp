@@ -20,6 +20,7 @@
 #include "og/mapping/instance_map.hpp"
 #include "og/mapping/lifting.hpp"
 #include "og/mapping/mapping_config.hpp"
+#include "og/mapping/surface_merge.hpp"
 #include "og/perception/perception_source.hpp"
 
 namespace og {
@@ -78,6 +79,7 @@ struct MappingReport {
   std::size_t group_interval = 0;
   std::vector<HeavyMergeReport> heavy_merges;
   std::size_t instances_before_post = 0, instances_after_post = 0;
+  SurfaceMergeReport surfaces;  ///< after the end of scan (zero when off)
   std::size_t instances_without_views = 0;  ///< dropped by IFA
   std::size_t instances = 0;                ///< in the map
   std::size_t views = 0, views_extracted = 0, views_stored = 0;

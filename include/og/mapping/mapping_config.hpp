@@ -86,6 +86,9 @@ struct CgsmConfig {
   int denoise_min_points = 10;
   int denoise_min_cluster = 5;
   double visibility_ratio = 0.1;  ///< drop vertices with detections / visible_count < this
+  /// Which frames visible_count counts: "all" (official: every frame so far) or "own" (the
+  /// frames of the instance's own detections, so that fragments sharing a vertex each keep it).
+  std::string visibility_frames = "all";
   int min_vertices = 25;          ///< keep an instance when |S| > this …
   bool median_filter = true;      ///< … and |S| > the median of its detection sizes
   // B. under-segment removal.
@@ -105,6 +108,12 @@ struct CgsmConfig {
   MergeLoopConfig loop_rest{0.70, 0.25, 0.85, 0.5, 0.15, 0.80, 0.02, 0.01, 0.005, 10, true, true};
   MergeLoopConfig loop_all{0.70, 0.25, 0.85, 0.5, 0.15, 0.80, 0.04, 0.02, 0.01, 5, true, true};
   double weight_offset = 0.1;
+  /// What the merge loops measure recall and IoU on: "all" (official: whole vertex sets) or
+  /// "co_observed" (R_ij = |i∩j| / |i ∩ V_j|, IoU on |i ∩ V_j| + |j ∩ V_i|, with V_j the
+  /// vertices visible in some frame of j), counted only where the denominator has at least
+  /// co_observed_min vertices.
+  std::string heavy_overlap = "all";
+  int co_observed_min = 25;
   /// Added to every ratio's denominator in single precision, as the official code does.
   double ratio_epsilon = 1e-6;
   // End of scan.
@@ -127,6 +136,7 @@ struct CgsmConfig {
     v("denoise_min_points", denoise_min_points);
     v("denoise_min_cluster", denoise_min_cluster);
     v("visibility_ratio", visibility_ratio);
+    v("visibility_frames", visibility_frames);
     v("min_vertices", min_vertices);
     v("median_filter", median_filter);
     v("undersegment", undersegment);
@@ -143,6 +153,8 @@ struct CgsmConfig {
     v("loop_rest", loop_rest);
     v("loop_all", loop_all);
     v("weight_offset", weight_offset);
+    v("heavy_overlap", heavy_overlap);
+    v("co_observed_min", co_observed_min);
     v("ratio_epsilon", ratio_epsilon);
     v("final_denoise", final_denoise);
     v("final_largest_component", final_largest_component);
@@ -150,6 +162,40 @@ struct CgsmConfig {
     v("final_min_vertices", final_min_vertices);
     v("final_visibility_ratio", final_visibility_ratio);
     v("neighbour_graph_max_mb", neighbour_graph_max_mb);
+  }
+  void validate() const;
+};
+
+/// Large planar surfaces joined after CGSM (og/mapping/surface_merge.hpp). Off in the official
+/// presets.
+struct SurfaceMergeConfig {
+  bool enabled = false;
+  int min_vertices = 200;          ///< smaller instances are not surfaces
+  double plane_tolerance = 0.03;   ///< inlier distance to the plane, metres
+  double min_inlier_share = 0.7;   ///< share of vertices within plane_tolerance
+  double max_angle_deg = 10;       ///< planes agree: normals within this …
+  double max_offset = 0.05;        ///< … and each inlier centroid within this of the other plane
+  bool floor = true;               ///< join horizontal pieces at the floor height, gaps or not
+  double floor_cosine = 0.85;      ///< (the heavy loops' cosine floor)
+  bool contact = true;             ///< join co-planar pieces that touch
+  double contact_distance = 0.10;  ///< metres (the DBSCAN eps)
+  int min_contact = 25;            ///< vertices of one within contact_distance of the other
+  double contact_cosine = 0.90;
+
+  template <class V>
+  void fields(V& v) {
+    v("enabled", enabled);
+    v("min_vertices", min_vertices);
+    v("plane_tolerance", plane_tolerance);
+    v("min_inlier_share", min_inlier_share);
+    v("max_angle_deg", max_angle_deg);
+    v("max_offset", max_offset);
+    v("floor", floor);
+    v("floor_cosine", floor_cosine);
+    v("contact", contact);
+    v("contact_distance", contact_distance);
+    v("min_contact", min_contact);
+    v("contact_cosine", contact_cosine);
   }
   void validate() const;
 };
@@ -204,6 +250,7 @@ struct MappingConfig {
   std::string preset = "scannet";  ///< the base the other values were overlaid on
   LiftConfig lift;
   CgsmConfig cgsm;
+  SurfaceMergeConfig surfaces;
   IfaConfig ifa;
   LabelConfig labels;
 
@@ -212,6 +259,7 @@ struct MappingConfig {
     v("preset", preset);
     v("lift", lift);
     v("cgsm", cgsm);
+    v("surfaces", surfaces);
     v("ifa", ifa);
     v("labels", labels);
   }
@@ -221,13 +269,18 @@ struct MappingConfig {
 namespace presets {
 /// The official ScanNet behaviour (the struct defaults).
 MappingConfig scannet();
+/// ScanNet beyond the official merge (docs/mapping.md#improved): DBSCAN denoising with 5 points
+/// (10 cuts decimated floors into dozens of clusters), the merge loops' recall and IoU on
+/// co-observed vertices, and large planar surfaces joined after the scan (floor pieces across
+/// the furniture between them, co-planar pieces that touch).
+MappingConfig improved();
 /// The official Replica behaviour: no border filter or segment DBSCAN, light IoU 0.5, visibility
 /// ratio 0.05, dissimilar share 0.75, no DBSCAN in the loops, no cos weighting in loop F, a
 /// final visibility filter at 0.1 instead of DBSCAN, every view kept.
 MappingConfig replica();
 }  // namespace presets
 
-/// The preset called `name` ("scannet" or "replica"); throws ConfigError otherwise.
+/// The preset called `name` ("scannet", "improved" or "replica"); throws ConfigError otherwise.
 MappingConfig mappingPreset(const std::string& name);
 
 /// A config from JSON: the preset named by its "preset" key (default "scannet") overlaid with

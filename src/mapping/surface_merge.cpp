@@ -1,0 +1,190 @@
+#include "og/mapping/surface_merge.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <numeric>
+#include <unordered_map>
+
+#include "og/mapping/cgsm.hpp"
+
+namespace og {
+namespace {
+
+// Least-squares plane of the points of `ids` with keep[k] set; nullopt when degenerate.
+std::optional<SurfacePlane> planeOf(std::span<const Eigen::Vector3f> points,
+                                    std::span<const VertexId> ids,
+                                    const std::vector<std::uint8_t>& keep) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < ids.size(); ++k)
+    if (keep[k]) sum += points[ids[k]].cast<double>(), ++n;
+  if (n < 3) return std::nullopt;
+  const Eigen::Vector3d c = sum / static_cast<double>(n);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (std::size_t k = 0; k < ids.size(); ++k)
+    if (keep[k]) {
+      const Eigen::Vector3d d = points[ids[k]].cast<double>() - c;
+      cov += d * d.transpose();
+    }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  if (eig.info() != Eigen::Success || eig.eigenvalues()(1) <= 1e-12 * eig.eigenvalues()(2))
+    return std::nullopt;  // collinear or a single point
+  SurfacePlane p;
+  p.normal = eig.eigenvectors().col(0).normalized();
+  if (p.normal.z() < 0) p.normal = -p.normal;
+  p.centroid = c;
+  p.inliers = n;
+  return p;
+}
+
+using Cell = std::array<std::int64_t, 3>;
+struct CellHash {
+  std::size_t operator()(const Cell& c) const noexcept {
+    return static_cast<std::size_t>(c[0] * 73856093LL ^ c[1] * 19349663LL ^ c[2] * 83492791LL);
+  }
+};
+
+Cell cellOf(const Eigen::Vector3f& p, double size) {
+  return {static_cast<std::int64_t>(std::floor(p.x() / size)),
+          static_cast<std::int64_t>(std::floor(p.y() / size)),
+          static_cast<std::int64_t>(std::floor(p.z() / size))};
+}
+
+std::size_t findRoot(std::vector<std::size_t>& parent, std::size_t i) {
+  while (parent[i] != i) i = parent[i] = parent[parent[i]];
+  return i;
+}
+
+}  // namespace
+
+std::optional<SurfacePlane> fitSurfacePlane(std::span<const Eigen::Vector3f> points,
+                                            const VertexSet& vertices, double tolerance) {
+  const auto ids = vertices.ids();
+  std::vector<std::uint8_t> keep(ids.size(), 1);
+  std::optional<SurfacePlane> plane = planeOf(points, ids, keep);
+  for (double scale : {4.0, 2.0, 1.0}) {
+    if (!plane) return std::nullopt;
+    const double t = scale * tolerance;
+    for (std::size_t k = 0; k < ids.size(); ++k)
+      keep[k] = std::abs(plane->normal.dot(points[ids[k]].cast<double>() - plane->centroid)) <= t;
+    std::optional<SurfacePlane> refit = planeOf(points, ids, keep);
+    if (!refit) break;  // keep the last non-degenerate plane
+    plane = refit;
+  }
+  if (!plane) return std::nullopt;
+  std::size_t in = 0;
+  for (VertexId v : ids)
+    in += std::abs(plane->normal.dot(points[v].cast<double>() - plane->centroid)) <= tolerance;
+  plane->inliers = in;
+  plane->inlier_share = ids.empty() ? 0.0 : static_cast<double>(in) / static_cast<double>(ids.size());
+  return plane;
+}
+
+std::size_t contactCount(std::span<const Eigen::Vector3f> points, const VertexSet& a,
+                         const VertexSet& b, double distance) {
+  std::unordered_map<Cell, std::vector<VertexId>, CellHash> grid;
+  for (VertexId v : b) grid[cellOf(points[v], distance)].push_back(v);
+  const double d2 = distance * distance;
+  std::size_t n = 0;
+  for (VertexId v : a) {
+    const Eigen::Vector3f& p = points[v];
+    const Cell c = cellOf(p, distance);
+    bool hit = false;
+    for (std::int64_t dx = -1; dx <= 1 && !hit; ++dx)
+      for (std::int64_t dy = -1; dy <= 1 && !hit; ++dy)
+        for (std::int64_t dz = -1; dz <= 1 && !hit; ++dz) {
+          const auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
+          if (it == grid.end()) continue;
+          for (VertexId w : it->second)
+            if (static_cast<double>((points[w] - p).squaredNorm()) <= d2) {
+              hit = true;
+              break;
+            }
+        }
+    n += hit;
+  }
+  return n;
+}
+
+SurfaceMergeReport mergeSurfaces(std::vector<Instance>& list, std::span<const Eigen::Vector3f> points,
+                                 std::optional<double> floor_z, const SurfaceMergeConfig& c) {
+  c.validate();
+  SurfaceMergeReport rep;
+  if (!c.enabled) return rep;
+  // Which instances are surfaces, and which of those floor pieces.
+  const double min_dot = std::cos(c.max_angle_deg * std::numbers::pi / 180.0);
+  std::vector<std::optional<SurfacePlane>> plane(list.size());
+  std::vector<std::uint8_t> floor_piece(list.size(), 0);
+#pragma omp parallel for schedule(dynamic) if (list.size() > 8)
+  for (long i = 0; i < static_cast<long>(list.size()); ++i) {
+    const Instance& inst = list[static_cast<std::size_t>(i)];
+    if (inst.size() < static_cast<std::size_t>(c.min_vertices)) continue;
+    auto p = fitSurfacePlane(points, inst.vertices, c.plane_tolerance);
+    if (p && p->inlier_share >= c.min_inlier_share) plane[static_cast<std::size_t>(i)] = p;
+  }
+  std::vector<std::size_t> surfaces;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    if (!plane[i]) continue;
+    surfaces.push_back(i);
+    floor_piece[i] = floor_z && plane[i]->normal.z() >= min_dot &&
+                     std::abs(plane[i]->centroid.z() - *floor_z) <= c.max_offset;
+    rep.floor_pieces += floor_piece[i];
+  }
+  rep.surfaces = surfaces.size();
+
+  std::vector<std::size_t> parent(list.size());
+  std::iota(parent.begin(), parent.end(), std::size_t{0});
+  for (std::size_t a = 0; a < surfaces.size(); ++a)
+    for (std::size_t b = a + 1; b < surfaces.size(); ++b) {
+      const std::size_t i = surfaces[a], j = surfaces[b];
+      const SurfacePlane &pi = *plane[i], &pj = *plane[j];
+      if (std::abs(pi.normal.dot(pj.normal)) < min_dot) continue;
+      if (std::abs(pi.normal.dot(pj.centroid - pi.centroid)) > c.max_offset ||
+          std::abs(pj.normal.dot(pi.centroid - pj.centroid)) > c.max_offset)
+        continue;
+      const double cs = featureCosine(list[i].feature_sum, list[j].feature_sum);
+      bool join = false;
+      if (c.floor && floor_piece[i] && floor_piece[j] && cs >= c.floor_cosine) {
+        join = true;
+        ++rep.floor_merges;
+      } else if (c.contact && cs >= c.contact_cosine) {
+        const Instance& small = list[i].size() <= list[j].size() ? list[i] : list[j];
+        const Instance& large = &small == &list[i] ? list[j] : list[i];
+        if (contactCount(points, small.vertices, large.vertices, c.contact_distance) >=
+            static_cast<std::size_t>(c.min_contact)) {
+          join = true;
+          ++rep.contact_merges;
+        }
+      }
+      if (join) parent[findRoot(parent, j)] = findRoot(parent, i);
+    }
+
+  // Each component into its first member, in index order; survivors keep their order.
+  std::vector<std::size_t> root(list.size());
+  for (std::size_t i = 0; i < list.size(); ++i) root[i] = findRoot(parent, i);
+  std::vector<std::size_t> first(list.size(), SIZE_MAX);
+  for (std::size_t i = 0; i < list.size(); ++i)
+    if (first[root[i]] == SIZE_MAX) first[root[i]] = i;
+  std::vector<std::uint8_t> absorbed(list.size(), 0);
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::size_t f = first[root[i]];
+    if (f == i) continue;
+    mergeInto(list[f], list[i]);
+    absorbed[i] = 1;
+    ++rep.merged;
+  }
+  std::size_t w = 0;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    if (absorbed[i]) continue;
+    if (w != i) list[w] = std::move(list[i]);
+    ++w;
+  }
+  list.resize(w);
+  return rep;
+}
+
+}  // namespace og

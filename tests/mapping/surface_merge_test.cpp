@@ -1,0 +1,145 @@
+#include "og/mapping/surface_merge.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+
+namespace og {
+namespace {
+
+using V3 = Eigen::Vector3f;
+
+// A scene assembled from patches; each patch's vertices are consecutive ids.
+struct Scene {
+  std::vector<V3> points;
+  // Grid of nu × nv points from `origin` along u and v, 4 cm apart (the decimated-mesh spacing).
+  VertexSet patch(const V3& origin, const V3& u, const V3& v, int nu, int nv) {
+    std::vector<VertexId> ids;
+    for (int a = 0; a < nu; ++a)
+      for (int b = 0; b < nv; ++b) {
+        ids.push_back(static_cast<VertexId>(points.size()));
+        points.push_back(origin + 0.04f * (static_cast<float>(a) * u + static_cast<float>(b) * v));
+      }
+    return VertexSet::fromSorted(std::move(ids));
+  }
+};
+
+// Unit feature at `angle` (radians) from the x axis in the x–y plane: cos between two is the cos
+// of their angle difference.
+std::vector<float> feature(double angle) {
+  return {static_cast<float>(std::cos(angle)), static_cast<float>(std::sin(angle)), 0.0f};
+}
+
+Instance instance(const VertexSet& vertices, double angle = 0.0) {
+  return makeSegment(vertices, feature(angle), 0, false, 0);
+}
+
+const V3 X = V3::UnitX(), Y = V3::UnitY(), Z = V3::UnitZ();
+
+SurfaceMergeConfig on() {
+  SurfaceMergeConfig c;
+  c.enabled = true;
+  return c;
+}
+
+TEST(SurfaceMerge, PlaneFitIgnoresWhatStandsOnTheSurface) {
+  Scene s;
+  const VertexSet floor = s.patch({0, 0, 0.02f}, X, Y, 30, 30);  // 900 points at z = 0.02
+  const VertexSet box = s.patch({0.4f, 0.4f, 0.1f}, X, Z, 15, 15);  // 225 points standing on it
+  std::vector<VertexId> both(floor.begin(), floor.end());
+  both.insert(both.end(), box.begin(), box.end());
+  const auto plane = fitSurfacePlane(s.points, VertexSet::fromSorted(both), 0.03);
+  ASSERT_TRUE(plane);
+  EXPECT_NEAR(plane->normal.z(), 1.0, 1e-6);
+  EXPECT_NEAR(plane->centroid.z(), 0.02, 1e-6);
+  EXPECT_EQ(plane->inliers, 900u);
+  EXPECT_DOUBLE_EQ(plane->inlier_share, 900.0 / 1125.0);
+  // A vertical patch: normal along y, and collinear points have no plane.
+  const VertexSet wall = s.patch({0, 2, 0}, X, Z, 10, 10);
+  const auto w = fitSurfacePlane(s.points, wall, 0.03);
+  ASSERT_TRUE(w);
+  EXPECT_NEAR(std::abs(w->normal.y()), 1.0, 1e-6);
+  EXPECT_FALSE(fitSurfacePlane(s.points, s.patch({5, 5, 5}, X, Z, 10, 1), 0.03));
+}
+
+TEST(SurfaceMerge, ContactCountsVerticesWithinTheDistance) {
+  Scene s;
+  const VertexSet a = s.patch({0, 0, 0}, X, Y, 10, 10);       // x 0 … 0.36
+  const VertexSet b = s.patch({0.44f, 0, 0}, X, Y, 10, 10);   // x 0.44 … 0.80
+  EXPECT_EQ(contactCount(s.points, a, b, 0.10), 10u);  // a's column x = 0.36 (0.32 is 0.12 away)
+  EXPECT_EQ(contactCount(s.points, a, b, 0.05), 0u);
+  EXPECT_EQ(contactCount(s.points, a, a, 0.01), 100u);
+}
+
+// The floor seen in two pieces with a sofa's footprint (0.6 m) between them: the overlap merge
+// cannot join them, the floor rule does; a table top and a distinct-looking rug do not join.
+TEST(SurfaceMerge, FloorPiecesJoinAcrossWhatHidesTheFloor) {
+  Scene s;
+  const VertexSet left = s.patch({0, 0, 0}, X, Y, 25, 25);       // 1 m²
+  const VertexSet right = s.patch({1.6f, 0, 0.01f}, X, Y, 25, 25);
+  const VertexSet top = s.patch({0, 2, 0.75f}, X, Y, 25, 25);      // a table top
+  const VertexSet rug = s.patch({0, 4, 0.005f}, X, Y, 25, 25);
+  std::vector<Instance> list{instance(left), instance(top), instance(right, 0.3),
+                             instance(rug, 1.2)};  // cos 0.955 and 0.36 to the first
+  const SurfaceMergeReport rep = mergeSurfaces(list, s.points, 0.0, on());
+  EXPECT_EQ(rep.surfaces, 4u);
+  EXPECT_EQ(rep.floor_pieces, 3u);  // not the table top
+  EXPECT_EQ(rep.floor_merges, 1u);
+  EXPECT_EQ(rep.merged, 1u);
+  ASSERT_EQ(list.size(), 3u);
+  EXPECT_EQ(list[0].size(), 1250u);  // left ∪ right, first in order
+  EXPECT_EQ(list[1].vertices, top);
+  EXPECT_EQ(list[2].vertices, rug);
+  EXPECT_EQ(list[0].merge_count, 2u);
+  // Without a floor height (or with the rule off) nothing joins: the pieces do not touch.
+  std::vector<Instance> again{instance(left), instance(right, 0.3)};
+  EXPECT_EQ(mergeSurfaces(again, s.points, std::nullopt, on()).merged, 0u);
+  SurfaceMergeConfig no_floor = on();
+  no_floor.floor = false;
+  EXPECT_EQ(mergeSurfaces(again, s.points, 0.0, no_floor).merged, 0u);
+  EXPECT_EQ(again.size(), 2u);
+}
+
+// Two pieces of one wall that touch join; a piece 0.5 m away, a perpendicular wall at the corner
+// and a door in the wall's plane whose feature differs (cos 0.88) do not.
+TEST(SurfaceMerge, CoPlanarPiecesThatTouchJoin) {
+  Scene s;
+  const VertexSet a = s.patch({0, 0, 0.5f}, X, Z, 25, 25);      // x 0 … 0.96, plane y = 0
+  const VertexSet b = s.patch({1.0f, 0, 0.5f}, X, Z, 25, 25);   // x 1.00 … 1.96: touches a
+  const VertexSet far = s.patch({2.5f, 0, 0.5f}, X, Z, 25, 25); // 0.54 m from b
+  const VertexSet side = s.patch({-0.04f, 0.04f, 0.5f}, Y, Z, 25, 25);  // plane x = −0.04
+  const VertexSet door = s.patch({0, 0, 1.5f}, X, Z, 25, 10);   // above a, touching it
+  std::vector<Instance> list{instance(a), instance(b, -0.2), instance(far, -0.1), instance(side),
+                             instance(door, std::acos(0.88))};
+  const SurfaceMergeReport rep = mergeSurfaces(list, s.points, 0.0, on());
+  EXPECT_EQ(rep.floor_pieces, 0u);
+  EXPECT_EQ(rep.contact_merges, 1u);
+  ASSERT_EQ(list.size(), 4u);
+  EXPECT_EQ(list[0].size(), 1250u);
+  EXPECT_EQ(list[1].vertices, far);
+  EXPECT_EQ(list[2].vertices, side);
+  EXPECT_EQ(list[3].vertices, door);
+}
+
+TEST(SurfaceMerge, SmallOrCurvedInstancesAreNotSurfaces) {
+  Scene s;
+  const VertexSet small = s.patch({0, 0, 0}, X, Y, 10, 10);  // 100 < 200 vertices
+  std::vector<VertexId> bent;  // two perpendicular halves: half the points off any plane
+  for (VertexId v : s.patch({0, 2, 0}, X, Y, 20, 10)) bent.push_back(v);
+  for (VertexId v : s.patch({0, 2, 0.04f}, X, Z, 20, 10)) bent.push_back(v);
+  std::vector<Instance> list{instance(small), instance(s.patch({1, 0, 0}, X, Y, 10, 10)),
+                             instance(VertexSet::fromSorted(bent))};
+  const SurfaceMergeReport rep = mergeSurfaces(list, s.points, 0.0, on());
+  EXPECT_EQ(rep.surfaces, 0u);
+  EXPECT_EQ(list.size(), 3u);
+  // Off by default: nothing is fitted.
+  std::vector<Instance> two{instance(s.patch({0, 5, 0}, X, Y, 25, 25)),
+                            instance(s.patch({0, 6.5f, 0}, X, Y, 25, 25))};
+  EXPECT_EQ(mergeSurfaces(two, s.points, 0.0, SurfaceMergeConfig{}).surfaces, 0u);
+  EXPECT_EQ(two.size(), 2u);
+  EXPECT_EQ(mergeSurfaces(two, s.points, 0.0, on()).merged, 1u);
+}
+
+}  // namespace
+}  // namespace og
