@@ -34,8 +34,8 @@ Registrar build_command{
                       "With --perception oracle: 'perfect' (no errors) or a JSON error model; "
                       "default: the one in DATASET/perception/oracle.json, else the defaults");
        app.add_option("--preset", r->preset,
-                      "Mapping preset: scannet (the authors' ScanNet merge, default), improved (keeps "
-                      "large surfaces whole, docs/mapping.md#improved) or replica");
+                      "Mapping preset: scannet (the authors' ScanNet merge, default), improved "
+                      "(keeps the floor whole, docs/mapping.md#improved) or replica");
        app.add_option("--config", r->config_file,
                       "JSON build config: stride, width, height, vocabulary, encoder, and "
                       "'mapping', 'graph' and 'segmenter' (builtin segmenter) sections "

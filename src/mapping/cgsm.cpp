@@ -409,7 +409,8 @@ Cgsm::Cgsm(std::size_t vertex_count, const CgsmConfig& config, const SceneCluste
   config_.validate();
   if (config_.visibility_frames == "own" || config_.heavy_overlap == "co_observed") {
     if (frame_count == 0)
-      throw std::invalid_argument("Cgsm: the improved options need the frame count");
+      throw std::invalid_argument(
+          "Cgsm: visibility_frames \"own\" and heavy_overlap \"co_observed\" need the frame count");
     frame_bits_ = FrameVisibilityBits(vertex_count, frame_count);
   }
 }

@@ -165,6 +165,7 @@ nlohmann::json MappingReport::toJson() const {
         {"floor_pieces", surfaces.floor_pieces},
         {"floor_merges", surfaces.floor_merges},
         {"contact_merges", surfaces.contact_merges},
+        {"walled_off", surfaces.walled_off},
         {"merged", surfaces.merged}}},
       {"neighbour_graph_bytes", neighbour_graph_bytes},
       {"warnings", warnings},

@@ -89,6 +89,7 @@ void SurfaceMergeConfig::validate() const {
   configCheck(max_angle_deg >= 0 && max_angle_deg <= 90, "surfaces.max_angle_deg must be in [0, 90]");
   configCheck(max_offset >= 0, "surfaces.max_offset must be ≥ 0");
   configCheck(floor_cosine >= -1 && floor_cosine <= 1, "surfaces.floor_cosine must be in [-1, 1]");
+  checkPositive(wall_cell, "surfaces.wall_cell");
   checkPositive(contact_distance, "surfaces.contact_distance");
   configCheck(min_contact >= 1, "surfaces.min_contact must be ≥ 1");
   configCheck(contact_cosine >= -1 && contact_cosine <= 1,
@@ -116,7 +117,6 @@ MappingConfig improved() {
   c.preset = "improved";
   c.lift.denoise_min_points = 5;
   c.cgsm.denoise_min_points = 5;
-  c.cgsm.heavy_overlap = "co_observed";
   c.surfaces.enabled = true;
   return c;
 }

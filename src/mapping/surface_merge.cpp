@@ -8,6 +8,7 @@
 #include <numbers>
 #include <numeric>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "og/mapping/cgsm.hpp"
 
@@ -52,6 +53,40 @@ Cell cellOf(const Eigen::Vector3f& p, double size) {
   return {static_cast<std::int64_t>(std::floor(p.x() / size)),
           static_cast<std::int64_t>(std::floor(p.y() / size)),
           static_cast<std::int64_t>(std::floor(p.z() / size))};
+}
+
+// Columns (wall_cell squares) holding scene points in the wall band above the floor.
+struct WallColumns {
+  double cell = 0.1;
+  std::unordered_set<std::uint64_t> cells;
+
+  static std::uint64_t key(std::int64_t x, std::int64_t y) {
+    return (static_cast<std::uint64_t>(x) << 32) ^ (static_cast<std::uint64_t>(y) & 0xffffffffULL);
+  }
+  std::int64_t index(double v) const { return static_cast<std::int64_t>(std::floor(v / cell)); }
+  // True when the segment a → b (x, y) crosses an occupied column.
+  bool blocks(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+    const Eigen::Vector2d d = (b - a).head<2>();
+    const auto steps = static_cast<int>(std::ceil(d.norm() / (0.25 * cell)));
+    for (int k = 0; k <= steps; ++k) {
+      const Eigen::Vector2d p = a.head<2>() + d * (steps ? static_cast<double>(k) / steps : 0.0);
+      if (cells.count(key(index(p.x()), index(p.y())))) return true;
+    }
+    return false;
+  }
+};
+
+WallColumns wallColumns(std::span<const Eigen::Vector3f> points, double floor_z,
+                        const SurfaceMergeConfig& c) {
+  WallColumns w;
+  w.cell = c.wall_cell;
+  if (c.wall_to <= c.wall_from) return w;
+  for (const Eigen::Vector3f& p : points) {
+    const double h = static_cast<double>(p.z()) - floor_z;
+    if (p.allFinite() && h >= c.wall_from && h <= c.wall_to)
+      w.cells.insert(WallColumns::key(w.index(p.x()), w.index(p.y())));
+  }
+  return w;
 }
 
 std::size_t findRoot(std::vector<std::size_t>& parent, std::size_t i) {
@@ -136,6 +171,9 @@ SurfaceMergeReport mergeSurfaces(std::vector<Instance>& list, std::span<const Ei
   }
   rep.surfaces = surfaces.size();
 
+  WallColumns walls;
+  if (floor_z && rep.floor_pieces > 1) walls = wallColumns(points, *floor_z, c);
+
   std::vector<std::size_t> parent(list.size());
   std::iota(parent.begin(), parent.end(), std::size_t{0});
   for (std::size_t a = 0; a < surfaces.size(); ++a)
@@ -146,6 +184,11 @@ SurfaceMergeReport mergeSurfaces(std::vector<Instance>& list, std::span<const Ei
       if (std::abs(pi.normal.dot(pj.centroid - pi.centroid)) > c.max_offset ||
           std::abs(pj.normal.dot(pi.centroid - pj.centroid)) > c.max_offset)
         continue;
+      // Floors of two rooms stay apart, whichever rule would join them.
+      if (floor_piece[i] && floor_piece[j] && walls.blocks(pi.centroid, pj.centroid)) {
+        ++rep.walled_off;
+        continue;
+      }
       const double cs = featureCosine(list[i].feature_sum, list[j].feature_sum);
       bool join = false;
       if (c.floor && floor_piece[i] && floor_piece[j] && cs >= c.floor_cosine) {

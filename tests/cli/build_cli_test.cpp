@@ -482,7 +482,7 @@ TEST(BuildScanNetRender, ImprovedPresetKeepsTheFloorWhole) {
   std::printf("[ measured ] scene0000_00 dense render: class-agnostic AP50 scannet %.3f, improved "
               "%.3f; floor IoU %.3f, %.3f\n",
               official.ap50, improved.ap50, official.floor_iou, improved.floor_iou);
-  // Measured: AP50 0.512 → 0.565, floor IoU 0.110 → 0.833.
+  // Measured: AP50 0.512 → 0.538, floor IoU 0.110 → 0.833.
   EXPECT_GT(improved.ap50, official.ap50);
   EXPECT_GE(improved.ap50, 0.50);
   EXPECT_GE(improved.floor_iou, 0.75);

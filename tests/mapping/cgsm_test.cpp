@@ -700,10 +700,14 @@ TEST(Cgsm, LoopOnCoObservedVerticesKeepsDistinctObjectsApart) {
   EXPECT_EQ(few.size(), 1u);
 }
 
-TEST(Cgsm, ImprovedOptionsNeedTheFrameCount) {
-  const CgsmConfig improved = presets::improved().cgsm;
-  EXPECT_THROW(Cgsm(kN, improved, clusterer(), clusterer()), std::invalid_argument);
-  Cgsm cgsm(kN, improved, clusterer(), clusterer(), 3);
+TEST(Cgsm, FrameOptionsNeedTheFrameCount) {
+  CgsmConfig co = kScanNet;
+  co.heavy_overlap = "co_observed";
+  EXPECT_THROW(Cgsm(kN, co, clusterer(), clusterer()), std::invalid_argument);
+  CgsmConfig own = kScanNet;
+  own.visibility_frames = "own";
+  EXPECT_THROW(Cgsm(kN, own, clusterer(), clusterer()), std::invalid_argument);
+  Cgsm cgsm(kN, co, clusterer(), clusterer(), 3);
   cgsm.observe(range(0, 10).ids(), 2);
   EXPECT_EQ(cgsm.visibleCount()[5], 1u);
 }

@@ -121,25 +121,28 @@ TEST(Labeling, ChoosesFromTheInstanceFeature) {
   EXPECT_EQ(chooseLabel(inst, v, LabelConfig{}, LabelFeature::Instance).label, 0);
 }
 
-// improved = scannet plus the three documented changes, nothing else.
-TEST(MappingConfig, ImprovedIsScanNetWithThreeChanges) {
+// improved = scannet plus the two documented changes, nothing else.
+TEST(MappingConfig, ImprovedIsScanNetWithTwoChanges) {
   MappingConfig i = presets::improved();
   EXPECT_EQ(i.preset, "improved");
   EXPECT_EQ(i.lift.denoise_min_points, 5);
   EXPECT_EQ(i.cgsm.denoise_min_points, 5);
-  EXPECT_EQ(i.cgsm.visibility_frames, "all");  // "own" measured worse (docs/mapping.md#improved)
-  EXPECT_EQ(i.cgsm.heavy_overlap, "co_observed");
   EXPECT_TRUE(i.surfaces.enabled);
+  // Options measured worse and left out of the preset (docs/mapping.md#improved).
+  EXPECT_EQ(i.cgsm.visibility_frames, "all");
+  EXPECT_EQ(i.cgsm.heavy_overlap, "all");
+  EXPECT_FALSE(i.surfaces.contact);
   MappingConfig s = presets::scannet();
   EXPECT_FALSE(s.surfaces.enabled);
   s.preset = i.preset;
   s.lift.denoise_min_points = i.lift.denoise_min_points;
   s.cgsm.denoise_min_points = i.cgsm.denoise_min_points;
-  s.cgsm.heavy_overlap = i.cgsm.heavy_overlap;
   s.surfaces.enabled = true;
   EXPECT_EQ(toJson(s), toJson(i));
   EXPECT_EQ(toJson(mappingPreset("improved")), toJson(i));
-  EXPECT_EQ(mappingConfigFromJson({{"preset", "improved"}}, "test").cgsm.heavy_overlap, "co_observed");
+  EXPECT_TRUE(mappingConfigFromJson({{"preset", "improved"}}, "test").surfaces.enabled);
+  EXPECT_EQ(mappingConfigFromJson({{"cgsm", {{"heavy_overlap", "co_observed"}}}}, "test").cgsm.heavy_overlap,
+            "co_observed");
   EXPECT_THROW(mappingConfigFromJson({{"cgsm", {{"heavy_overlap", "sometimes"}}}}, "test"), InputError);
   EXPECT_THROW(mappingConfigFromJson({{"cgsm", {{"visibility_frames", "some"}}}}, "test"), InputError);
   EXPECT_THROW(mappingConfigFromJson({{"surfaces", {{"max_angle_deg", 95}}}}, "test"), InputError);

@@ -112,7 +112,12 @@ TEST(SurfaceMerge, CoPlanarPiecesThatTouchJoin) {
   const VertexSet door = s.patch({0, 0, 1.5f}, X, Z, 25, 10);   // above a, touching it
   std::vector<Instance> list{instance(a), instance(b, -0.2), instance(far, -0.1), instance(side),
                              instance(door, std::acos(0.88))};
-  const SurfaceMergeReport rep = mergeSurfaces(list, s.points, 0.0, on());
+  SurfaceMergeConfig contact = on();
+  EXPECT_FALSE(contact.contact);  // off unless asked for
+  std::vector<Instance> unchanged = list;
+  EXPECT_EQ(mergeSurfaces(unchanged, s.points, 0.0, contact).merged, 0u);
+  contact.contact = true;
+  const SurfaceMergeReport rep = mergeSurfaces(list, s.points, 0.0, contact);
   EXPECT_EQ(rep.floor_pieces, 0u);
   EXPECT_EQ(rep.contact_merges, 1u);
   ASSERT_EQ(list.size(), 4u);
@@ -120,6 +125,32 @@ TEST(SurfaceMerge, CoPlanarPiecesThatTouchJoin) {
   EXPECT_EQ(list[1].vertices, far);
   EXPECT_EQ(list[2].vertices, side);
   EXPECT_EQ(list[3].vertices, door);
+}
+
+// Two rooms: their floors are one plane at one height, but the wall between them (with a door
+// opening up to 2.1 m, so only its lintel is in the 1.9–2.3 m band) keeps them apart. Without the
+// wall they join.
+TEST(SurfaceMerge, FloorsOfTwoRoomsStayApart) {
+  Scene s;
+  const VertexSet left = s.patch({0, 0, 0}, X, Y, 25, 25);        // x 0 … 0.96
+  const VertexSet right = s.patch({1.2f, 0, 0}, X, Y, 25, 25);    // x 1.2 … 2.16
+  const std::size_t before_wall = s.points.size();
+  s.patch({1.08f, -0.5f, 2.12f}, Y, Z, 50, 5);  // the lintel: x = 1.08, z 2.12 … 2.28
+  std::vector<Instance> rooms{instance(left), instance(right)};
+  const SurfaceMergeReport walled = mergeSurfaces(rooms, s.points, 0.0, on());
+  EXPECT_EQ(walled.floor_pieces, 2u);
+  EXPECT_EQ(walled.walled_off, 1u);
+  EXPECT_EQ(rooms.size(), 2u);
+  s.points.resize(before_wall);
+  const SurfaceMergeReport open = mergeSurfaces(rooms, s.points, 0.0, on());
+  EXPECT_EQ(open.walled_off, 0u);
+  EXPECT_EQ(rooms.size(), 1u);
+  // wall_to ≤ wall_from turns the test off.
+  s.patch({1.08f, -0.5f, 2.12f}, Y, Z, 50, 5);
+  std::vector<Instance> again{instance(left), instance(right)};
+  SurfaceMergeConfig no_test = on();
+  no_test.wall_to = no_test.wall_from;
+  EXPECT_EQ(mergeSurfaces(again, s.points, 0.0, no_test).merged, 1u);
 }
 
 TEST(SurfaceMerge, SmallOrCurvedInstancesAreNotSurfaces) {

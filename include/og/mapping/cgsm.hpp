@@ -26,7 +26,7 @@ bool isGroupBoundary(std::size_t idx, std::size_t frame_count, std::size_t inter
 float featureCosine(std::span<const float> a, std::span<const float> b);
 
 /// In which frames each scene vertex was visible: one bit per (vertex, strided frame). The
-/// improved merge's visibility ratio and co-observed overlaps read it.
+/// options visibility_frames "own" and heavy_overlap "co_observed" read it.
 class FrameVisibilityBits {
  public:
   FrameVisibilityBits() = default;
@@ -69,7 +69,7 @@ std::size_t denoiseInstances(std::vector<Instance>& instances, const SceneCluste
 /// A. Drops vertices whose count / visible_count[v] < ratio (single precision).
 void filterByVisibility(std::vector<Instance>& instances, std::span<const std::uint32_t> visible_count,
                         double ratio);
-/// A, improved: the same with visible_count taken over each instance's own frames.
+/// A, visibility_frames "own": the same with visible_count taken over each instance's own frames.
 void filterByOwnVisibility(std::vector<Instance>& instances, const FrameVisibilityBits& visibility,
                            double ratio);
 /// A. Keeps instances with |S| > min_vertices and (when median) |S| > median detection size.
@@ -102,7 +102,7 @@ class Cgsm {
  public:
   /// `denoise` has eps = config.denoise_eps, `component` eps = config.component_eps (they may be
   /// the same object); both must outlive the Cgsm. `frame_count` (strided frames) is needed by
-  /// the improved options (visibility_frames "own", heavy_overlap "co_observed").
+  /// the frame-based options (visibility_frames "own", heavy_overlap "co_observed").
   Cgsm(std::size_t vertex_count, const CgsmConfig& config, const SceneClusterer& denoise,
        const SceneClusterer& component, std::size_t frame_count = 0);
 
@@ -128,7 +128,7 @@ class Cgsm {
   std::vector<Instance> instances_;
   VertexSetIndex index_;
   std::vector<std::uint32_t> visible_count_;
-  FrameVisibilityBits frame_bits_;  ///< only for the improved options
+  FrameVisibilityBits frame_bits_;  ///< only for the frame-based options
 };
 
 }  // namespace og

@@ -177,7 +177,11 @@ struct SurfaceMergeConfig {
   double max_offset = 0.05;        ///< … and each inlier centroid within this of the other plane
   bool floor = true;               ///< join horizontal pieces at the floor height, gaps or not
   double floor_cosine = 0.85;      ///< (the heavy loops' cosine floor)
-  bool contact = true;             ///< join co-planar pieces that touch
+  /// … unless a wall stands between them: scene points from wall_from to wall_to above the
+  /// floor (over furniture, under the ceiling and above door openings) on the line between the
+  /// pieces' centroids, in wall_cell columns. wall_to ≤ wall_from: no test.
+  double wall_from = 1.9, wall_to = 2.3, wall_cell = 0.10;
+  bool contact = false;            ///< join co-planar pieces that touch (measured worse: off)
   double contact_distance = 0.10;  ///< metres (the DBSCAN eps)
   int min_contact = 25;            ///< vertices of one within contact_distance of the other
   double contact_cosine = 0.90;
@@ -192,6 +196,9 @@ struct SurfaceMergeConfig {
     v("max_offset", max_offset);
     v("floor", floor);
     v("floor_cosine", floor_cosine);
+    v("wall_from", wall_from);
+    v("wall_to", wall_to);
+    v("wall_cell", wall_cell);
     v("contact", contact);
     v("contact_distance", contact_distance);
     v("min_contact", min_contact);
@@ -270,9 +277,8 @@ namespace presets {
 /// The official ScanNet behaviour (the struct defaults).
 MappingConfig scannet();
 /// ScanNet beyond the official merge (docs/mapping.md#improved): DBSCAN denoising with 5 points
-/// (10 cuts decimated floors into dozens of clusters), the merge loops' recall and IoU on
-/// co-observed vertices, and large planar surfaces joined after the scan (floor pieces across
-/// the furniture between them, co-planar pieces that touch).
+/// (10 cuts decimated floors into dozens of clusters) and the pieces of the floor joined after
+/// the scan across the furniture between them (not across walls).
 MappingConfig improved();
 /// The official Replica behaviour: no border filter or segment DBSCAN, light IoU 0.5, visibility
 /// ratio 0.05, dissimilar share 0.75, no DBSCAN in the loops, no cos weighting in loop F, a

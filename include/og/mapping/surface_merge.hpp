@@ -37,6 +37,7 @@ struct SurfaceMergeReport {
   std::size_t floor_pieces = 0;   ///< of those, horizontal at the floor height
   std::size_t floor_merges = 0;   ///< pairs joined by the floor rule
   std::size_t contact_merges = 0; ///< pairs joined by the contact rule
+  std::size_t walled_off = 0;     ///< floor-piece pairs kept apart by a wall between them
   std::size_t merged = 0;         ///< instances absorbed into others
 };
 
@@ -47,6 +48,8 @@ struct SurfaceMergeReport {
 ///   floor is one surface however the objects on it cut what the scan saw of it, or
 /// - contact: ≥ min_contact vertices of one lie within contact_distance of the other
 ///   (cos ≥ contact_cosine).
+/// Two floor pieces with scene points of a wall (config wall_from … wall_to above the floor) on
+/// the line between their centroids are never joined: the floors of two rooms stay apart.
 /// Joined pairs form connected components; each merges into its first member (mergeInto, in
 /// index order); the survivors keep their order.
 SurfaceMergeReport mergeSurfaces(std::vector<Instance>& instances,
