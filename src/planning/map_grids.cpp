@@ -94,6 +94,11 @@ OccupancyGrid finish(const OccupancyGrid& obstacles, const std::vector<std::uint
   return grid;
 }
 
+/// Whether a ground grid with floor support also gets its known-floor-only twin.
+bool wantsKnownGrid(const PlannerConfig& config) {
+  return config.prefer_known_floor && config.unknown_floor != "blocked";
+}
+
 /// The unknown-floor policy on a planar support mask: "enclosed" supports the cells that are
 /// neither supported nor obstacles and cannot reach the grid's edge through such cells
 /// (4-connected); "free" supports every cell; "blocked" leaves the mask as it is.
@@ -239,6 +244,7 @@ MapGrid graphGrid(const OctreeGraph& graph, const PlannerConfig& config) {
   if (config.floor_support) {
     if (any_floor || layer) {
       support = dilate(obstacles, support);
+      if (wantsKnownGrid(config)) out.known = finish(obstacles, &support, config.agent_radius);
       applyUnknownPolicy(obstacles, support, config.unknown_floor);
     } else {  // no floor in the map: the footprint of its bounds
       for (std::size_t i = 0; i < support.size(); ++i) {
@@ -294,6 +300,7 @@ MapGrid cloudGrid(std::span<const Eigen::Vector3f> points, const PlannerConfig& 
   }
   if (ground && config.floor_support) {
     support = dilate(obstacles, support);
+    if (wantsKnownGrid(config)) out.known = finish(obstacles, &support, config.agent_radius);
     applyUnknownPolicy(obstacles, support, config.unknown_floor);
   }
   out.grid = finish(obstacles, ground && config.floor_support ? &support : nullptr, config.agent_radius);

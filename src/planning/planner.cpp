@@ -15,18 +15,22 @@ std::string pointText(const Eigen::Vector3d& p) { return fmt::format("({:.3f}, {
 
 }  // namespace
 
-GridPlanner::GridPlanner(OccupancyGrid grid, PlannerConfig config)
-    : grid_(std::move(grid)), config_(std::move(config)) {
+GridPlanner::GridPlanner(OccupancyGrid grid, PlannerConfig config, std::optional<OccupancyGrid> known)
+    : grid_(std::move(grid)), config_(std::move(config)), known_(std::move(known)) {
   config_.validate();
   if (grid_.blocked.size() != static_cast<std::size_t>(grid_.size.prod()) ||
       (grid_.planar && grid_.size.z() != 1) || !(grid_.resolution > 0))
     throw std::invalid_argument("GridPlanner: inconsistent occupancy grid");
+  if (known_ && (known_->size != grid_.size || known_->blocked.size() != grid_.blocked.size() ||
+                 known_->resolution != grid_.resolution || known_->origin != grid_.origin))
+    throw std::invalid_argument("GridPlanner: the known-floor grid differs in shape");
   components_ = freeComponents(grid_);
+  if (known_) known_components_ = freeComponents(*known_);
 }
 
 GridPlanner GridPlanner::fromGraph(const OctreeGraph& graph, const PlannerConfig& config) {
   MapGrid m = graphGrid(graph, config);
-  GridPlanner planner(std::move(m.grid), config);
+  GridPlanner planner(std::move(m.grid), config, std::move(m.known));
   planner.build_seconds_ = m.build_seconds;
   return planner;
 }
@@ -34,7 +38,7 @@ GridPlanner GridPlanner::fromGraph(const OctreeGraph& graph, const PlannerConfig
 GridPlanner GridPlanner::fromCloud(std::span<const Eigen::Vector3f> points, const PlannerConfig& config,
                                    double voxel) {
   MapGrid m = cloudGrid(points, config, voxel);
-  GridPlanner planner(std::move(m.grid), config);
+  GridPlanner planner(std::move(m.grid), config, std::move(m.known));
   planner.build_seconds_ = m.build_seconds;
   return planner;
 }
@@ -101,21 +105,26 @@ PlanResult GridPlanner::plan(const Eigen::Vector3d& from, const Eigen::Vector3d&
   if (component(*s) != component(*g))
     return done("the goal is not reachable from the start: they lie in different free regions of the map");
 
-  const auto path = searchGrid(algo, grid_, *s, *g, workspace_);
+  // Known floor first, when it joins the two cells.
+  const bool on_known = known_ && known_->free(*s) && known_->free(*g) &&
+                        known_components_.label[known_->index(*s)] ==
+                            known_components_.label[known_->index(*g)];
+  const OccupancyGrid& grid = on_known ? *known_ : grid_;
+  const auto path = searchGrid(algo, grid, *s, *g, workspace_);
   if (!path) return done("the search found no path");
   r.nodes_expanded = path->expanded;
-  r.grid_cost = path->cost * grid_.resolution;
+  r.grid_cost = path->cost * grid.resolution;
 
   std::vector<Eigen::Vector3d> pts;
   pts.reserve(path->cells.size() + 2);
-  pts.push_back(r.start_snapped ? grid_.centre(path->cells.front()) : a);
-  for (std::size_t i = 1; i + 1 < path->cells.size(); ++i) pts.push_back(grid_.centre(path->cells[i]));
-  pts.push_back(r.goal_snapped ? grid_.centre(path->cells.back()) : b);
-  if (!pathFree(grid_, pts)) {  // an endpoint exactly on a cell face: use the cell centres
-    pts.front() = grid_.centre(path->cells.front());
-    pts.back() = grid_.centre(path->cells.back());
+  pts.push_back(r.start_snapped ? grid.centre(path->cells.front()) : a);
+  for (std::size_t i = 1; i + 1 < path->cells.size(); ++i) pts.push_back(grid.centre(path->cells[i]));
+  pts.push_back(r.goal_snapped ? grid.centre(path->cells.back()) : b);
+  if (!pathFree(grid, pts)) {  // an endpoint exactly on a cell face: use the cell centres
+    pts.front() = grid.centre(path->cells.front());
+    pts.back() = grid.centre(path->cells.back());
   }
-  if (config_.shorten) pts = shortenPath(grid_, pts);
+  if (config_.shorten) pts = shortenPath(grid, pts);
   r.waypoints = std::move(pts);
   r.length = polylineLength(r.waypoints);
   return done("");

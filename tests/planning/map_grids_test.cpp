@@ -247,6 +247,64 @@ TEST(GraphGrid, FloorLayerGivesFloorObstaclesAndTheUnknownPolicy) {
   EXPECT_THROW(c.validate(), ConfigError);
 }
 
+// Paths keep to known floor where it joins start and goal: the straight line crosses an unknown
+// block (walkable: enclosed), the path goes round it; where only unknown floor joins two rooms,
+// the path crosses it.
+TEST(GridPlanner, PrefersKnownFloorAndCrossesUnknownOnlyWhenItMust) {
+  OctreeGraph graph = buildOctreeGraph({boxNode("cabinet", {0.0f, 0.0f, 0}, {0.1f, 0.1f, 0.5f})});
+  graph.floor_layer = layerFromRows({"..............",
+                                     "..............",
+                                     "....??????....",
+                                     "....??????....",
+                                     "....??????....",
+                                     "....??????....",
+                                     "....??????....",
+                                     "..............",
+                                     ".............."},
+                                    0.1);
+  PlannerConfig c;
+  c.resolution = 0.1;
+  c.agent_radius = 0;
+  c.margin = 0;
+  const Eigen::Vector3d from(0.15, 0.45, 0), to(1.25, 0.45, 0);
+  GridPlanner known_first = GridPlanner::fromGraph(graph, c);
+  ASSERT_TRUE(known_first.knownGrid());
+  const OccupancyGrid& known = *known_first.knownGrid();
+  EXPECT_TRUE(blockedAt(known, 0.65, 0.45));              // unknown beyond the support's dilation
+  EXPECT_FALSE(blockedAt(known_first.grid(), 0.65, 0.45));  // but enclosed: walkable
+  const PlanResult round = known_first.plan(from, to);
+  ASSERT_TRUE(round.success) << round.reason;
+  EXPECT_TRUE(pathFree(known, round.waypoints));
+  EXPECT_GT(round.length, 1.15);  // round the block: ≈ 1.22
+  c.prefer_known_floor = false;
+  GridPlanner straight = GridPlanner::fromGraph(graph, c);
+  EXPECT_FALSE(straight.knownGrid());
+  const PlanResult across = straight.plan(from, to);
+  ASSERT_TRUE(across.success) << across.reason;
+  EXPECT_NEAR(across.length, 1.1, 1e-9);
+  EXPECT_FALSE(pathFree(known, across.waypoints));
+
+  // Two rooms joined only through a doorway the scan did not see the floor of.
+  graph.floor_layer = layerFromRows({"......###.....",
+                                     "......###.....",
+                                     "......###.....",
+                                     "......???.....",
+                                     "......???.....",
+                                     "......???.....",
+                                     "......###.....",
+                                     "......###.....",
+                                     "......###....."},
+                                    0.1);
+  c.prefer_known_floor = true;
+  GridPlanner rooms = GridPlanner::fromGraph(graph, c);
+  EXPECT_TRUE(blockedAt(*rooms.knownGrid(), 0.75, 0.45));
+  const PlanResult through = rooms.plan(from, to);
+  ASSERT_TRUE(through.success) << through.reason;
+  EXPECT_NEAR(through.length, 1.1, 1e-9);
+  c.unknown_floor = "blocked";  // nothing to prefer: no second grid
+  EXPECT_FALSE(GridPlanner::fromGraph(graph, c).knownGrid());
+}
+
 // The dense baseline takes the same unknown policy: a hole in its floor points enclosed by floor
 // is walkable, unless unknown floor is blocked.
 TEST(CloudGrid, EnclosedHolesInTheFloorAreWalkable) {

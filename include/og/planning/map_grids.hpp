@@ -2,6 +2,7 @@
 // Planning grids from the maps: the Octree-Graph's occupancy and, as the dense baseline, a
 // scene point cloud.
 #include <Eigen/Core>
+#include <optional>
 #include <span>
 
 #include "og/graph/octree_graph.hpp"
@@ -33,6 +34,9 @@ double graphFloorHeight(const OctreeGraph& graph, const PlannerConfig& config);
 struct MapGrid {
   OccupancyGrid grid;       ///< obstacles and unsupported cells, inflated: what is planned on
   OccupancyGrid obstacles;  ///< obstacle cells only, not inflated
+  /// With config.prefer_known_floor (ground, floor support, unknown floor not "blocked"): the
+  /// grid with only known floor supported, planned on first.
+  std::optional<OccupancyGrid> known;
   double floor_z = 0.0;
   double build_seconds = 0.0;
 };

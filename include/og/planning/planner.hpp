@@ -34,8 +34,9 @@ struct PlanResult {
 class GridPlanner {
  public:
   /// `grid` is planned on as is (already inflated); config gives the algorithm, snapping and
-  /// shortening. Throws ConfigError for an invalid config.
-  GridPlanner(OccupancyGrid grid, PlannerConfig config);
+  /// shortening. `known` (same shape, at least as blocked) is tried first when start and goal
+  /// are free and joined on it (MapGrid::known). Throws ConfigError for an invalid config.
+  GridPlanner(OccupancyGrid grid, PlannerConfig config, std::optional<OccupancyGrid> known = {});
   /// The Octree-Graph grid (graphGrid) for config.
   static GridPlanner fromGraph(const OctreeGraph& graph, const PlannerConfig& config);
   /// The dense point-cloud grid (cloudGrid) at `voxel` metres.
@@ -44,7 +45,8 @@ class GridPlanner {
 
   /// Plans from `from` to `to` with config().searchAlgorithm() or `algorithm`. Start or goal in
   /// a blocked cell snap to the nearest free cell within snap_limit; different free components
-  /// fail at once with the reason.
+  /// fail at once with the reason. With a known-floor grid whose free cells join the snapped
+  /// start and goal, the path keeps to it.
   PlanResult plan(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
                   std::optional<SearchAlgorithm> algorithm = std::nullopt);
 
@@ -54,6 +56,8 @@ class GridPlanner {
   std::int32_t component(const Eigen::Vector3i& cell) const;
 
   const OccupancyGrid& grid() const noexcept { return grid_; }
+  /// The known-floor grid tried first, if any.
+  const std::optional<OccupancyGrid>& knownGrid() const noexcept { return known_; }
   const PlannerConfig& config() const noexcept { return config_; }
   double floorZ() const noexcept { return grid_.plane_z; }
   double buildSeconds() const noexcept { return build_seconds_; }
@@ -62,6 +66,8 @@ class GridPlanner {
   OccupancyGrid grid_;
   PlannerConfig config_;
   GridComponents components_;
+  std::optional<OccupancyGrid> known_;
+  GridComponents known_components_;
   SearchWorkspace workspace_;
   double build_seconds_ = 0.0;
 };

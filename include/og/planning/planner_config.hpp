@@ -42,6 +42,10 @@ struct PlannerConfig {
   /// walkable when surrounded by known floor and obstacles (not connected to the map's edge
   /// through other such cells); "blocked": never; "free": always.
   std::string unknown_floor = "enclosed";
+  /// Ground, with floor_support and unknown_floor other than "blocked": plan over known floor
+  /// first (unknown cells unsupported) and cross unknown floor only when known floor does not
+  /// join start and goal, so paths keep to what the scan saw wherever it can.
+  bool prefer_known_floor = true;
   /// Node labels (lower case) that count as floor: walkable, and the floor support of the grid.
   std::vector<std::string> floor_labels = {"floor", "carpet", "rug", "mat", "floor mat"};
   double cloud_floor_tolerance = 0.1;  ///< point clouds: floor points lie within this below floor
@@ -67,6 +71,7 @@ struct PlannerConfig {
     v("floor_support", floor_support);
     v("use_floor_layer", use_floor_layer);
     v("unknown_floor", unknown_floor);
+    v("prefer_known_floor", prefer_known_floor);
     v("floor_labels", floor_labels);
     v("cloud_floor_tolerance", cloud_floor_tolerance);
     v("max_cells", max_cells);
