@@ -322,7 +322,7 @@ BuildResult runBuild(const BuildRequest& r) {
   });
   // The paper protocol scores class-agnostic AP on the merged instances, before IFA.
   std::vector<VertexSet> merged_instances;
-  const std::vector<std::uint32_t> visibility = merged.visible_count;
+  const std::vector<std::uint32_t> visibility = std::move(merged.visible_count);  // IFA reads none
   if (rules.agnostic_before_ifa)
     for (const Instance& inst : merged.instances) merged_instances.push_back(inst.vertices);
   InstanceMap map = clock.run("ifa", [&] {

@@ -46,34 +46,6 @@ float pairCosine(const Instance& a, const Instance& b, double na, double nb) {
   return static_cast<float>(dotD(a.feature_sum, b.feature_sum) / (na * nb));
 }
 
-// Connected components of an undirected graph given as ascending adjacency lists, found by BFS
-// seeded in index order (the official find_connected_components).
-std::vector<std::vector<std::uint32_t>> components(
-    const std::vector<std::vector<std::uint32_t>>& adj) {
-  const std::size_t n = adj.size();
-  std::vector<std::vector<std::uint32_t>> out;
-  std::vector<std::uint8_t> visited(n, 0);
-  std::deque<std::uint32_t> queue;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (visited[i]) continue;
-    std::vector<std::uint32_t> cluster;
-    visited[i] = 1;
-    queue.push_back(static_cast<std::uint32_t>(i));
-    while (!queue.empty()) {
-      const std::uint32_t j = queue.front();
-      queue.pop_front();
-      cluster.push_back(j);
-      for (std::uint32_t k : adj[j]) {
-        if (!visited[k]) {
-          visited[k] = 1;
-          queue.push_back(k);
-        }
-      }
-    }
-    out.push_back(std::move(cluster));
-  }
-  return out;
-}
 
 // Keeps list[i] for the indices in `keep` (ascending), in order.
 std::vector<Instance> select(std::vector<Instance>& list, std::span<const std::uint32_t> keep) {
@@ -128,6 +100,33 @@ bool FrameVisibilityBits::seenIn(VertexId v, std::span<const std::uint64_t> m) c
   return false;
 }
 
+std::vector<std::vector<std::uint32_t>> connectedComponents(
+    const std::vector<std::vector<std::uint32_t>>& adj) {
+  const std::size_t n = adj.size();
+  std::vector<std::vector<std::uint32_t>> out;
+  std::vector<std::uint8_t> visited(n, 0);
+  std::deque<std::uint32_t> queue;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (visited[i]) continue;
+    std::vector<std::uint32_t> cluster;
+    visited[i] = 1;
+    queue.push_back(static_cast<std::uint32_t>(i));
+    while (!queue.empty()) {
+      const std::uint32_t j = queue.front();
+      queue.pop_front();
+      cluster.push_back(j);
+      for (std::uint32_t k : adj[j]) {
+        if (!visited[k]) {
+          visited[k] = 1;
+          queue.push_back(k);
+        }
+      }
+    }
+    out.push_back(std::move(cluster));
+  }
+  return out;
+}
+
 std::size_t groupInterval(std::size_t frame_count, const CgsmConfig& config) {
   if (config.group_interval > 0) return static_cast<std::size_t>(config.group_interval);
   if (frame_count >= 100) return std::min(frame_count / 100 * 100 / 4, frame_count);
@@ -174,39 +173,42 @@ std::size_t denoiseInstances(std::vector<Instance>& list, const SceneClusterer& 
   return changed;
 }
 
-void filterByVisibility(std::vector<Instance>& list, std::span<const std::uint32_t> vis,
-                        double ratio) {
+namespace {
+
+// Drops vertices whose detection count / seen < ratio (single precision), with seen_in(inst)
+// giving the vertex → visible-frame count each instance is measured against.
+template <class SeenIn>
+void filterByDetectionRatio(std::vector<Instance>& list, double ratio, const SeenIn& seen_in) {
   const float t = static_cast<float>(ratio);
   std::size_t work = 0;
   for (const Instance& inst : list) work += inst.size();
 #pragma omp parallel for schedule(dynamic) if (work > 200000)
   for (long i = 0; i < static_cast<long>(list.size()); ++i) {
     Instance& inst = list[static_cast<std::size_t>(i)];
+    const auto seen_count = seen_in(inst);
     std::vector<std::uint8_t> keep(inst.size());
     for (std::size_t k = 0; k < inst.size(); ++k) {
-      const float seen = std::max(static_cast<float>(vis[inst.vertices[k]]), 1e-6f);
+      const float seen = std::max(static_cast<float>(seen_count(inst.vertices[k])), 1e-6f);
       keep[k] = !(static_cast<float>(inst.counts[k]) / seen < t);
     }
     keepVertices(inst, keep);
   }
 }
 
+}  // namespace
+
+void filterByVisibility(std::vector<Instance>& list, std::span<const std::uint32_t> vis,
+                        double ratio) {
+  filterByDetectionRatio(list, ratio, [&](const Instance&) {
+    return [&](VertexId v) { return vis[v]; };
+  });
+}
+
 void filterByOwnVisibility(std::vector<Instance>& list, const FrameVisibilityBits& bits,
                            double ratio) {
-  const float t = static_cast<float>(ratio);
-  std::size_t work = 0;
-  for (const Instance& inst : list) work += inst.size();
-#pragma omp parallel for schedule(dynamic) if (work > 200000)
-  for (long i = 0; i < static_cast<long>(list.size()); ++i) {
-    Instance& inst = list[static_cast<std::size_t>(i)];
-    const std::vector<std::uint64_t> own = bits.mask(inst.frames);
-    std::vector<std::uint8_t> keep(inst.size());
-    for (std::size_t k = 0; k < inst.size(); ++k) {
-      const float seen = std::max(static_cast<float>(bits.countIn(inst.vertices[k], own)), 1e-6f);
-      keep[k] = !(static_cast<float>(inst.counts[k]) / seen < t);
-    }
-    keepVertices(inst, keep);
-  }
+  filterByDetectionRatio(list, ratio, [&](const Instance& inst) {
+    return [&bits, own = bits.mask(inst.frames)](VertexId v) { return bits.countIn(v, own); };
+  });
 }
 
 void filterBySize(std::vector<Instance>& list, int min_vertices, bool median) {
@@ -360,7 +362,7 @@ MergeLoopReport runMergeLoop(std::vector<Instance>& list, const MergeLoopConfig&
       }
     }
     std::vector<std::vector<std::uint32_t>> groups;
-    for (auto& comp : components(adj))
+    for (auto& comp : connectedComponents(adj))
       if (comp.size() > 1) groups.push_back(std::move(comp));
     std::size_t absorbed = 0;
     if (!groups.empty()) {

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
-#include <numeric>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -89,11 +88,6 @@ WallColumns wallColumns(std::span<const Eigen::Vector3f> points, double floor_z,
   return w;
 }
 
-std::size_t findRoot(std::vector<std::size_t>& parent, std::size_t i) {
-  while (parent[i] != i) i = parent[i] = parent[parent[i]];
-  return i;
-}
-
 }  // namespace
 
 std::optional<SurfacePlane> fitSurfacePlane(std::span<const Eigen::Vector3f> points,
@@ -174,8 +168,7 @@ SurfaceMergeReport mergeSurfaces(std::vector<Instance>& list, std::span<const Ei
   WallColumns walls;
   if (floor_z && rep.floor_pieces > 1) walls = wallColumns(points, *floor_z, c);
 
-  std::vector<std::size_t> parent(list.size());
-  std::iota(parent.begin(), parent.end(), std::size_t{0});
+  std::vector<std::vector<std::uint32_t>> adj(list.size());
   for (std::size_t a = 0; a < surfaces.size(); ++a)
     for (std::size_t b = a + 1; b < surfaces.size(); ++b) {
       const std::size_t i = surfaces[a], j = surfaces[b];
@@ -203,22 +196,21 @@ SurfaceMergeReport mergeSurfaces(std::vector<Instance>& list, std::span<const Ei
           ++rep.contact_merges;
         }
       }
-      if (join) parent[findRoot(parent, j)] = findRoot(parent, i);
+      if (join) {
+        adj[i].push_back(static_cast<std::uint32_t>(j));
+        adj[j].push_back(static_cast<std::uint32_t>(i));
+      }
     }
 
   // Each component into its first member, in index order; survivors keep their order.
-  std::vector<std::size_t> root(list.size());
-  for (std::size_t i = 0; i < list.size(); ++i) root[i] = findRoot(parent, i);
-  std::vector<std::size_t> first(list.size(), SIZE_MAX);
-  for (std::size_t i = 0; i < list.size(); ++i)
-    if (first[root[i]] == SIZE_MAX) first[root[i]] = i;
   std::vector<std::uint8_t> absorbed(list.size(), 0);
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    const std::size_t f = first[root[i]];
-    if (f == i) continue;
-    mergeInto(list[f], list[i]);
-    absorbed[i] = 1;
-    ++rep.merged;
+  for (std::vector<std::uint32_t>& members : connectedComponents(adj)) {
+    std::sort(members.begin(), members.end());
+    for (std::size_t k = 1; k < members.size(); ++k) {
+      mergeInto(list[members[0]], list[members[k]]);
+      absorbed[members[k]] = 1;
+      ++rep.merged;
+    }
   }
   std::size_t w = 0;
   for (std::size_t i = 0; i < list.size(); ++i) {

@@ -84,14 +84,20 @@ std::vector<std::uint8_t> dilate(const OccupancyGrid& grid, const std::vector<st
   return out;
 }
 
-/// Inflates the obstacles and blocks the unsupported columns.
-OccupancyGrid finish(const OccupancyGrid& obstacles, const std::vector<std::uint8_t>* support,
-                     double radius) {
-  OccupancyGrid grid = inflate(obstacles, radius);
-  if (support)
-    for (std::size_t i = 0; i < grid.blocked.size(); ++i)
-      if (!(*support)[i]) grid.blocked[i] = 1;
+/// Blocks the unsupported columns of an inflated grid.
+OccupancyGrid blockUnsupported(OccupancyGrid grid, const std::vector<std::uint8_t>& support) {
+  for (std::size_t i = 0; i < grid.blocked.size(); ++i)
+    if (!support[i]) grid.blocked[i] = 1;
   return grid;
+}
+
+/// Inflates the obstacles and blocks the unsupported columns; `known` (the support before the
+/// unknown-floor policy, when kept) gives out.known from the same inflation.
+void finish(MapGrid& out, const std::vector<std::uint8_t>* support,
+            const std::optional<std::vector<std::uint8_t>>& known, double radius) {
+  OccupancyGrid inflated = inflate(out.obstacles, radius);
+  if (support && known) out.known = blockUnsupported(inflated, *known);
+  out.grid = support ? blockUnsupported(std::move(inflated), *support) : std::move(inflated);
 }
 
 /// Whether a ground grid with floor support also gets its known-floor-only twin.
@@ -216,13 +222,14 @@ MapGrid graphGrid(const OctreeGraph& graph, const PlannerConfig& config) {
   if (!ground) {
     for (const GraphNode& node : graph.nodes)
       for (const Box3f& leaf : node.octree.leafBoxes()) markBox(obstacles, leaf, obstacles.blocked);
-    out.grid = finish(obstacles, nullptr, config.agent_radius);
+    finish(out, nullptr, std::nullopt, config.agent_radius);
     out.build_seconds = secondsSince(t0);
     return out;
   }
 
   const double band_lo = out.floor_z + config.min_height, band_hi = out.floor_z + config.max_height;
   std::vector<std::uint8_t> support(obstacles.cellCount(), 0);
+  std::optional<std::vector<std::uint8_t>> known;  // support of the known-floor grid
   bool any_floor = false;
   if (layer) {
     // The layer is made from the same scene points as the octrees, cell by cell; an octree leaf
@@ -244,7 +251,7 @@ MapGrid graphGrid(const OctreeGraph& graph, const PlannerConfig& config) {
   if (config.floor_support) {
     if (any_floor || layer) {
       support = dilate(obstacles, support);
-      if (wantsKnownGrid(config)) out.known = finish(obstacles, &support, config.agent_radius);
+      if (wantsKnownGrid(config)) known = support;
       applyUnknownPolicy(obstacles, support, config.unknown_floor);
     } else {  // no floor in the map: the footprint of its bounds
       for (std::size_t i = 0; i < support.size(); ++i) {
@@ -254,7 +261,7 @@ MapGrid graphGrid(const OctreeGraph& graph, const PlannerConfig& config) {
       }
     }
   }
-  out.grid = finish(obstacles, config.floor_support ? &support : nullptr, config.agent_radius);
+  finish(out, config.floor_support ? &support : nullptr, known, config.agent_radius);
   out.build_seconds = secondsSince(t0);
   return out;
 }
@@ -285,6 +292,7 @@ MapGrid cloudGrid(std::span<const Eigen::Vector3f> points, const PlannerConfig& 
   out.obstacles = gridOver(lo, hi, voxel, ground, out.floor_z, config.max_cells);
   OccupancyGrid& obstacles = out.obstacles;
   std::vector<std::uint8_t> support(ground ? obstacles.cellCount() : 0, 0);
+  std::optional<std::vector<std::uint8_t>> known;  // support of the known-floor grid
   for (const auto& p : points) {
     if (!p.allFinite()) continue;
     const Eigen::Vector3i c = obstacles.cellOf(p.cast<double>());
@@ -300,10 +308,10 @@ MapGrid cloudGrid(std::span<const Eigen::Vector3f> points, const PlannerConfig& 
   }
   if (ground && config.floor_support) {
     support = dilate(obstacles, support);
-    if (wantsKnownGrid(config)) out.known = finish(obstacles, &support, config.agent_radius);
+    if (wantsKnownGrid(config)) known = support;
     applyUnknownPolicy(obstacles, support, config.unknown_floor);
   }
-  out.grid = finish(obstacles, ground && config.floor_support ? &support : nullptr, config.agent_radius);
+  finish(out, ground && config.floor_support ? &support : nullptr, known, config.agent_radius);
   out.build_seconds = secondsSince(t0);
   return out;
 }

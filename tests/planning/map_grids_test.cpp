@@ -24,6 +24,15 @@ std::vector<Eigen::Vector3f> allPoints(const std::vector<NodeInput>& inputs) {
   return pts;
 }
 
+// Plans at the 0.1 m cells of the hand-drawn layers, with a point agent and no margin.
+PlannerConfig layerCellConfig() {
+  PlannerConfig c;
+  c.resolution = 0.1;
+  c.agent_radius = 0;
+  c.margin = 0;
+  return c;
+}
+
 PlannerConfig groundConfig() {
   PlannerConfig c;
   c.agent_radius = 0.2;
@@ -222,10 +231,7 @@ TEST(GraphGrid, FloorLayerGivesFloorObstaclesAndTheUnknownPolicy) {
                                      "TT.........???",
                                      "TT.........???"},
                                     0.1);
-  PlannerConfig c;
-  c.resolution = 0.1;
-  c.agent_radius = 0;
-  c.margin = 0;
+  PlannerConfig c = layerCellConfig();
   const MapGrid m = graphGrid(graph, c);
   EXPECT_EQ(m.grid.size.x(), 14);
   EXPECT_EQ(m.grid.size.y(), 8);
@@ -262,10 +268,7 @@ TEST(GridPlanner, PrefersKnownFloorAndCrossesUnknownOnlyWhenItMust) {
                                      "..............",
                                      ".............."},
                                     0.1);
-  PlannerConfig c;
-  c.resolution = 0.1;
-  c.agent_radius = 0;
-  c.margin = 0;
+  PlannerConfig c = layerCellConfig();
   const Eigen::Vector3d from(0.15, 0.45, 0), to(1.25, 0.45, 0);
   GridPlanner known_first = GridPlanner::fromGraph(graph, c);
   ASSERT_TRUE(known_first.knownGrid());

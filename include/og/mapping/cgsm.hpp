@@ -45,6 +45,12 @@ class FrameVisibilityBits {
   std::vector<std::uint64_t> bits_;  ///< vertex-major, words_ per vertex
 };
 
+/// Connected components of an undirected graph given as ascending adjacency lists, found by BFS
+/// seeded in index order (the official find_connected_components): each starts with its
+/// lowest index.
+std::vector<std::vector<std::uint32_t>> connectedComponents(
+    const std::vector<std::vector<std::uint32_t>>& adj);
+
 /// One merge loop's outcome.
 struct MergeLoopReport {
   std::vector<std::size_t> merged;  ///< per iteration: instances absorbed into others
