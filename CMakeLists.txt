@@ -21,7 +21,7 @@ include(cmake/Stage.cmake)
 
 # One static library per stage (src/<stage>); `octree_graph` is all of them.
 og_add_stage(core   DEPS Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt nanoflann::nanoflann)
-og_add_stage(io     DEPS og_core PNG::PNG JPEG::JPEG ZLIB::ZLIB)
+og_add_stage(io     DEPS og_core PNG::PNG JPEG::JPEG ZLIB::ZLIB PkgConfig::LIBDEFLATE)
 og_add_stage(perception DEPS og_io ${CMAKE_DL_LIBS})
 # libtorch lives in a plugin loaded on the first TorchScript model (src/perception/*_torch.cpp),
 # so no other program pays libtorch's start-up (about a second of operator registration).

@@ -1,10 +1,17 @@
-// File-format throughput: PNG16 / JPEG decode of the livingroom1 frames, NPZ of a mask stack.
+// File-format throughput: PNG16 / JPEG decode of the livingroom1 frames, NPZ of a mask stack,
+// and the inflate and PNG decoders side by side (zlib / libpng against libdeflate / ours).
 #include <benchmark/benchmark.h>
+#include <libdeflate.h>
+#include <png.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
+#include <vector>
 
 #include "og/io/image_io.hpp"
 #include "og/io/npz.hpp"
@@ -25,6 +32,28 @@ void BM_Png16Decode(benchmark::State& state) {
   state.SetBytesProcessed(state.iterations() * 640 * 480 * 2);
 }
 BENCHMARK(BM_Png16Decode)->Unit(benchmark::kMillisecond);
+
+// The same file through libpng alone (its simplified API), for the ratio to BM_Png16Decode.
+void BM_Png16DecodeLibpng(benchmark::State& state) {
+  const fs::path file = dataDir() / "livingroom1-micro/depth/00000.png";
+  if (!fs::exists(file)) return state.SkipWithError("shared data not found");
+  std::ifstream in(file, std::ios::binary);
+  const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), {});
+  std::vector<std::uint16_t> pixels;
+  for (auto _ : state) {
+    png_image image{};
+    image.version = PNG_IMAGE_VERSION;
+    if (!png_image_begin_read_from_memory(&image, bytes.data(), bytes.size()))
+      return state.SkipWithError("libpng cannot read the file");
+    image.format = PNG_FORMAT_LINEAR_Y;
+    pixels.resize(PNG_IMAGE_SIZE(image) / 2);
+    if (!png_image_finish_read(&image, nullptr, pixels.data(), 0, nullptr))
+      return state.SkipWithError("libpng decode failed");
+    benchmark::DoNotOptimize(pixels.data());
+  }
+  state.SetBytesProcessed(state.iterations() * 640 * 480 * 2);
+}
+BENCHMARK(BM_Png16DecodeLibpng)->Unit(benchmark::kMillisecond);
 
 void BM_JpegDecode(benchmark::State& state) {
   const fs::path file = dataDir() / "livingroom1-micro/color/00000.jpg";
@@ -76,6 +105,58 @@ void BM_NpzReadMasks(benchmark::State& state) {
   fs::remove(scratch());
 }
 BENCHMARK(BM_NpzReadMasks)->Unit(benchmark::kMillisecond);
+
+/// The mask stack raw-deflated as np.savez_compressed stores it (zlib level 6).
+std::vector<unsigned char> deflatedMasks(std::size_t& size) {
+  const og::NpyArray a = maskStack();
+  size = a.data.size();
+  z_stream zs{};
+  deflateInit2(&zs, Z_DEFAULT_COMPRESSION, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY);
+  std::vector<unsigned char> out(deflateBound(&zs, static_cast<uLong>(size)));
+  zs.next_in = reinterpret_cast<Bytef*>(const_cast<std::byte*>(a.data.data()));
+  zs.avail_in = static_cast<uInt>(size);
+  zs.next_out = out.data();
+  zs.avail_out = static_cast<uInt>(out.size());
+  deflate(&zs, Z_FINISH);
+  out.resize(zs.total_out);
+  deflateEnd(&zs);
+  return out;
+}
+
+void BM_InflateMasksZlib(benchmark::State& state) {
+  std::size_t size = 0;
+  const auto z = deflatedMasks(size);
+  std::vector<unsigned char> out(size);
+  for (auto _ : state) {
+    z_stream zs{};
+    inflateInit2(&zs, -15);
+    zs.next_in = const_cast<unsigned char*>(z.data());
+    zs.avail_in = static_cast<uInt>(z.size());
+    zs.next_out = out.data();
+    zs.avail_out = static_cast<uInt>(out.size());
+    if (inflate(&zs, Z_FINISH) != Z_STREAM_END) return state.SkipWithError("zlib inflate failed");
+    inflateEnd(&zs);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(size));
+}
+BENCHMARK(BM_InflateMasksZlib)->Unit(benchmark::kMillisecond);
+
+void BM_InflateMasksLibdeflate(benchmark::State& state) {
+  std::size_t size = 0;
+  const auto z = deflatedMasks(size);
+  std::vector<unsigned char> out(size);
+  libdeflate_decompressor* d = libdeflate_alloc_decompressor();
+  for (auto _ : state) {
+    if (libdeflate_deflate_decompress(d, z.data(), z.size(), out.data(), out.size(), nullptr) !=
+        LIBDEFLATE_SUCCESS)
+      return state.SkipWithError("libdeflate failed");
+    benchmark::DoNotOptimize(out.data());
+  }
+  libdeflate_free_decompressor(d);
+  state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(size));
+}
+BENCHMARK(BM_InflateMasksLibdeflate)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

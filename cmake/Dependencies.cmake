@@ -10,6 +10,8 @@ find_package(CLI11 CONFIG QUIET)
 find_package(PkgConfig REQUIRED)
 # cpp-httplib (LLM client, server): Debian builds it as a library; its flags must match.
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# libdeflate: whole-buffer inflate for .npz members and PNG image data (3× zlib's speed).
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 find_package(nanoflann CONFIG QUIET)
 if(NOT nanoflann_FOUND)
   find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)

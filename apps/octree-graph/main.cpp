@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "command.hpp"
+#include "og/core/resources.hpp"
 #include "og/core/error.hpp"
 
 namespace og::cli {
@@ -25,6 +26,7 @@ std::vector<EvalKind>& evalRegistry() {
 
 int main(int argc, char** argv) {
   using namespace og::cli;
+  og::reuseLargeAllocations();  // frame buffers reused, not page-faulted anew per frame
   CLI::App app{
       "octree-graph: turn a posed RGB-D scan into an open-vocabulary Octree-Graph of 3D objects,\n"
       "query it with text and plan paths on it.",

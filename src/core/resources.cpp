@@ -1,6 +1,9 @@
 #include "og/core/resources.hpp"
 
 #include <sys/resource.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include <fstream>
 #include <string>
@@ -41,6 +44,14 @@ bool resetPeakResident() {
   out << "5";
   out.flush();
   return static_cast<bool>(out);
+}
+
+bool reuseLargeAllocations() {
+#if defined(__GLIBC__)
+  return mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1 && mallopt(M_TRIM_THRESHOLD, 64 << 20) == 1;
+#else
+  return false;
+#endif
 }
 
 }  // namespace og

@@ -254,12 +254,21 @@ DepthImage loadDepth(const fs::path& file, double scale) {
   const std::string ext = lowerExtension(file);
   if (ext == ".png") {
     const Image<std::uint16_t> raw = readPng16(file);
-    DepthImage out(raw.width(), raw.height());
-    const auto src = raw.pixels();
-    auto dst = out.pixels();
-    for (std::size_t i = 0; i < src.size(); ++i)
-      dst[i] = src[i] == 0 ? 0.0f : static_cast<float>(src[i] / scale);
-    return out;
+    // Every raw value's metres, computed once per thread and scale (the same expression per
+    // value, so the same floats as a division per pixel).
+    thread_local std::vector<float> metres;
+    thread_local double metres_scale = 0;
+    if (metres.empty() || metres_scale != scale) {
+      metres.resize(65536);
+      metres[0] = 0.0f;
+      for (std::size_t v = 1; v < metres.size(); ++v)
+        metres[v] = static_cast<float>(static_cast<double>(v) / scale);
+      metres_scale = scale;
+    }
+    std::vector<float> px(raw.size());
+    const std::uint16_t* src = raw.data();
+    for (std::size_t i = 0; i < px.size(); ++i) px[i] = metres[src[i]];
+    return DepthImage(raw.width(), raw.height(), std::move(px));
   }
   if (ext == ".npy") {
     const NpyArray a = readNpy(file);
@@ -333,26 +342,32 @@ class ListDataset final : public Dataset {
   const fs::path& path() const override { return spec_.folder; }
   std::size_t frameCount() const override { return frames_.size(); }
 
-  Frame frame(std::size_t i) const override {
+  Frame frame(std::size_t i) const override { return frame(i, FrameParts::all()); }
+
+  Frame frame(std::size_t i, FrameParts parts) const override {
     const FrameFiles& files = at(i);
     Frame f;
     f.index = i;
     f.id = files.id;
     f.pose = files.pose;
     f.K = target_;
-    DepthImage depth = loadDepth(files.depth, scale_);
-    if (depth.width() != native_.width || depth.height() != native_.height)
-      throw InputError(files.depth,
-                       fmt::format("depth image is {}×{}, the dataset's are {}×{}", depth.width(),
-                                   depth.height(), native_.width, native_.height));
-    ColorImage color = readColorImage(files.color);
-    if (color.empty()) throw InputError(files.color, "empty image");
-    if (color.width() != target_.width || color.height() != target_.height)
-      color = resizeBilinear(color, target_.width, target_.height);
-    if (depth.width() != target_.width || depth.height() != target_.height)
-      depth = resizeNearest(depth, target_.width, target_.height);
-    f.color = std::move(color);
-    f.depth = std::move(depth);
+    if (parts.depth) {
+      DepthImage depth = loadDepth(files.depth, scale_);
+      if (depth.width() != native_.width || depth.height() != native_.height)
+        throw InputError(files.depth,
+                         fmt::format("depth image is {}×{}, the dataset's are {}×{}", depth.width(),
+                                     depth.height(), native_.width, native_.height));
+      if (depth.width() != target_.width || depth.height() != target_.height)
+        depth = resizeNearest(depth, target_.width, target_.height);
+      f.depth = std::move(depth);
+    }
+    if (parts.color) {
+      ColorImage color = readColorImage(files.color);
+      if (color.empty()) throw InputError(files.color, "empty image");
+      if (color.width() != target_.width || color.height() != target_.height)
+        color = resizeBilinear(color, target_.width, target_.height);
+      f.color = std::move(color);
+    }
     return f;
   }
 

@@ -5,13 +5,17 @@
 // owned by the callers, which turn a failure into InputError.
 #include <jerror.h>
 #include <jpeglib.h>
+#include <libdeflate.h>
 #include <png.h>
 
 #include <csetjmp>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <ostream>
 #include <stdexcept>
 #include <string>
@@ -119,10 +123,160 @@ struct PngReadGuard {
   }
 };
 
+// The common PNGs (8-bit gray, 16-bit gray, 8-bit RGB; not interlaced) decoded directly:
+// libdeflate inflates the image data in one call, about three times zlib's speed. Anything
+// else, and any file this path finds a fault in, goes to libpng, which gives the error.
+
+std::uint32_t be32(const unsigned char* p) {
+  return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
+         std::uint32_t{p[3]};
+}
+
+// Paeth predictor without branches: the neighbour (a left, b up, c up-left) nearest a + b − c.
+inline unsigned paeth(unsigned a, unsigned b, unsigned c) {
+  const int pa = std::abs(static_cast<int>(b) - static_cast<int>(c));
+  const int pb = std::abs(static_cast<int>(a) - static_cast<int>(c));
+  const int pc = std::abs(static_cast<int>(a) + static_cast<int>(b) - 2 * static_cast<int>(c));
+  const unsigned bc = pb <= pc ? b : c;
+  return (pa <= pb && pa <= pc) ? a : bc;
+}
+
+// Reverses the PNG filter of one row (`prev` = the previous output row, zeros for the first).
+template <std::size_t Bpp>
+bool unfilterRow(unsigned filter, const unsigned char* in, const unsigned char* prev,
+                 unsigned char* cur, std::size_t rowbytes) {
+  switch (filter) {
+    case 0:
+      std::memcpy(cur, in, rowbytes);
+      return true;
+    case 1:
+      for (std::size_t x = 0; x < Bpp; ++x) cur[x] = in[x];
+      for (std::size_t x = Bpp; x < rowbytes; ++x)
+        cur[x] = static_cast<unsigned char>(in[x] + cur[x - Bpp]);
+      return true;
+    case 2:
+      for (std::size_t x = 0; x < rowbytes; ++x) cur[x] = static_cast<unsigned char>(in[x] + prev[x]);
+      return true;
+    case 3:
+      for (std::size_t x = 0; x < Bpp; ++x) cur[x] = static_cast<unsigned char>(in[x] + (prev[x] >> 1));
+      for (std::size_t x = Bpp; x < rowbytes; ++x)
+        cur[x] = static_cast<unsigned char>(in[x] + ((unsigned{cur[x - Bpp]} + prev[x]) >> 1));
+      return true;
+    case 4:
+      for (std::size_t x = 0; x < Bpp; ++x) cur[x] = static_cast<unsigned char>(in[x] + prev[x]);
+      for (std::size_t x = Bpp; x < rowbytes; ++x)
+        cur[x] = static_cast<unsigned char>(in[x] + paeth(cur[x - Bpp], prev[x], prev[x - Bpp]));
+      return true;
+    default:
+      return false;
+  }
+}
+
+// Reverses the PNG filters of `rows` (each 1 filter byte + rowbytes) into `out`.
+template <std::size_t Bpp>
+bool unfilterRows(const unsigned char* rows, std::size_t height, std::size_t rowbytes,
+                  unsigned char* out) {
+  const std::vector<unsigned char> zeros(rowbytes, 0);
+  for (std::size_t y = 0; y < height; ++y) {
+    const unsigned char* in = rows + y * (rowbytes + 1);
+    unsigned char* cur = out + y * rowbytes;
+    if (!unfilterRow<Bpp>(in[0], in + 1, y ? cur - rowbytes : zeros.data(), cur, rowbytes))
+      return false;
+  }
+  return true;
+}
+
+/// The fast path; nullopt where libpng must decide.
+std::optional<std::vector<unsigned char>> decodePngDirect(const std::vector<unsigned char>& bytes,
+                                                          PngTarget target, int& width,
+                                                          int& height, int& bytes_per_pixel) {
+  const unsigned char* p = bytes.data();
+  const std::size_t n = bytes.size();
+  if (!isPng(bytes)) return std::nullopt;
+  std::size_t pos = 8;
+  std::uint32_t w = 0, h = 0;
+  int depth = 0, type = -1;
+  std::vector<unsigned char> idat;
+  const unsigned char* single = nullptr;  // the image data when it is one chunk
+  std::size_t single_size = 0, idat_chunks = 0;
+  bool header = false, end = false;
+  while (!end) {
+    if (n - pos < 12) return std::nullopt;
+    const std::uint32_t len = be32(p + pos);
+    if (len > n - pos - 12) return std::nullopt;
+    const unsigned char* type_and_data = p + pos + 4;
+    if (libdeflate_crc32(0, type_and_data, len + 4) != be32(type_and_data + 4 + len))
+      return std::nullopt;
+    const unsigned char* data = type_and_data + 4;
+    const bool critical = !(type_and_data[0] & 0x20);
+    if (std::memcmp(type_and_data, "IHDR", 4) == 0) {
+      if (header || len != 13) return std::nullopt;
+      w = be32(data);
+      h = be32(data + 4);
+      depth = data[8];
+      type = data[9];
+      if (data[10] != 0 || data[11] != 0 || data[12] != 0) return std::nullopt;  // interlaced, …
+      header = true;
+    } else if (std::memcmp(type_and_data, "IDAT", 4) == 0) {
+      if (!header) return std::nullopt;
+      if (idat_chunks == 0) {
+        single = data;
+        single_size = len;
+      } else {
+        if (idat_chunks == 1) idat.assign(single, single + single_size);
+        idat.insert(idat.end(), data, data + len);
+      }
+      ++idat_chunks;
+    } else if (std::memcmp(type_and_data, "IEND", 4) == 0) {
+      end = true;
+    } else if (critical || !header) {
+      return std::nullopt;  // PLTE and unknown critical chunks: libpng's business
+    }
+    pos += 12 + len;
+  }
+  if (!header || idat_chunks == 0 || w == 0 || h == 0) return std::nullopt;
+  if (static_cast<std::size_t>(w) * h > kMaxPixels) return std::nullopt;
+  std::size_t bpp = 0;
+  if (target == PngTarget::Gray16 && type == 0 && depth == 16) bpp = 2;
+  else if (target == PngTarget::Gray8 && type == 0 && depth == 8) bpp = 1;
+  else if (target == PngTarget::Rgb8 && type == 2 && depth == 8) bpp = 3;
+  else return std::nullopt;
+  const std::size_t rowbytes = static_cast<std::size_t>(w) * bpp;
+  const std::size_t raw_size = (rowbytes + 1) * h;
+  thread_local std::vector<unsigned char> raw;
+  raw.resize(raw_size);
+  struct Free {
+    void operator()(libdeflate_decompressor* d) const { libdeflate_free_decompressor(d); }
+  };
+  thread_local std::unique_ptr<libdeflate_decompressor, Free> decompressor(
+      libdeflate_alloc_decompressor());
+  if (!decompressor) return std::nullopt;
+  const unsigned char* z = idat_chunks == 1 ? single : idat.data();
+  const std::size_t z_size = idat_chunks == 1 ? single_size : idat.size();
+  std::size_t produced = 0;
+  if (libdeflate_zlib_decompress(decompressor.get(), z, z_size, raw.data(), raw_size, &produced) !=
+          LIBDEFLATE_SUCCESS ||
+      produced != raw_size)
+    return std::nullopt;
+  std::vector<unsigned char> pixels(rowbytes * h);
+  const bool unfiltered = bpp == 1   ? unfilterRows<1>(raw.data(), h, rowbytes, pixels.data())
+                          : bpp == 2 ? unfilterRows<2>(raw.data(), h, rowbytes, pixels.data())
+                                     : unfilterRows<3>(raw.data(), h, rowbytes, pixels.data());
+  if (!unfiltered) return std::nullopt;
+  if (bpp == 2)  // big-endian samples to host order, as png_set_swap does
+    for (std::size_t k = 0; k + 1 < pixels.size(); k += 2) std::swap(pixels[k], pixels[k + 1]);
+  width = static_cast<int>(w);
+  height = static_cast<int>(h);
+  bytes_per_pixel = static_cast<int>(bpp);
+  return pixels;
+}
+
 /// Decodes into rows of `pixel_bytes` bytes per pixel; returns width/height.
 std::vector<unsigned char> decodePng(const std::vector<unsigned char>& bytes, const fs::path& file,
                                      PngTarget target, int& width, int& height,
                                      int& bytes_per_pixel) {
+  if (auto direct = decodePngDirect(bytes, target, width, height, bytes_per_pixel))
+    return std::move(*direct);
   PngContext ctx;
   ctx.data = bytes.data();
   ctx.size = bytes.size();

@@ -1,11 +1,13 @@
 #include "og/io/npz.hpp"
 
+#include <libdeflate.h>
 #include <zlib.h>
 
 #include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <ostream>
 #include <stdexcept>
 
@@ -38,57 +40,33 @@ std::uint64_t get64(const std::byte* p) {
 }
 
 std::uint32_t crc32Of(const std::byte* data, std::size_t size) {
-  uLong crc = crc32(0L, Z_NULL, 0);
-  while (size > 0) {
-    const auto chunk = static_cast<uInt>(std::min<std::size_t>(size, 1u << 30));
-    crc = crc32(crc, reinterpret_cast<const Bytef*>(data), chunk);
-    data += chunk;
-    size -= chunk;
-  }
-  return static_cast<std::uint32_t>(crc);
+  return libdeflate_crc32(0, data, size);
 }
 
-/// Raw-deflate decompression of exactly `out_size` bytes; false on corrupt or short data.
+/// Raw-deflate decompression of exactly `out_size` bytes (libdeflate: whole-buffer, about
+/// three times zlib's speed); false on corrupt, short or long data.
 bool inflateRaw(const std::byte* in, std::size_t in_size, std::byte* out, std::size_t out_size,
                 std::string& error) {
-  z_stream zs{};
-  if (inflateInit2(&zs, -15) != Z_OK) {
-    error = "zlib inflateInit2 failed";
+  struct Free {
+    void operator()(libdeflate_decompressor* d) const { libdeflate_free_decompressor(d); }
+  };
+  thread_local std::unique_ptr<libdeflate_decompressor, Free> decompressor(
+      libdeflate_alloc_decompressor());
+  if (!decompressor) {
+    error = "cannot allocate a decompressor";
     return false;
   }
-  zs.next_in = reinterpret_cast<Bytef*>(const_cast<std::byte*>(in));
-  zs.next_out = reinterpret_cast<Bytef*>(out);
-  std::size_t in_left = in_size, out_left = out_size;
-  int rc = Z_OK;
-  while (true) {
-    if (zs.avail_in == 0 && in_left > 0) {
-      zs.avail_in = static_cast<uInt>(std::min<std::size_t>(in_left, 1u << 30));
-      in_left -= zs.avail_in;
-    }
-    if (zs.avail_out == 0 && out_left > 0) {
-      zs.avail_out = static_cast<uInt>(std::min<std::size_t>(out_left, 1u << 30));
-      out_left -= zs.avail_out;
-    }
-    rc = inflate(&zs, Z_NO_FLUSH);
-    if (rc == Z_STREAM_END) break;
-    if (rc == Z_BUF_ERROR && zs.avail_in == 0 && in_left == 0) {
-      error = "compressed data is truncated";
+  std::size_t produced = 0;
+  switch (libdeflate_deflate_decompress(decompressor.get(), in, in_size, out, out_size, &produced)) {
+    case LIBDEFLATE_SUCCESS:
       break;
-    }
-    if (rc == Z_BUF_ERROR && zs.avail_out == 0 && out_left == 0) {
+    case LIBDEFLATE_INSUFFICIENT_SPACE:
       error = "decompressed data is larger than recorded";
-      break;
-    }
-    if (rc != Z_OK) {
-      error =
-          std::string("corrupt compressed data") + (zs.msg ? std::string(" (") + zs.msg + ")" : "");
-      break;
-    }
+      return false;
+    default:
+      error = "corrupt or truncated compressed data";
+      return false;
   }
-  const std::size_t produced =
-      static_cast<std::size_t>(reinterpret_cast<std::byte*>(zs.next_out) - out);
-  inflateEnd(&zs);
-  if (rc != Z_STREAM_END) return false;
   if (produced != out_size) {
     error = "decompressed size " + std::to_string(produced) + " differs from recorded " +
             std::to_string(out_size);

@@ -6,10 +6,12 @@
 #include <exception>
 #include <map>
 #include <memory>
+#include <mutex>
 
 #include <omp.h>
 
 #include "og/core/error.hpp"
+#include "og/core/ordered_pipeline.hpp"
 #include "og/core/progress.hpp"
 #include "og/mapping/ifa.hpp"
 
@@ -33,9 +35,8 @@ std::vector<float> unitRow(const FeatureMatrix& m, std::size_t row) {
   return v;
 }
 
-// The detections must describe this frame; dimensions stay the same across frames.
-void checkDetections(const Frame& frame, const FrameDetections& d, std::size_t& dim,
-                     std::size_t& caption_dim) {
+// The detections must describe this frame.
+void checkDetectionShapes(const Frame& frame, const FrameDetections& d) {
   const std::string where = frameName(frame);
   const std::size_t m = d.size();
   for (std::size_t i = 0; i < m; ++i)
@@ -57,6 +58,13 @@ void checkDetections(const Frame& frame, const FrameDetections& d, std::size_t& 
   if (!d.caption_features.empty() && d.caption_features.rows() != m)
     throw InputError(where + ": " + std::to_string(d.caption_features.rows()) +
                      " caption feature rows for " + std::to_string(m) + " masks");
+}
+
+// Feature dimensions stay the same across frames.
+void checkDetectionDims(const Frame& frame, const FrameDetections& d, std::size_t& dim,
+                        std::size_t& caption_dim) {
+  const std::string where = frameName(frame);
+  const std::size_t m = d.size();
   if (m == 0) return;
   const std::size_t fd = d.features.empty() ? 0 : d.features.dim();
   if (dim == SIZE_MAX) dim = fd;
@@ -133,6 +141,7 @@ nlohmann::json MappingReport::toJson() const {
         {"load", seconds.load},
         {"lift", seconds.lift},
         {"merge", seconds.merge},
+        {"lift_merge", seconds.lift_merge},
         {"post", seconds.post},
         {"ifa_load", seconds.ifa_load},
         {"ifa_views", seconds.ifa_views},
@@ -160,6 +169,7 @@ nlohmann::json MappingReport::toJson() const {
         {"without_views", instances_without_views},
         {"final", instances}}},
       {"views", {{"total", views}, {"extracted", views_extracted}, {"stored", views_stored}}},
+      {"visibility_cache", {{"frames", visibility_frames}, {"bytes", visibility_bytes}}},
       {"surface_merge",
        {{"surfaces", surfaces.surfaces},
         {"floor_pieces", surfaces.floor_pieces},
@@ -205,14 +215,15 @@ MergedScan mergeScan(const FrameSequence& frames, const PointCloud& scene,
   rep.seconds.index += since(t);
 
   Cgsm cgsm(scene.size(), cc, denoise, component, n_frames);
+  if (config.ifa.enabled)
+    out.visibility = VisibilityStore(
+        static_cast<std::size_t>(config.ifa.visibility_cache_mb * 1024.0 * 1024.0));
   const std::size_t interval = groupInterval(n_frames, cc);
   rep.group_interval = interval;
   std::size_t dim = SIZE_MAX, caption_dim = SIZE_MAX;
   if (progress) progress->begin("lift+merge", n_frames);
-  // Frames are read in order, lifted a batch at a time in parallel (one frame per thread: one
-  // parallel region per batch rather than several per frame), then merged in order.
-  const std::size_t threads = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
-  const std::size_t batch = threads == 1 ? 1 : 2 * threads;
+  // Frames are read, perceived and lifted ahead on the worker threads (a bounded window) and
+  // merged strictly in order, so results equal a serial loop's for any thread count.
   struct Work {
     Frame frame;
     FrameDetections det;
@@ -221,92 +232,97 @@ MergedScan mergeScan(const FrameSequence& frames, const PointCloud& scene,
     FrameVisibility vis;
     std::vector<LiftedSegment> segs;
     LiftStats stats;
-    std::exception_ptr error;
   };
-  std::vector<Work> work(batch);
-  for (std::size_t first = 0; first < n_frames; first += batch) {
-    const std::size_t count = std::min(batch, n_frames - first);
-    t = Clock::now();
-    for (std::size_t k = 0; k < count; ++k) {
-      Work& w = work[k];
-      w = Work{};
-      const std::size_t idx = first + k;
-      w.frame = frames.frame(idx);
-      out.frame_ids[idx] = w.frame.id;
-      if (!w.frame.pose.isFinite()) continue;
-      checkFrameGeometry(w.frame);
-      w.det = perception.detect(w.frame);
-      checkDetections(w.frame, w.det, dim, caption_dim);
-      w.usable = true;
-    }
-    rep.seconds.load += since(t);
-
-    t = Clock::now();
-#pragma omp parallel for schedule(dynamic, 1) if (count > 1)
-    for (long kk = 0; kk < static_cast<long>(count); ++kk) {
-      Work& w = work[static_cast<std::size_t>(kk)];
-      if (!w.usable) continue;
-      try {
+  const FrameParts parts = perception.needsColor() ? FrameParts::all() : FrameParts::depthOnly();
+  PipelineOptions po;
+  po.parallel_read = frames.concurrentReads() && perception.concurrentDetect();
+  double load_seconds = 0, lift_seconds = 0;  // summed over threads
+  std::mutex timing;
+  t = Clock::now();
+  orderedPipeline<Work>(
+      n_frames, po,
+      [&](std::size_t idx) {
+        const auto t0 = Clock::now();
+        Work w;
+        w.frame = frames.frame(idx, parts);
+        if (w.frame.pose.isFinite()) {
+          checkFrameGeometry(w.frame);
+          w.det = perception.detect(w.frame);
+          w.usable = true;
+        }
+        const double dt = since(t0);
+        std::lock_guard g(timing);
+        load_seconds += dt;
+        return w;
+      },
+      [&](std::size_t, Work& w) {
+        if (!w.usable) return;
+        const auto t0 = Clock::now();
+        checkDetectionShapes(w.frame, w.det);
         w.sel = selectMasks(w.det, lc, &w.stats);
         if (!w.sel.masks.empty()) {
           w.vis = projectVisible(scene.positions, w.frame.pose, w.frame.K, w.frame.depth,
                                  lc.depth_tolerance);
           w.segs = liftSelected(w.det, w.sel, w.vis, lc, lift_clusterer, &w.stats);
         }
-      } catch (...) {
-        w.error = std::current_exception();
-      }
-    }
-    rep.seconds.lift += since(t);
-
-    t = Clock::now();
-    for (std::size_t k = 0; k < count; ++k) {
-      Work& w = work[k];
-      const std::size_t idx = first + k;
-      if (w.error) std::rethrow_exception(w.error);
-      if (progress) progress->advance();
-      if (!w.usable) {
-        ++rep.frames_bad_pose;
-        rep.warnings.push_back(frameName(w.frame) + ": pose is not finite; frame skipped");
-        continue;
-      }
-      rep.lift.masks += w.stats.masks;
-      rep.lift.low_score += w.stats.low_score;
-      rep.lift.border += w.stats.border;
-      rep.lift.small += w.stats.small;
-      rep.lift.denoised += w.stats.denoised;
-      rep.lift.segments += w.stats.segments;
-      if (w.sel.masks.empty()) {
-        ++rep.frames_without_masks;
-      } else {
-        cgsm.observe(w.vis.vertices, static_cast<std::uint32_t>(idx));
-        if (w.segs.empty()) ++rep.frames_without_segments;
-      }
-      if (!w.segs.empty()) {
-        std::vector<Instance> instances;
-        instances.reserve(w.segs.size());
-        for (auto& sg : w.segs) {
-          DetectionRecord rec;
-          rec.frame = static_cast<std::uint32_t>(idx);
-          rec.mask = sg.mask;
-          rec.feature = unitRow(w.det.features, sg.mask);
-          if (!w.det.captions.empty()) rec.caption = w.det.captions[sg.mask];
-          rec.caption_feature = unitRow(w.det.caption_features, sg.mask);
-          instances.push_back(makeSegment(std::move(sg.vertices), rec.feature,
-                                          static_cast<std::uint32_t>(idx), sg.centred,
-                                          static_cast<std::uint32_t>(out.detections.size())));
-          out.detections.push_back(std::move(rec));
+        // Only ids, features and the lifted vertices go on to the merge.
+        w.det.masks = {};
+        w.frame.depth = {};
+        w.frame.color = {};
+        const double dt = since(t0);
+        std::lock_guard g(timing);
+        lift_seconds += dt;
+      },
+      [&](std::size_t idx, Work& w) {
+        const auto t0 = Clock::now();
+        out.frame_ids[idx] = w.frame.id;
+        if (progress) progress->advance();
+        if (!w.usable) {
+          ++rep.frames_bad_pose;
+          rep.warnings.push_back(frameName(w.frame) + ": pose is not finite; frame skipped");
+          return;
         }
-        const LightMergeStats ls = cgsm.lightMerge(std::move(instances), w.vis.vertices);
-        rep.light_merged += ls.merged;
-        rep.light_created += ls.created;
-      }
-      if (isGroupBoundary(idx, n_frames, interval) &&
-          (!w.segs.empty() || cc.merge_on_empty_frames))
-        rep.heavy_merges.push_back(cgsm.heavyMerge(idx));
-    }
-    rep.seconds.merge += since(t);
-  }
+        checkDetectionDims(w.frame, w.det, dim, caption_dim);
+        rep.lift.masks += w.stats.masks;
+        rep.lift.low_score += w.stats.low_score;
+        rep.lift.border += w.stats.border;
+        rep.lift.small += w.stats.small;
+        rep.lift.denoised += w.stats.denoised;
+        rep.lift.segments += w.stats.segments;
+        if (w.sel.masks.empty()) {
+          ++rep.frames_without_masks;
+        } else {
+          cgsm.observe(w.vis.vertices, static_cast<std::uint32_t>(idx));
+          if (!w.segs.empty()) out.visibility.add(static_cast<std::uint32_t>(idx), w.vis);
+          if (w.segs.empty()) ++rep.frames_without_segments;
+        }
+        if (!w.segs.empty()) {
+          std::vector<Instance> instances;
+          instances.reserve(w.segs.size());
+          for (auto& sg : w.segs) {
+            DetectionRecord rec;
+            rec.frame = static_cast<std::uint32_t>(idx);
+            rec.mask = sg.mask;
+            rec.feature = unitRow(w.det.features, sg.mask);
+            if (!w.det.captions.empty()) rec.caption = w.det.captions[sg.mask];
+            rec.caption_feature = unitRow(w.det.caption_features, sg.mask);
+            instances.push_back(makeSegment(std::move(sg.vertices), rec.feature,
+                                            static_cast<std::uint32_t>(idx), sg.centred,
+                                            static_cast<std::uint32_t>(out.detections.size())));
+            out.detections.push_back(std::move(rec));
+          }
+          const LightMergeStats ls = cgsm.lightMerge(std::move(instances), w.vis.vertices);
+          rep.light_merged += ls.merged;
+          rep.light_created += ls.created;
+        }
+        if (isGroupBoundary(idx, n_frames, interval) &&
+            (!w.segs.empty() || cc.merge_on_empty_frames))
+          rep.heavy_merges.push_back(cgsm.heavyMerge(idx));
+        rep.seconds.merge += since(t0);
+      });
+  rep.seconds.load += load_seconds;
+  rep.seconds.lift += lift_seconds;
+  rep.seconds.lift_merge += since(t);
   if (progress) progress->finish();
 
   t = Clock::now();
@@ -398,42 +414,63 @@ InstanceMap aggregateInstances(MergedScan merged, const FrameSequence& frames,
     if (progress) progress->begin("ifa views", by_frame.size());
     const std::vector<std::pair<std::uint32_t, std::vector<std::uint32_t>>> todo(
         by_frame.begin(), by_frame.end());
-    // Batches of frames: read in order, then every (frame, instance) pair in parallel.
-    const std::size_t batch = 2 * static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
-    for (std::size_t first = 0; first < todo.size(); first += batch) {
-      const std::size_t nb = std::min(batch, todo.size() - first);
-      auto t = Clock::now();
-      std::vector<Frame> loaded(nb);
-      for (std::size_t k = 0; k < nb; ++k) loaded[k] = frames.frame(todo[first + k].first);
-      rep.seconds.ifa_load += since(t);
-      t = Clock::now();
-      std::vector<std::pair<std::size_t, std::uint32_t>> tasks;  // (slot, instance)
-      for (std::size_t k = 0; k < nb; ++k)
-        if (loaded[k].pose.isFinite() && !loaded[k].depth.empty())
-          for (std::uint32_t i : todo[first + k].second) tasks.push_back({k, i});
-      std::vector<InstanceView> found(tasks.size());
-#pragma omp parallel for schedule(dynamic, 4) if (tasks.size() > 1)
-      for (long q = 0; q < static_cast<long>(tasks.size()); ++q) {
-        const auto [k, i] = tasks[static_cast<std::size_t>(q)];
-        const Frame& frame = loaded[k];
-        const FrameVisibility vis = projectVisible(scene.positions, inst[i].vertices, frame.pose,
-                                                   frame.K, frame.depth,
-                                                   config.lift.depth_tolerance);
-        if (vis.size() == 0) continue;
-        std::vector<Eigen::Vector2i> px;
-        px.reserve(vis.size());
-        const auto w = static_cast<std::uint32_t>(vis.width);
-        for (std::uint32_t p : vis.pixels)
-          px.emplace_back(static_cast<int>(p % w), static_cast<int>(p / w));
-        found[static_cast<std::size_t>(q)] = {todo[first + k].first,
-                                              static_cast<std::uint32_t>(vis.size()),
-                                              convexHull(std::move(px))};
-      }
-      for (std::size_t q = 0; q < tasks.size(); ++q)
-        if (found[q].visible > 0) views[tasks[q].second].push_back(std::move(found[q]));
-      rep.seconds.ifa_views += since(t);
-      if (progress) progress->advance(nb);
-    }
+    // Frames read (depth only) and projected ahead in parallel, views collected in order.
+    struct FrameViews {
+      Frame frame;
+      std::vector<InstanceView> found;  // one per instance of the frame (visible 0 = none)
+    };
+    PipelineOptions po;
+    po.parallel_read = frames.concurrentReads();
+    double load_seconds = 0, view_seconds = 0;
+    std::mutex timing;
+    orderedPipeline<FrameViews>(
+        todo.size(), po,
+        [&](std::size_t k) {
+          const auto t0 = Clock::now();
+          FrameViews fv;
+          if (merged.visibility.has(todo[k].first)) return fv;  // seen in the lifting pass
+          fv.frame = frames.frame(todo[k].first, FrameParts::depthOnly());
+          const double dt = since(t0);
+          std::lock_guard g(timing);
+          load_seconds += dt;
+          return fv;
+        },
+        [&](std::size_t k, FrameViews& fv) {
+          const auto t0 = Clock::now();
+          const Frame& frame = fv.frame;
+          const auto& ids = todo[k].second;
+          fv.found.resize(ids.size());
+          const bool stored = merged.visibility.has(todo[k].first);
+          if (stored || (frame.pose.isFinite() && !frame.depth.empty()))
+            for (std::size_t q = 0; q < ids.size(); ++q) {
+              const FrameVisibility vis =
+                  stored ? merged.visibility.restrict(todo[k].first, inst[ids[q]].vertices)
+                         : projectVisible(scene.positions, inst[ids[q]].vertices, frame.pose,
+                                          frame.K, frame.depth, config.lift.depth_tolerance);
+              if (vis.size() == 0) continue;
+              std::vector<Eigen::Vector2i> px;
+              px.reserve(vis.size());
+              const auto w = static_cast<std::uint32_t>(vis.width);
+              for (std::uint32_t p : vis.pixels)
+                px.emplace_back(static_cast<int>(p % w), static_cast<int>(p / w));
+              fv.found[q] = {todo[k].first, static_cast<std::uint32_t>(vis.size()),
+                             convexHull(std::move(px))};
+            }
+          fv.frame = {};
+          const double dt = since(t0);
+          std::lock_guard g(timing);
+          view_seconds += dt;
+        },
+        [&](std::size_t k, FrameViews& fv) {
+          const auto& ids = todo[k].second;
+          for (std::size_t q = 0; q < ids.size(); ++q)
+            if (fv.found[q].visible > 0) views[ids[q]].push_back(std::move(fv.found[q]));
+          if (progress) progress->advance();
+        });
+    rep.seconds.ifa_load += load_seconds;
+    rep.seconds.ifa_views += view_seconds;
+    for (const auto& [f, ids] : todo) rep.visibility_frames += merged.visibility.has(f) ? 1 : 0;
+    rep.visibility_bytes = merged.visibility.bytes();
     if (progress) progress->finish();
     for (auto& v : views) v = selectViews(std::move(v), ic.view_fraction);
   }
@@ -457,27 +494,69 @@ InstanceMap aggregateInstances(MergedScan merged, const FrameSequence& frames,
         by_frame[views[i][s].frame].push_back(
             {static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(s)});
     if (progress) progress->begin("ifa features", by_frame.size());
-    for (const auto& [f, slots] : by_frame) {
-      auto t = Clock::now();
-      const Frame frame = frames.frame(f);
-      rep.seconds.ifa_load += since(t);
-      t = Clock::now();
-      for (const auto& [i, s] : slots) {
-        const MaskImage mask =
-            fillConvexPolygon(views[i][s].hull, frame.depth.width(), frame.depth.height());
-        auto rf = perception.extract(frame, mask);
-        if (!rf || rf->visual.empty()) continue;
-        normalize(rf->visual);
-        normalize(rf->caption_feature);
-        vis_rows[i][s] = std::move(rf->visual);
-        cap_rows[i][s] = std::move(rf->caption_feature);
-        captions[i][s] = std::move(rf->caption);
-        filled[i][s] = 1;
-        ++rep.views_extracted;
-      }
-      rep.seconds.ifa_features += since(t);
-      if (progress) progress->advance();
-    }
+    // Frames read and view masks drawn ahead in parallel; features extracted a frame at a
+    // time (one batched call per frame), in frame order unless the source is thread-safe.
+    using Slots = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
+    const std::vector<std::pair<std::uint32_t, Slots>> todo(by_frame.begin(), by_frame.end());
+    struct FrameMasks {
+      Frame frame;
+      std::vector<MaskImage> masks;
+      std::vector<std::optional<RegionFeatures>> features;
+    };
+    const FrameParts parts = perception.needsColor() ? FrameParts::all() : FrameParts::depthOnly();
+    const bool parallel_extract = perception.concurrentDetect();
+    PipelineOptions po;
+    po.parallel_read = frames.concurrentReads();
+    double load_seconds = 0, feature_seconds = 0;
+    std::mutex timing;
+    orderedPipeline<FrameMasks>(
+        todo.size(), po,
+        [&](std::size_t k) {
+          const auto t0 = Clock::now();
+          FrameMasks fm;
+          fm.frame = frames.frame(todo[k].first, parts);
+          const double dt = since(t0);
+          std::lock_guard g(timing);
+          load_seconds += dt;
+          return fm;
+        },
+        [&](std::size_t k, FrameMasks& fm) {
+          const auto t0 = Clock::now();
+          const int W = fm.frame.depth.empty() ? fm.frame.K.width : fm.frame.depth.width();
+          const int H = fm.frame.depth.empty() ? fm.frame.K.height : fm.frame.depth.height();
+          for (const auto& [i, s] : todo[k].second)
+            fm.masks.push_back(fillConvexPolygon(views[i][s].hull, W, H));
+          if (parallel_extract) fm.features = perception.extractBatch(fm.frame, fm.masks);
+          const double dt = since(t0);
+          std::lock_guard g(timing);
+          feature_seconds += dt;
+        },
+        [&](std::size_t k, FrameMasks& fm) {
+          const auto t0 = Clock::now();
+          if (!parallel_extract) fm.features = perception.extractBatch(fm.frame, fm.masks);
+          const Slots& slots = todo[k].second;
+          if (fm.features.size() != slots.size())
+            throw std::logic_error("extractBatch returned " + std::to_string(fm.features.size()) +
+                                   " results for " + std::to_string(slots.size()) + " masks");
+          for (std::size_t q = 0; q < slots.size(); ++q) {
+            const auto [i, s] = slots[q];
+            auto& rf = fm.features[q];
+            if (!rf || rf->visual.empty()) continue;
+            normalize(rf->visual);
+            normalize(rf->caption_feature);
+            vis_rows[i][s] = std::move(rf->visual);
+            cap_rows[i][s] = std::move(rf->caption_feature);
+            captions[i][s] = std::move(rf->caption);
+            filled[i][s] = 1;
+            ++rep.views_extracted;
+          }
+          if (progress) progress->advance();
+          const double dt = since(t0);
+          std::lock_guard g(timing);
+          feature_seconds += dt;
+        });
+    rep.seconds.ifa_load += load_seconds;
+    rep.seconds.ifa_features += feature_seconds;
     if (progress) progress->finish();
   }
 

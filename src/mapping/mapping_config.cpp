@@ -1,5 +1,7 @@
 #include "og/mapping/mapping_config.hpp"
 
+#include <cmath>
+
 namespace og {
 namespace {
 
@@ -70,6 +72,8 @@ void CgsmConfig::validate() const {
 
 void IfaConfig::validate() const {
   configCheck(view_fraction > 0 && view_fraction <= 1, "ifa.view_fraction must be in (0, 1]");
+  configCheck(std::isfinite(visibility_cache_mb) && visibility_cache_mb >= 0,
+              "ifa.visibility_cache_mb must be ≥ 0");
   configCheck(variant == "official" || variant == "paper",
               "ifa.variant must be \"official\" or \"paper\"");
   checkPositive(cluster_eps, "ifa.cluster_eps");

@@ -566,6 +566,17 @@ std::optional<RegionFeatures> OraclePerception::extract(const Frame& frame, cons
   return extract(instanceImage(frame), id, mask);
 }
 
+std::vector<std::optional<RegionFeatures>> OraclePerception::extractBatch(
+    const Frame& frame, std::span<const MaskImage> masks) {
+  std::vector<std::optional<RegionFeatures>> out;
+  if (masks.empty()) return out;
+  const std::string id = frame.id.empty() ? std::to_string(frame.index) : frame.id;
+  const LabelImage16 image = instanceImage(frame);
+  out.reserve(masks.size());
+  for (const MaskImage& m : masks) out.push_back(extract(image, id, m));
+  return out;
+}
+
 std::optional<RegionFeatures> OraclePerception::extract(const LabelImage16& instances,
                                                         const std::string& frame_key,
                                                         const MaskImage& mask) const {

@@ -127,6 +127,23 @@ void writePerceptionFrame(const fs::path& file, const FrameDetections& d,
   writeNpz(file, archive, options.compress);
 }
 
+namespace {
+
+// Bytes to 0/1 in place, a word at a time (NumPy bools are 0/1 already; other bytes are rare).
+void normaliseToBits(std::vector<std::uint8_t>& px) {
+  constexpr std::uint64_t kHigh = 0xfefefefefefefefeull;
+  std::size_t k = 0;
+  for (; k + 8 <= px.size(); k += 8) {
+    std::uint64_t w;
+    std::memcpy(&w, px.data() + k, 8);
+    if (w & kHigh)
+      for (std::size_t j = k; j < k + 8; ++j) px[j] = px[j] ? 1 : 0;
+  }
+  for (; k < px.size(); ++k) px[k] = px[k] ? 1 : 0;
+}
+
+}  // namespace
+
 FrameDetections readPerceptionFrame(const fs::path& file, int expected_width, int expected_height) {
   const NpzArchive archive = readNpz(file);
   const auto bad = [&](const std::string& member, const std::string& problem) {
@@ -191,22 +208,32 @@ FrameDetections readPerceptionFrame(const fs::path& file, int expected_width, in
 
   FrameDetections out;
   {
-    const auto bytes = masks->as<std::uint8_t>();
+    // C-order bytes are used where they lie (one copy per mask); Fortran order is converted.
+    if (masks->item_size != 1 || masks->data.size() < masks->count())
+      throw bad("masks", "data size does not match shape " + shapeString(masks->shape));
+    std::vector<std::uint8_t> converted;
+    const std::uint8_t* bytes = reinterpret_cast<const std::uint8_t*>(masks->data.data());
+    if (masks->fortran_order) {
+      converted = masks->as<std::uint8_t>();
+      bytes = converted.data();
+    }
     out.masks.reserve(m);
     const std::size_t wb = (W + 7) / 8;
     for (std::size_t i = 0; i < m; ++i) {
-      MaskImage mask(static_cast<int>(W), static_cast<int>(H));
-      std::uint8_t* dst = mask.data();
       if (packed) {
-        const std::uint8_t* src = bytes.data() + i * H * wb;
+        MaskImage mask(static_cast<int>(W), static_cast<int>(H));
+        std::uint8_t* dst = mask.data();
+        const std::uint8_t* src = bytes + i * H * wb;
         for (std::size_t y = 0; y < H; ++y)
           for (std::size_t x = 0; x < W; ++x)
             dst[y * W + x] = (src[y * wb + x / 8] >> (7 - x % 8)) & 1u;
+        out.masks.push_back(std::move(mask));
       } else {
-        const std::uint8_t* src = bytes.data() + i * H * W;
-        for (std::size_t k = 0; k < H * W; ++k) dst[k] = src[k] ? 1 : 0;
+        const std::uint8_t* src = bytes + i * H * W;
+        std::vector<std::uint8_t> px(src, src + H * W);
+        normaliseToBits(px);
+        out.masks.emplace_back(static_cast<int>(W), static_cast<int>(H), std::move(px));
       }
-      out.masks.push_back(std::move(mask));
     }
   }
 

@@ -85,13 +85,29 @@ FrameDetections SegmenterPerception::detect(const Frame& frame) {
 
 std::optional<RegionFeatures> SegmenterPerception::extract(const Frame& frame,
                                                            const MaskImage& mask) {
-  if (!encoder_) return std::nullopt;
-  if (std::none_of(mask.pixels().begin(), mask.pixels().end(), [](std::uint8_t p) { return p; }))
-    return std::nullopt;
-  const FeatureMatrix f = encoder_->encodeMasks(frame.color, std::span<const MaskImage>(&mask, 1));
-  RegionFeatures r;
-  r.visual.assign(f.row(0).begin(), f.row(0).end());
-  return r;
+  return std::move(extractBatch(frame, std::span<const MaskImage>(&mask, 1)).front());
+}
+
+std::vector<std::optional<RegionFeatures>> SegmenterPerception::extractBatch(
+    const Frame& frame, std::span<const MaskImage> masks) {
+  std::vector<std::optional<RegionFeatures>> out(masks.size());
+  if (!encoder_) return out;
+  std::vector<MaskImage> filled;
+  std::vector<std::size_t> slot;
+  for (std::size_t k = 0; k < masks.size(); ++k) {
+    const auto px = masks[k].pixels();
+    if (std::none_of(px.begin(), px.end(), [](std::uint8_t p) { return p; })) continue;
+    filled.push_back(masks[k]);
+    slot.push_back(k);
+  }
+  if (filled.empty()) return out;
+  const FeatureMatrix f = encoder_->encodeMasks(frame.color, filled);
+  for (std::size_t j = 0; j < slot.size(); ++j) {
+    RegionFeatures r;
+    r.visual.assign(f.row(j).begin(), f.row(j).end());
+    out[slot[j]] = std::move(r);
+  }
+  return out;
 }
 
 PerceiveSummary writeSegmenterPerception(

@@ -4,7 +4,9 @@
 #include <zlib.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <random>
 
 #include "og/core/error.hpp"
 #include "testing.hpp"
@@ -158,6 +160,88 @@ TEST(Png, HandAssembledFormats) {
   const GrayImage g = readPng8(f);
   EXPECT_EQ(std::vector<std::uint8_t>(g.pixels().begin(), g.pixels().end()),
             (std::vector<std::uint8_t>{255, 0, 255, 0}));
+}
+
+// PNG filters applied by hand (the encoder's side of the five filter types).
+std::string filterRows(const std::vector<std::uint8_t>& raw, std::size_t rowbytes, std::size_t bpp,
+                       const std::vector<int>& filters) {
+  const std::size_t h = raw.size() / rowbytes;
+  std::string out;
+  for (std::size_t y = 0; y < h; ++y) {
+    const int f = filters[y % filters.size()];
+    out += static_cast<char>(f);
+    for (std::size_t x = 0; x < rowbytes; ++x) {
+      const int a = x >= bpp ? raw[y * rowbytes + x - bpp] : 0;
+      const int b = y ? raw[(y - 1) * rowbytes + x] : 0;
+      const int c = (x >= bpp && y) ? raw[(y - 1) * rowbytes + x - bpp] : 0;
+      int pred = 0;
+      if (f == 1) pred = a;
+      if (f == 2) pred = b;
+      if (f == 3) pred = (a + b) / 2;
+      if (f == 4) {
+        const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+        pred = (pa <= pb && pa <= pc) ? a : (pb <= pc ? b : c);
+      }
+      out += static_cast<char>((raw[y * rowbytes + x] - pred) & 0xff);
+    }
+  }
+  return out;
+}
+
+// The image data split over several IDAT chunks, as many encoders write it.
+std::string splitIdat(std::string png) {
+  const std::size_t at = png.find("IDAT") - 4;
+  const std::uint32_t len = (std::uint32_t{static_cast<unsigned char>(png[at])} << 24) |
+                            (std::uint32_t{static_cast<unsigned char>(png[at + 1])} << 16) |
+                            (std::uint32_t{static_cast<unsigned char>(png[at + 2])} << 8) |
+                            static_cast<unsigned char>(png[at + 3]);
+  const std::string z = png.substr(at + 8, len);
+  std::string out = png.substr(0, at);
+  for (std::size_t k = 0; k < z.size(); k += 5) chunk(out, "IDAT", z.substr(k, 5));
+  return out + png.substr(at + 12 + len);
+}
+
+// The direct decoder (8/16-bit gray, 8-bit RGB) reverses every filter type, in any mix, with
+// the data in one IDAT chunk or many.
+TEST(Png, EveryFilterTypeDecodesExactly) {
+  testing::TempDir dir;
+  const fs::path f = dir / "f.png";
+  std::mt19937 rng(3);
+  const int w = 37, h = 23;
+  for (int depth_type : {0, 1, 2}) {  // gray16, gray8, rgb8
+    const std::size_t bpp = depth_type == 0 ? 2 : depth_type == 1 ? 1 : 3;
+    const std::size_t rowbytes = static_cast<std::size_t>(w) * bpp;
+    std::vector<std::uint8_t> raw(rowbytes * h);
+    for (std::size_t i = 0; i < raw.size(); ++i)  // smooth plus noise: every predictor matters
+      raw[i] = static_cast<std::uint8_t>((i / bpp) % 200 + rng() % 40);
+    for (const std::vector<int>& filters :
+         std::vector<std::vector<int>>{{0}, {1}, {2}, {3}, {4}, {4, 2, 1, 3, 0}}) {
+      const std::string body = filterRows(raw, rowbytes, bpp, filters);
+      const int bit_depth = depth_type == 0 ? 16 : 8, colour = depth_type == 2 ? 2 : 0;
+      for (bool split : {false, true}) {
+        std::string png = handPng(w, h, bit_depth, colour, body);
+        if (split) png = splitIdat(png);
+        testing::writeFileBytes(f, png);
+        if (depth_type == 0) {
+          const auto img = readPng16(f);
+          ASSERT_EQ(img.width(), w);
+          for (std::size_t i = 0; i < img.size(); ++i)
+            ASSERT_EQ(img.data()[i], (raw[2 * i] << 8) | raw[2 * i + 1]) << filters[0] << " " << i;
+        } else if (depth_type == 1) {
+          const auto img = readPng8(f);
+          ASSERT_EQ(std::vector<std::uint8_t>(img.pixels().begin(), img.pixels().end()), raw);
+        } else {
+          const auto img = readColorImage(f);
+          ASSERT_EQ(0, std::memcmp(img.data(), raw.data(), raw.size())) << filters[0];
+        }
+      }
+    }
+  }
+  // An unknown filter type is an error (libpng's), not a wrong image.
+  std::string bad = filterRows(std::vector<std::uint8_t>(8, 1), 4, 2, {0});
+  bad[5] = 7;
+  testing::writeFileBytes(f, handPng(2, 2, 16, 0, bad));
+  EXPECT_NE(testing::inputErrorOf([&] { readPng16(f); }).find("corrupt PNG"), std::string::npos);
 }
 
 TEST(Png, TruncatedOrCorruptFilesGiveCleanErrors) {

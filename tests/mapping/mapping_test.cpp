@@ -1,6 +1,8 @@
 #include "og/mapping/mapping.hpp"
 
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <omp.h>
 
 #include <cmath>
@@ -79,9 +81,15 @@ class FakePerception : public PerceptionSource {
   bool none = false;
   int mask_width = kW;
   mutable int extract_calls = 0;
+  bool colour = true;                  // needsColor()
+  std::vector<std::size_t> detected;   // frame indices in call order
+  std::vector<bool> had_colour;        // whether each detected frame carried colour
 
   std::string name() const override { return "fake"; }
+  bool needsColor() const override { return colour; }
   FrameDetections detect(const Frame& frame) override {
+    detected.push_back(frame.index);
+    had_colour.push_back(!frame.color.empty());
     FrameDetections d;
     if (none) return d;
     std::mt19937 rng(static_cast<unsigned>(frame.index));
@@ -289,6 +297,64 @@ TEST(Mapping, IfaCanBeDisabled) {
   ASSERT_EQ(map.instances.size(), 2u);
   EXPECT_EQ(map.instances[0].feature, map.instances[0].merge_feature);
   EXPECT_EQ(map.instances[0].views, map.instances[0].frames);
+}
+
+// A source that is not thread-safe sees the frames one at a time, in order, however many
+// threads lift them.
+TEST(Mapping, SourcesThatAreNotThreadSafeSeeFramesInOrder) {
+  const PointCloud scene = planeScene();
+  const SlidingFrames frames(12);
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(4);
+  FakePerception perception;
+  const auto map = buildInstanceMap(frames, scene, perception, presets::scannet());
+  omp_set_num_threads(before);
+  ASSERT_EQ(perception.detected.size(), 12u);
+  for (std::size_t i = 0; i < 12; ++i) EXPECT_EQ(perception.detected[i], i);
+  EXPECT_EQ(map.instances.size(), 2u);
+}
+
+// Colour is decoded only for sources that read it; the map does not change.
+TEST(Mapping, FramesComeWithoutColourWhenTheSourceDoesNotNeedIt) {
+  const PointCloud scene = planeScene();
+  const SlidingFrames frames(12);
+  FakePerception with, without;
+  without.colour = false;
+  const auto a = buildInstanceMap(frames, scene, with, presets::scannet());
+  const auto b = buildInstanceMap(frames, scene, without, presets::scannet());
+  EXPECT_EQ(std::count(with.had_colour.begin(), with.had_colour.end(), true), 12);
+  EXPECT_EQ(std::count(without.had_colour.begin(), without.had_colour.end(), true), 0);
+  ASSERT_EQ(a.instances.size(), b.instances.size());
+  for (std::size_t i = 0; i < a.instances.size(); ++i) {
+    EXPECT_EQ(a.instances[i].vertices, b.instances[i].vertices);
+    EXPECT_EQ(a.instances[i].feature, b.instances[i].feature);
+  }
+}
+
+// IFA's views from the lifting pass's stored visibility equal those from re-reading depth.
+TEST(Mapping, StoredVisibilityGivesTheSameViewsAsReadingDepthAgain) {
+  const PointCloud scene = planeScene();
+  const SlidingFrames frames(12);
+  MappingConfig off = presets::scannet();
+  off.ifa.visibility_cache_mb = 0;
+  for (bool extract : {false, true}) {
+    FakePerception p1, p2;
+    p1.extract_ = p2.extract_ = extract;
+    MappingReport r1, r2;
+    const auto a = buildInstanceMap(frames, scene, p1, presets::scannet(), nullptr, &r1);
+    const auto b = buildInstanceMap(frames, scene, p2, off, nullptr, &r2);
+    EXPECT_EQ(r1.visibility_frames, 12u);
+    EXPECT_GT(r1.visibility_bytes, 0u);
+    EXPECT_EQ(r2.visibility_frames, 0u);
+    ASSERT_EQ(a.instances.size(), b.instances.size());
+    for (std::size_t i = 0; i < a.instances.size(); ++i) {
+      EXPECT_EQ(a.instances[i].views, b.instances[i].views);
+      EXPECT_EQ(a.instances[i].feature, b.instances[i].feature);
+      EXPECT_EQ(a.instances[i].caption_feature, b.instances[i].caption_feature);
+    }
+    EXPECT_EQ(r1.views, r2.views);
+    EXPECT_EQ(r1.views_extracted, r2.views_extracted);
+  }
 }
 
 }  // namespace

@@ -143,6 +143,44 @@ TEST(PerceptionFormat, ReadsArchiveAsNumpyWritesIt) {
   EXPECT_TRUE(d.caption_features.empty());
 }
 
+// uint8 masks of any non-zero value and Fortran-order arrays read as 0/1 masks in C order.
+TEST(PerceptionFormat, NonBinaryBytesAndFortranOrderMasks) {
+  testing::TempDir dir;
+  for (bool fortran : {false, true}) {
+    // Two 3×5 masks (M, H, W); mask k has value (k + 2)·17 at (x, y) where (x + y + k) % 3 == 0.
+    const std::size_t M = 2, H = 3, W = 5;
+    std::vector<std::uint8_t> c_order(M * H * W, 0);
+    for (std::size_t k = 0; k < M; ++k)
+      for (std::size_t y = 0; y < H; ++y)
+        for (std::size_t x = 0; x < W; ++x)
+          if ((x + y + k) % 3 == 0) c_order[(k * H + y) * W + x] = static_cast<std::uint8_t>((k + 2) * 17);
+    NpyArray masks;
+    masks.dtype = DType::UInt8;
+    masks.item_size = 1;
+    masks.shape = {M, H, W};
+    masks.fortran_order = fortran;
+    masks.data.resize(c_order.size());
+    for (std::size_t k = 0; k < M; ++k)
+      for (std::size_t y = 0; y < H; ++y)
+        for (std::size_t x = 0; x < W; ++x) {
+          const std::size_t c = (k * H + y) * W + x, f = k + M * (y + H * x);
+          masks.data[fortran ? f : c] = static_cast<std::byte>(c_order[c]);
+        }
+    NpzArchive a;
+    a["masks"] = masks;
+    const std::vector<float> scores{0.9f, 0.8f};
+    a["scores"] = NpyArray::from<float>(scores, {2});
+    writeNpz(dir / "1.npz", a, true);
+    const auto d = readPerceptionFrame(dir / "1.npz", 5, 3);
+    ASSERT_EQ(d.size(), 2u);
+    for (std::size_t k = 0; k < M; ++k)
+      for (int y = 0; y < 3; ++y)
+        for (int x = 0; x < 5; ++x)
+          EXPECT_EQ(d.masks[k](x, y), (x + y + static_cast<int>(k)) % 3 == 0 ? 1 : 0)
+              << fortran << " " << k << " " << x << " " << y;
+  }
+}
+
 class PerceptionFormatErrors : public ::testing::Test {
  protected:
   testing::TempDir dir;

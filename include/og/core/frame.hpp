@@ -18,4 +18,20 @@ struct Frame {
   Pose pose;  ///< camera-to-world
 };
 
+/// Which images of a frame to decode (id, pose and intrinsics always come). Stages ask for
+/// what they use: lifting and merging need depth only, so colour is never decoded for them.
+struct FrameParts {
+  bool depth = true;
+  bool color = true;
+  static constexpr FrameParts all() { return {}; }
+  static constexpr FrameParts depthOnly() { return {true, false}; }
+};
+
+/// Drops the images `parts` does not ask for.
+inline Frame keepParts(Frame frame, FrameParts parts) {
+  if (!parts.depth) frame.depth = {};
+  if (!parts.color) frame.color = {};
+  return frame;
+}
+
 }  // namespace og

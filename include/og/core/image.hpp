@@ -2,6 +2,7 @@
 // Row-major images of one pixel type.
 #include <cstdint>
 #include <span>
+#include <stdexcept>
 #include <vector>
 
 namespace og {
@@ -19,6 +20,13 @@ class Image {
   Image() = default;
   Image(int width, int height, T fill = T{})
       : width_(width), height_(height), pixels_(static_cast<std::size_t>(width) * height, fill) {}
+  /// Takes the pixels, row-major; throws std::invalid_argument unless there are width × height.
+  Image(int width, int height, std::vector<T> pixels)
+      : width_(width), height_(height), pixels_(std::move(pixels)) {
+    if (width < 0 || height < 0 ||
+        pixels_.size() != static_cast<std::size_t>(width) * static_cast<std::size_t>(height))
+      throw std::invalid_argument("Image: pixel count does not match width × height");
+  }
 
   int width() const noexcept { return width_; }
   int height() const noexcept { return height_; }

@@ -15,4 +15,11 @@ std::size_t peakResidentBytes();
 /// not allow it; peakResidentBytes() then stays the whole-process peak.
 bool resetPeakResident();
 
+/// Lets the allocator keep freed blocks of up to 32 MB for reuse instead of mapping fresh,
+/// kernel-zeroed pages for each one (glibc: mmap threshold 32 MB, trim threshold 64 MB). Frame
+/// decoding allocates several such buffers per frame; without this half of `build`'s time went
+/// to page faults (3.3 → 1.7 s on a 400-frame scan, same peak memory). Process-wide: the CLI
+/// calls it at start-up; programs using the library may. Returns false where unsupported.
+bool reuseLargeAllocations();
+
 }  // namespace og

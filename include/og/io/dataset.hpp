@@ -54,6 +54,8 @@ class Dataset {
   /// Frame i (0 ≤ i < frameCount()), images at the target size, depth in metres.
   /// Throws InputError for a missing or corrupt file.
   virtual Frame frame(std::size_t i) const = 0;
+  /// Frame i with only the images `parts` asks for decoded. Safe to call from several threads.
+  virtual Frame frame(std::size_t i, FrameParts parts) const { return keepParts(frame(i), parts); }
   /// Pose of frame i without loading images.
   virtual Pose pose(std::size_t i) const = 0;
   /// Intrinsics at the target size.

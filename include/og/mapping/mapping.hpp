@@ -21,6 +21,7 @@
 #include "og/mapping/lifting.hpp"
 #include "og/mapping/mapping_config.hpp"
 #include "og/mapping/surface_merge.hpp"
+#include "og/mapping/visibility_store.hpp"
 #include "og/perception/perception_source.hpp"
 
 namespace og {
@@ -34,6 +35,11 @@ class FrameSequence {
   virtual std::size_t frameCount() const = 0;
   /// Frame i (0 ≤ i < frameCount()); its index field is i.
   virtual Frame frame(std::size_t i) const = 0;
+  /// Frame i with only the images `parts` asks for decoded.
+  virtual Frame frame(std::size_t i, FrameParts parts) const { return keepParts(frame(i), parts); }
+  /// True when frame() may be called from several threads at once (frames are then read
+  /// ahead in parallel; otherwise one at a time, in order).
+  virtual bool concurrentReads() const { return false; }
 };
 
 /// A Dataset as a FrameSequence (the dataset must outlive it).
@@ -42,6 +48,8 @@ class DatasetFrames final : public FrameSequence {
   explicit DatasetFrames(const Dataset& dataset) : dataset_(dataset) {}
   std::size_t frameCount() const override { return dataset_.frameCount(); }
   Frame frame(std::size_t i) const override { return dataset_.frame(i); }
+  Frame frame(std::size_t i, FrameParts parts) const override { return dataset_.frame(i, parts); }
+  bool concurrentReads() const override { return true; }
 
  private:
   const Dataset& dataset_;
@@ -60,12 +68,13 @@ struct DetectionRecord {
 struct MappingReport {
   struct Seconds {
     double index = 0;   ///< scene neighbour graph for DBSCAN
-    double load = 0;    ///< frames and detections (lifting pass)
-    double lift = 0;    ///< projection, masks, segment DBSCAN
-    double merge = 0;   ///< light and heavy merges
+    double load = 0;    ///< frames and detections (lifting pass; summed over threads)
+    double lift = 0;    ///< projection, masks, segment DBSCAN (summed over threads)
+    double merge = 0;   ///< light and heavy merges (in order, one thread at a time)
+    double lift_merge = 0;  ///< wall time of read + lift + merge, which overlap
     double post = 0;    ///< end-of-scan post-processing
-    double ifa_load = 0;      ///< frames read again for IFA
-    double ifa_views = 0;     ///< re-projection, hulls, view ranking
+    double ifa_load = 0;      ///< frames read again for IFA (summed over threads)
+    double ifa_views = 0;     ///< re-projection, hulls (summed over threads), view ranking
     double ifa_features = 0;  ///< masks, re-extraction, aggregation
     double total = 0;
   } seconds;
@@ -74,6 +83,8 @@ struct MappingReport {
   std::size_t frames_bad_pose = 0;        ///< skipped: non-finite pose
   std::size_t frames_without_masks = 0;   ///< skipped: no mask passed the score/border filters
   std::size_t frames_without_segments = 0;
+  std::size_t visibility_frames = 0;  ///< frames whose visibility IFA reused
+  std::size_t visibility_bytes = 0;
   LiftStats lift;
   std::size_t light_merged = 0, light_created = 0;
   std::size_t group_interval = 0;
@@ -96,6 +107,7 @@ struct MergedScan {
   std::vector<DetectionRecord> detections;
   std::vector<std::uint32_t> visible_count;
   std::vector<std::string> frame_ids;  ///< per strided index (empty for unread frames)
+  VisibilityStore visibility;  ///< the lifting pass's visibility, for IFA (within its budget)
 };
 
 /// Lifts every frame's masks and merges them (§1–2). Frames with a non-finite pose are skipped

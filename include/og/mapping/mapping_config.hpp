@@ -223,6 +223,9 @@ struct IfaConfig {
   double instance_temperature = 10;
   int min_instances = 4;            ///< with fewer instances the feature is the plain mean
   double neighbour_cosine = 0.7;    ///< paper variant τ_d
+  /// Memory for the lifting pass's per-frame visibility, which IFA reuses instead of decoding
+  /// and projecting each frame's depth again (same views); frames beyond it are read again.
+  double visibility_cache_mb = 256;
 
   template <class V>
   void fields(V& v) {
@@ -237,6 +240,7 @@ struct IfaConfig {
     v("instance_temperature", instance_temperature);
     v("min_instances", min_instances);
     v("neighbour_cosine", neighbour_cosine);
+    v("visibility_cache_mb", visibility_cache_mb);
   }
   void validate() const;
 };

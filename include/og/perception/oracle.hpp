@@ -118,9 +118,14 @@ class OraclePerception : public PerceptionSource {
   /// Reads <instance_dir>/<frame.id>.png (resized to the frame's size when they differ).
   FrameDetections detect(const Frame& frame) override;
   bool canExtract() const override { return true; }
+  bool needsColor() const override { return false; }
+  bool concurrentDetect() const override { return true; }
   /// Feature of the majority ground-truth instance under the mask (same noise model, seeded by
   /// frame id and mask); nullopt when the mask covers no instance pixel.
   std::optional<RegionFeatures> extract(const Frame& frame, const MaskImage& mask) override;
+  /// Reads the frame's instance image once for all masks.
+  std::vector<std::optional<RegionFeatures>> extractBatch(const Frame& frame,
+                                                          std::span<const MaskImage> masks) override;
 
   /// Detections for an instance image given by the caller; `frame_key` seeds the randomness.
   /// truth, when given, receives one entry per detection.

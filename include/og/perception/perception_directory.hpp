@@ -22,6 +22,8 @@ class PerceptionDirectory : public PerceptionSource {
                                PerceptionDirectoryOptions options = {});
   std::string name() const override { return "npz:" + folder_.string(); }
   FrameDetections detect(const Frame& frame) override;
+  bool needsColor() const override { return false; }
+  bool concurrentDetect() const override { return true; }
   /// The file read for a frame.
   std::filesystem::path fileFor(const Frame& frame) const;
   const std::filesystem::path& folder() const noexcept { return folder_; }

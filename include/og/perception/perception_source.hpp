@@ -1,6 +1,7 @@
 #pragma once
 // Sources of 2D masks and vision-language features: precomputed files, the oracle, models.
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,21 @@ class PerceptionSource {
   virtual std::optional<RegionFeatures> extract(const Frame& /*frame*/, const MaskImage& /*mask*/) {
     return std::nullopt;
   }
+  /// Features of several masks of one frame; entry k equals extract(frame, masks[k]). Sources
+  /// with a model override it to encode the masks in one call.
+  virtual std::vector<std::optional<RegionFeatures>> extractBatch(const Frame& frame,
+                                                                  std::span<const MaskImage> masks) {
+    std::vector<std::optional<RegionFeatures>> out;
+    out.reserve(masks.size());
+    for (const MaskImage& m : masks) out.push_back(extract(frame, m));
+    return out;
+  }
+  /// True when detect() or extract() read the frame's colour image; when false the mapping
+  /// stage reads frames without decoding colour.
+  virtual bool needsColor() const { return true; }
+  /// True when detect() and extract() may run on several threads at once (frames are then
+  /// perceived ahead of the merge in parallel; otherwise one at a time, in frame order).
+  virtual bool concurrentDetect() const { return false; }
 };
 
 }  // namespace og

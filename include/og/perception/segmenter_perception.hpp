@@ -45,6 +45,9 @@ class SegmenterPerception final : public PerceptionSource {
   /// The encoder's feature of the mask (IFA views); nullopt without an encoder or for an
   /// empty mask.
   std::optional<RegionFeatures> extract(const Frame& frame, const MaskImage& mask) override;
+  /// The non-empty masks encoded in one encoder call.
+  std::vector<std::optional<RegionFeatures>> extractBatch(const Frame& frame,
+                                                          std::span<const MaskImage> masks) override;
 
   Segmenter& segmenter() noexcept { return *segmenter_; }
   const ClipImageEncoder* encoder() const noexcept { return encoder_.get(); }
