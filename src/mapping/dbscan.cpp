@@ -3,6 +3,8 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <nanoflann.hpp>
@@ -116,10 +118,216 @@ std::vector<int> dbscanFromNeighbours(std::span<const std::vector<std::uint32_t>
       stack);
 }
 
-std::vector<int> dbscan(std::span<const Eigen::Vector3f> points, const DbscanParams& params) {
+std::vector<int> dbscanNeighbourLists(std::span<const Eigen::Vector3f> points,
+                                      const DbscanParams& params) {
   if (!(params.eps > 0)) throw std::invalid_argument("dbscan: eps must be > 0");
   const auto neighbours = radiusNeighbours(points, params.eps, params.inclusive);
   return dbscanFromNeighbours(neighbours, params.min_points);
+}
+
+namespace {
+
+// d² as nanoflann's L2_Simple_Adaptor sums it (double, axis by axis), so the neighbour test is
+// bit-for-bit that of the k-d tree search.
+inline double dist2(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  double r = 0;
+  for (int d = 0; d < 3; ++d) {
+    const double diff = static_cast<double>(a[d]) - static_cast<double>(b[d]);
+    r += diff * diff;
+  }
+  return r;
+}
+
+// Grid DBSCAN. Cells have side eps/2, so every two points of a cell are neighbours (d² ≤ ¾eps²)
+// and every neighbour lies within two cells on each axis. Open3D's labels follow from three
+// facts: clusters are the connected components of core points (core–core pairs within eps),
+// numbered by their smallest core index; a non-core point takes the smallest label among its
+// core neighbours; the rest is noise. So no neighbour list is built: cores are counted with an
+// early exit (a cell of ≥ min_points points is all core), components joined cell by cell.
+std::vector<int> dbscanGrid(std::span<const Eigen::Vector3f> points, const DbscanParams& params) {
+  const std::size_t n = points.size();
+  std::vector<int> labels(n, kDbscanNoise);
+  if (n == 0) return labels;
+  const double eps2 = params.eps * params.eps;
+  const auto near = [&](std::uint32_t a, std::uint32_t b) {
+    const double d = dist2(points[a], points[b]);
+    return params.inclusive ? d <= eps2 : d < eps2;
+  };
+  const std::size_t min_points = params.min_points;
+
+  // Cells: points sorted by cell key (index order within a cell). No coordinate may lie within
+  // rounding of a cell wall (its cell would be uncertain, and a neighbour pair could then be
+  // three cells apart): the grid is shifted until none does.
+  const double side = params.eps / 2;
+  Eigen::Vector3d lo = points[0].cast<double>();
+  for (const auto& p : points) lo = lo.cwiseMin(p.cast<double>());
+  constexpr std::int64_t kAxis = 1 << 20;  // cells per axis before keys would collide
+  std::vector<std::array<std::int64_t, 3>> cell_of(n);
+  bool placed = false;
+  for (int attempt = 0; attempt < 4 && !placed; ++attempt) {
+    const double shift = (0.5 + 0.1234567 * attempt) * side;
+    placed = true;
+    for (std::size_t i = 0; i < n && placed; ++i)
+      for (int d = 0; d < 3; ++d) {
+        const double q = (static_cast<double>(points[i][d]) - lo[d] + shift) / side;
+        const double c = std::floor(q);
+        if (!(c < static_cast<double>(kAxis - 3)) || q - c < 1e-9 || c + 1 - q < 1e-9) {
+          placed = false;
+          break;
+        }
+        cell_of[i][static_cast<std::size_t>(d)] = static_cast<std::int64_t>(c);
+      }
+  }
+  if (!placed) return dbscanNeighbourLists(points, params);  // kilometres wide, or a lattice
+  const auto key = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+    return (static_cast<std::uint64_t>(x) * kAxis + static_cast<std::uint64_t>(y)) * kAxis +
+           static_cast<std::uint64_t>(z);
+  };
+  std::vector<std::uint32_t> order(n);
+  std::vector<std::uint64_t> point_key(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    order[i] = static_cast<std::uint32_t>(i);
+    point_key[i] = key(cell_of[i][0], cell_of[i][1], cell_of[i][2]);
+  }
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return point_key[a] < point_key[b]; });
+  std::vector<std::uint64_t> cell_key;
+  std::vector<std::uint32_t> cell_start;  // into order
+  for (std::size_t k = 0; k < n; ++k)
+    if (k == 0 || point_key[order[k]] != point_key[order[k - 1]]) {
+      cell_key.push_back(point_key[order[k]]);
+      cell_start.push_back(static_cast<std::uint32_t>(k));
+    }
+  const std::size_t cells = cell_key.size();
+  cell_start.push_back(static_cast<std::uint32_t>(n));
+  std::vector<std::uint32_t> point_cell(n);
+  for (std::size_t c = 0; c < cells; ++c)
+    for (std::uint32_t k = cell_start[c]; k < cell_start[c + 1]; ++k)
+      point_cell[order[k]] = static_cast<std::uint32_t>(c);
+  // Each cell's neighbour cells (those within two steps on every axis, minus the corners no
+  // pair can reach), nearest first so that core counting stops early.
+  struct Offset {
+    int dx, dy, dz, gap;
+  };
+  static const std::vector<Offset> offsets = [] {
+    std::vector<Offset> o;
+    for (int dx = -2; dx <= 2; ++dx)
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dz = -2; dz <= 2; ++dz) {
+          // Closest approach in cell sides: (|d| − 1)+ per axis; beyond 2 sides (= eps), none.
+          const int gx = std::max(0, std::abs(dx) - 1), gy = std::max(0, std::abs(dy) - 1),
+                    gz = std::max(0, std::abs(dz) - 1);
+          const int gap = gx * gx + gy * gy + gz * gz;
+          if (gap >= 4 || (dx == 0 && dy == 0 && dz == 0)) continue;
+          o.push_back({dx, dy, dz, gap});
+        }
+    std::stable_sort(o.begin(), o.end(), [](const Offset& a, const Offset& b) { return a.gap < b.gap; });
+    return o;
+  }();
+  // A neighbour's key is the cell's key plus a constant per offset, so walking the cells in key
+  // order, one cursor per offset only moves forward: no lookups, no cache misses.
+  std::vector<std::uint32_t> nb_offset(cells + 1, 0), nb_cells;
+  {
+    std::vector<std::size_t> cursor(offsets.size(), 0);
+    for (std::size_t c = 0; c < cells; ++c) {
+      const auto& xyz = cell_of[order[cell_start[c]]];
+      for (std::size_t o = 0; o < offsets.size(); ++o) {
+        const Offset& off = offsets[o];
+        if (xyz[0] + off.dx < 0 || xyz[1] + off.dy < 0 || xyz[2] + off.dz < 0) continue;
+        const std::uint64_t target = key(xyz[0] + off.dx, xyz[1] + off.dy, xyz[2] + off.dz);
+        std::size_t& k = cursor[o];
+        while (k < cells && cell_key[k] < target) ++k;
+        if (k < cells && cell_key[k] == target) nb_cells.push_back(static_cast<std::uint32_t>(k));
+      }
+      nb_offset[c + 1] = static_cast<std::uint32_t>(nb_cells.size());
+    }
+  }
+  const auto cellPoints = [&](std::uint32_t c) {
+    return std::span<const std::uint32_t>(order.data() + cell_start[c],
+                                          cell_start[c + 1] - cell_start[c]);
+  };
+
+  // Core points.
+  std::vector<std::uint8_t> core(n, 0);
+  for (std::uint32_t c = 0; c < cells; ++c) {
+    const auto own = cellPoints(c);
+    if (own.size() >= min_points) {
+      for (std::uint32_t p : own) core[p] = 1;
+      continue;
+    }
+    for (std::uint32_t p : own) {
+      std::size_t count = own.size();
+      for (std::uint32_t e = nb_offset[c]; e < nb_offset[c + 1] && count < min_points; ++e)
+        for (std::uint32_t q : cellPoints(nb_cells[e]))
+          if (near(p, q) && ++count >= min_points) break;
+      core[p] = count >= min_points ? 1 : 0;
+    }
+  }
+
+  // Components of core points, cell by cell (the cores of one cell are all connected).
+  std::vector<std::uint32_t> parent(cells);
+  for (std::uint32_t c = 0; c < cells; ++c) parent[c] = c;
+  const auto find = [&](std::uint32_t c) {
+    while (parent[c] != c) c = parent[c] = parent[parent[c]];
+    return c;
+  };
+  std::vector<std::uint8_t> has_core(cells, 0);
+  for (std::uint32_t p = 0; p < n; ++p)
+    if (core[p]) has_core[point_cell[p]] = 1;
+  for (std::uint32_t a = 0; a < cells; ++a) {
+    if (!has_core[a]) continue;
+    for (std::uint32_t e = nb_offset[a]; e < nb_offset[a + 1]; ++e) {
+      const std::uint32_t b = nb_cells[e];
+      if (b < a || !has_core[b]) continue;
+      std::uint32_t ra = find(a), rb = find(b);
+      if (ra == rb) continue;
+      bool joined = false;
+      for (std::uint32_t p : cellPoints(a)) {
+        if (!core[p]) continue;
+        for (std::uint32_t q : cellPoints(b))
+          if (core[q] && near(p, q)) {
+            joined = true;
+            break;
+          }
+        if (joined) break;
+      }
+      if (joined) parent[std::max(ra, rb)] = std::min(ra, rb);
+    }
+  }
+
+  // Labels: components numbered by their smallest core index, borders by their best neighbour.
+  std::vector<int> component_label(cells, -1);
+  int next = 0;
+  for (std::uint32_t p = 0; p < n; ++p) {
+    if (!core[p]) continue;
+    const std::uint32_t r = find(point_cell[p]);
+    if (component_label[r] < 0) component_label[r] = next++;
+    labels[p] = component_label[r];
+  }
+  for (std::uint32_t p = 0; p < n; ++p) {
+    if (core[p]) continue;
+    const std::uint32_t c = point_cell[p];
+    int best = -1;
+    const auto consider = [&](std::uint32_t q) {
+      if (!core[q]) return;
+      const int l = labels[q];
+      if ((best < 0 || l < best) && (point_cell[q] == c || near(p, q))) best = l;
+    };
+    for (std::uint32_t q : cellPoints(c)) consider(q);
+    for (std::uint32_t e = nb_offset[c]; e < nb_offset[c + 1]; ++e)
+      for (std::uint32_t q : cellPoints(nb_cells[e])) consider(q);
+    labels[p] = best;
+  }
+  return labels;
+}
+
+}  // namespace
+
+std::vector<int> dbscan(std::span<const Eigen::Vector3f> points, const DbscanParams& params) {
+  if (!(params.eps > 0)) throw std::invalid_argument("dbscan: eps must be > 0");
+  for (const auto& p : points)
+    if (!p.allFinite()) return dbscanNeighbourLists(points, params);
+  return dbscanGrid(points, params);
 }
 
 int largestCluster(std::span<const int> labels) {

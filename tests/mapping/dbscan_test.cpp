@@ -215,3 +215,58 @@ TEST(Dbscan, CosineVersionUsesInclusiveCosineDistance) {
 
 }  // namespace
 }  // namespace og
+
+namespace og {
+namespace {
+
+// Dense jittered surfaces (a floor, two walls, a box) as a full-resolution mesh gives them.
+std::vector<Eigen::Vector3f> denseSurfaces(std::mt19937& rng, float spacing) {
+  std::normal_distribution<float> jitter(0.0f, spacing * 0.2f);
+  std::vector<Eigen::Vector3f> pts;
+  for (float x = 0; x < 1.2f; x += spacing)
+    for (float y = 0; y < 1.0f; y += spacing) {
+      pts.emplace_back(x + jitter(rng), y + jitter(rng), jitter(rng));                  // floor
+      if (y < 0.8f) pts.emplace_back(x + jitter(rng), jitter(rng), y + jitter(rng));    // wall
+    }
+  for (float a = 0; a < 0.3f; a += spacing)
+    for (float b = 0; b < 0.3f; b += spacing)
+      pts.emplace_back(0.6f + a + jitter(rng), 0.5f + b + jitter(rng), 0.45f + jitter(rng));
+  for (int k = 0; k < 200; ++k)  // sparse outliers
+    pts.emplace_back(std::uniform_real_distribution<float>(0, 1.2f)(rng),
+                     std::uniform_real_distribution<float>(0, 1)(rng),
+                     std::uniform_real_distribution<float>(0, 1)(rng));
+  std::shuffle(pts.begin(), pts.end(), rng);
+  return pts;
+}
+
+TEST(Dbscan, GridEqualsNeighbourListsOnDenseSurfaces) {
+  std::mt19937 rng(5);
+  for (float spacing : {0.02f, 0.035f}) {
+    const auto pts = denseSurfaces(rng, spacing);
+    for (std::size_t min_points : {5u, 10u, 40u, 81u})
+      for (bool inclusive : {false, true}) {
+        const DbscanParams params{0.1, min_points, inclusive};
+        EXPECT_EQ(dbscan(pts, params), dbscanNeighbourLists(pts, params))
+            << "spacing " << spacing << " min_points " << min_points << " inclusive " << inclusive;
+      }
+  }
+}
+
+// Lattice points on exact multiples of eps and eps/2 lie on cell walls and at exactly eps from
+// each other: the grid must still give the brute-force labels in both radius rules.
+TEST(Dbscan, LatticeOnCellWallsAndExactRadius) {
+  for (float step : {0.5f, 0.25f, 0.125f}) {
+    std::vector<Eigen::Vector3f> pts;
+    for (int x = 0; x < 9; ++x)
+      for (int y = 0; y < 7; ++y)
+        for (int z = 0; z < 3; ++z)
+          if ((x * 7 + y * 3 + z) % 4 != 0) pts.emplace_back(step * x, step * y, step * z);
+    for (std::size_t min_points : {2u, 5u, 7u})
+      for (bool inclusive : {false, true})
+        EXPECT_EQ(dbscan(pts, {0.5, min_points, inclusive}), bruteForce(pts, 0.5, min_points, inclusive))
+            << step << " " << min_points << " " << inclusive;
+  }
+}
+
+}  // namespace
+}  // namespace og

@@ -28,8 +28,14 @@ struct DbscanParams {
 /// Label of points in no cluster.
 inline constexpr int kDbscanNoise = -1;
 
-/// Cluster label per point (see the rules above).
+/// Cluster label per point (see the rules above). A grid of eps/2 cells: no neighbour lists,
+/// cores counted with an early exit, so the cost does not grow with the square of the density.
 std::vector<int> dbscan(std::span<const Eigen::Vector3f> points, const DbscanParams& params);
+
+/// The same labels from explicit neighbour lists of a k-d tree (the reference; cost |points| ×
+/// neighbours).
+std::vector<int> dbscanNeighbourLists(std::span<const Eigen::Vector3f> points,
+                                      const DbscanParams& params);
 
 /// The same labelling from neighbour lists (list i holds i itself and every neighbour of i).
 std::vector<int> dbscanFromNeighbours(std::span<const std::vector<std::uint32_t>> neighbours,
