@@ -353,7 +353,7 @@ int largestCluster(std::span<const int> labels) {
 }
 
 SceneClusterer::SceneClusterer(std::span<const Eigen::Vector3f> points, double eps,
-                               std::size_t max_bytes)
+                               std::size_t max_bytes, double max_mean_neighbours)
     : eps_(eps), points_(points.begin(), points.end()) {
   if (!(eps > 0)) throw std::invalid_argument("SceneClusterer: eps must be > 0");
   const std::size_t n = points_.size();
@@ -375,10 +375,13 @@ SceneClusterer::SceneClusterer(std::span<const Eigen::Vector3f> points, double e
       tree.radiusSearch(q.data(), radius, matches, nanoflann::SearchParams(32, 0.0f, false));
       total += static_cast<double>(matches.size());
     }
-    const double estimate = total / static_cast<double>(samples) * static_cast<double>(n) *
-                                sizeof(std::uint32_t) +
+    const double mean = total / static_cast<double>(samples);
+    const double estimate = mean * static_cast<double>(n) * sizeof(std::uint32_t) +
                             static_cast<double>(n + 1) * sizeof(std::uint64_t);
     if (estimate > static_cast<double>(max_bytes)) return;
+    // Dense clouds: building the graph costs more than the grid DBSCAN of every subset
+    // (synth medium, 81 neighbours: 2.0 s against 0.1 s; ScanNet, 19: the graph wins).
+    if (mean > max_mean_neighbours) return;
   }
 
   // Rows in chunks, concatenated in order (deterministic for any thread count).

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <stdexcept>
 
@@ -19,6 +20,81 @@ std::vector<std::size_t> chunkBounds(std::size_t n, std::size_t min_chunk) {
   return b;
 }
 
+// The world-to-camera transform and the per-point visibility test of projectVisible.
+struct Projector {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  double fx, fy, cx, cy, tolerance;
+  int W, H;
+  const float* d;
+  // fx·x/z + cx ∉ [−2, W + 1] ⇔ fx·x ∉ [z·u_lo, z·u_hi] (z > 0): certainly outside the image.
+  double u_lo, u_hi, v_lo, v_hi;
+
+  Projector(const Pose& camera_to_world, const Intrinsics& K, const DepthImage& depth,
+            double tol) {
+    const Pose w2c = camera_to_world.inverse();
+    R = w2c.rotation();
+    t = w2c.translation();
+    fx = K.fx;
+    fy = K.fy;
+    cx = K.cx;
+    cy = K.cy;
+    tolerance = tol;
+    W = depth.width();
+    H = depth.height();
+    d = depth.data();
+    u_lo = -2 - cx;
+    u_hi = W + 1 - cx;
+    v_lo = -2 - cy;
+    v_hi = H + 1 - cy;
+  }
+
+  // The pixel of point p when it is visible, else UINT32_MAX.
+  std::uint32_t visiblePixel(const Eigen::Vector3f& p) const {
+    const double px = p.x(), py = p.y(), pz = p.z();
+    const double z = R(2, 0) * px + R(2, 1) * py + R(2, 2) * pz + t.z();
+    if (!(z > 0)) return UINT32_MAX;
+    const double x = R(0, 0) * px + R(0, 1) * py + R(0, 2) * pz + t.x();
+    // Clearly outside (more than a pixel beyond the edge): skip the division.
+    if (fx * x < z * u_lo || fx * x > z * u_hi) return UINT32_MAX;
+    const double u = std::nearbyint(fx * x / z + cx);
+    if (!(u >= 0 && u < W)) return UINT32_MAX;
+    const double y = R(1, 0) * px + R(1, 1) * py + R(1, 2) * pz + t.y();
+    if (fy * y < z * v_lo || fy * y > z * v_hi) return UINT32_MAX;
+    const double v = std::nearbyint(fy * y / z + cy);
+    if (!(v >= 0 && v < H)) return UINT32_MAX;
+    const std::uint32_t pixel =
+        static_cast<std::uint32_t>(v) * static_cast<std::uint32_t>(W) + static_cast<std::uint32_t>(u);
+    const double dz = d[pixel];
+    if (dz == 0) return UINT32_MAX;
+    if (!(std::abs(z - dz) < tolerance)) return UINT32_MAX;
+    return pixel;
+  }
+
+  // True when no point of the box can pass visiblePixel: every corner is behind the camera,
+  // beyond `far`, or more than two pixels past one image edge (each test is linear in the
+  // point, so holding at the corners it holds inside; the slack absorbs rounding).
+  bool boxIsOutside(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, double far) const {
+    constexpr double kSlack = 1e-3;
+    double z_max = -1e300, z_min = 1e300, gl = -1e300, gh = 1e300, hl = -1e300, hh = 1e300;
+    for (int k = 0; k < 8; ++k) {
+      const double px = (k & 1) ? hi.x() : lo.x(), py = (k & 2) ? hi.y() : lo.y(),
+                   pz = (k & 4) ? hi.z() : lo.z();
+      const double z = R(2, 0) * px + R(2, 1) * py + R(2, 2) * pz + t.z();
+      const double x = R(0, 0) * px + R(0, 1) * py + R(0, 2) * pz + t.x();
+      const double y = R(1, 0) * px + R(1, 1) * py + R(1, 2) * pz + t.y();
+      z_max = std::max(z_max, z);
+      z_min = std::min(z_min, z);
+      gl = std::max(gl, fx * x - z * u_lo);  // < 0: left of the image
+      gh = std::min(gh, fx * x - z * u_hi);  // > 0: right of it
+      hl = std::max(hl, fy * y - z * v_lo);
+      hh = std::min(hh, fy * y - z * v_hi);
+    }
+    return z_max < -kSlack || z_min > far + kSlack || gl < -kSlack || gh > kSlack ||
+           hl < -kSlack || hh > kSlack;
+  }
+};
+
 // Projects points id(0..n-1) and keeps the visible ones, ascending.
 template <class IdAt>
 FrameVisibility projectImpl(std::span<const Eigen::Vector3f> points, std::size_t n, IdAt&& idAt,
@@ -28,14 +104,7 @@ FrameVisibility projectImpl(std::span<const Eigen::Vector3f> points, std::size_t
   out.width = depth.width();
   out.height = depth.height();
   if (n == 0 || depth.empty()) return out;
-  const Pose w2c = camera_to_world.inverse();
-  const Eigen::Matrix3d R = w2c.rotation();
-  const Eigen::Vector3d t = w2c.translation();
-  const double fx = K.fx, fy = K.fy, cx = K.cx, cy = K.cy;
-  const int W = depth.width(), H = depth.height();
-  const float* d = depth.data();
-  // fx·x/z + cx ∉ [−2, W + 1] ⇔ fx·x ∉ [z·u_lo, z·u_hi] (z > 0): certainly outside the image.
-  const double u_lo = -2 - cx, u_hi = W + 1 - cx, v_lo = -2 - cy, v_hi = H + 1 - cy;
+  const Projector proj(camera_to_world, K, depth, tolerance);
   const auto bounds = chunkBounds(n, 4096);
   const std::size_t chunks = bounds.size() - 1;
   std::vector<std::vector<VertexId>> ids(chunks);
@@ -47,24 +116,8 @@ FrameVisibility projectImpl(std::span<const Eigen::Vector3f> points, std::size_t
     for (std::size_t k = bounds[static_cast<std::size_t>(c)];
          k < bounds[static_cast<std::size_t>(c) + 1]; ++k) {
       const VertexId id = idAt(k);
-      const double px = points[id].x(), py = points[id].y(), pz = points[id].z();
-      const double z = R(2, 0) * px + R(2, 1) * py + R(2, 2) * pz + t.z();
-      if (!(z > 0)) continue;
-      const double x = R(0, 0) * px + R(0, 1) * py + R(0, 2) * pz + t.x();
-      // Clearly outside (more than a pixel beyond the edge): skip the division.
-      if (fx * x < z * u_lo || fx * x > z * u_hi) continue;
-      const double u = std::nearbyint(fx * x / z + cx);
-      if (!(u >= 0 && u < W)) continue;
-      const double y = R(1, 0) * px + R(1, 1) * py + R(1, 2) * pz + t.y();
-      if (fy * y < z * v_lo || fy * y > z * v_hi) continue;
-      const double v = std::nearbyint(fy * y / z + cy);
-      if (!(v >= 0 && v < H)) continue;
-      const std::uint32_t pixel =
-          static_cast<std::uint32_t>(v) * static_cast<std::uint32_t>(W) +
-          static_cast<std::uint32_t>(u);
-      const double dz = d[pixel];
-      if (dz == 0) continue;
-      if (!(std::abs(z - dz) < tolerance)) continue;
+      const std::uint32_t pixel = proj.visiblePixel(points[id]);
+      if (pixel == UINT32_MAX) continue;
       ci.push_back(id);
       cp.push_back(pixel);
     }
@@ -81,6 +134,65 @@ FrameVisibility projectImpl(std::span<const Eigen::Vector3f> points, std::size_t
 }
 
 }  // namespace
+
+VertexRuns::VertexRuns(std::span<const Eigen::Vector3f> points) : count_(points.size()) {
+  const std::size_t runs = (points.size() + kRun - 1) / kRun;
+  lo_.resize(runs);
+  hi_.resize(runs);
+  for (std::size_t r = 0; r < runs; ++r) {
+    Eigen::Vector3f lo = points[r * kRun], hi = lo;
+    for (std::size_t k = r * kRun; k < std::min(points.size(), (r + 1) * kRun); ++k) {
+      lo = lo.cwiseMin(points[k]);
+      hi = hi.cwiseMax(points[k]);
+    }
+    lo_[r] = lo;
+    hi_[r] = hi;
+  }
+}
+
+FrameVisibility projectVisible(std::span<const Eigen::Vector3f> points, const VertexRuns& runs,
+                               const Pose& camera_to_world, const Intrinsics& K,
+                               const DepthImage& depth, double depth_tolerance) {
+  if (runs.vertexCount() != points.size())
+    throw std::invalid_argument("projectVisible: the runs were made for another cloud");
+  FrameVisibility out;
+  out.width = depth.width();
+  out.height = depth.height();
+  if (points.empty() || depth.empty()) return out;
+  const Projector proj(camera_to_world, K, depth, depth_tolerance);
+  float far = 0;
+  for (float v : depth.pixels()) far = std::max(far, v);
+  const double beyond = static_cast<double>(far) + depth_tolerance;
+  const auto bounds = chunkBounds(runs.size(), 16);
+  const std::size_t chunks = bounds.size() - 1;
+  std::vector<std::vector<VertexId>> ids(chunks);
+  std::vector<std::vector<std::uint32_t>> pix(chunks);
+#pragma omp parallel for schedule(static, 1) if (chunks > 1)
+  for (long c = 0; c < static_cast<long>(chunks); ++c) {
+    auto& ci = ids[static_cast<std::size_t>(c)];
+    auto& cp = pix[static_cast<std::size_t>(c)];
+    for (std::size_t r = bounds[static_cast<std::size_t>(c)];
+         r < bounds[static_cast<std::size_t>(c) + 1]; ++r) {
+      if (proj.boxIsOutside(runs.lo(r), runs.hi(r), beyond)) continue;
+      const std::size_t end = std::min(points.size(), (r + 1) * VertexRuns::kRun);
+      for (std::size_t k = r * VertexRuns::kRun; k < end; ++k) {
+        const std::uint32_t pixel = proj.visiblePixel(points[k]);
+        if (pixel == UINT32_MAX) continue;
+        ci.push_back(static_cast<VertexId>(k));
+        cp.push_back(pixel);
+      }
+    }
+  }
+  std::size_t total = 0;
+  for (const auto& c : ids) total += c.size();
+  out.vertices.reserve(total);
+  out.pixels.reserve(total);
+  for (std::size_t c = 0; c < chunks; ++c) {
+    out.vertices.insert(out.vertices.end(), ids[c].begin(), ids[c].end());
+    out.pixels.insert(out.pixels.end(), pix[c].begin(), pix[c].end());
+  }
+  return out;
+}
 
 FrameVisibility projectVisible(std::span<const Eigen::Vector3f> points, const Pose& camera_to_world,
                                const Intrinsics& K, const DepthImage& depth,

@@ -95,11 +95,12 @@ void checkScene(const PointCloud& scene) {
 // One clusterer per distinct eps.
 class Clusterers {
  public:
-  Clusterers(std::span<const Eigen::Vector3f> points, std::size_t max_bytes)
-      : points_(points), max_bytes_(max_bytes) {}
+  Clusterers(std::span<const Eigen::Vector3f> points, std::size_t max_bytes,
+             double max_neighbours)
+      : points_(points), max_bytes_(max_bytes), max_neighbours_(max_neighbours) {}
   const SceneClusterer& get(double eps) {
     auto& c = map_[eps];
-    if (!c) c = std::make_unique<SceneClusterer>(points_, eps, max_bytes_);
+    if (!c) c = std::make_unique<SceneClusterer>(points_, eps, max_bytes_, max_neighbours_);
     return *c;
   }
   std::size_t bytes() const {
@@ -111,6 +112,7 @@ class Clusterers {
  private:
   std::span<const Eigen::Vector3f> points_;
   std::size_t max_bytes_;
+  double max_neighbours_;
   std::map<double, std::unique_ptr<SceneClusterer>> map_;
 };
 
@@ -206,14 +208,15 @@ MergedScan mergeScan(const FrameSequence& frames, const PointCloud& scene,
   const CgsmConfig& cc = config.cgsm;
   auto t = Clock::now();
   Clusterers clusterers(scene.positions,
-                        static_cast<std::size_t>(cc.neighbour_graph_max_mb * 1024.0 * 1024.0));
+                        static_cast<std::size_t>(cc.neighbour_graph_max_mb * 1024.0 * 1024.0),
+                        cc.neighbour_graph_max_neighbours);
   const SceneClusterer* lift_clusterer = lc.denoise ? &clusterers.get(lc.denoise_eps) : nullptr;
   const SceneClusterer& denoise = clusterers.get(cc.denoise_eps);
   const SceneClusterer& component =
       cc.final_largest_component ? clusterers.get(cc.component_eps) : denoise;
   rep.neighbour_graph_bytes = clusterers.bytes();
+  const VertexRuns runs(scene.positions);
   rep.seconds.index += since(t);
-
   Cgsm cgsm(scene.size(), cc, denoise, component, n_frames);
   if (config.ifa.enabled)
     out.visibility = VisibilityStore(
@@ -261,7 +264,7 @@ MergedScan mergeScan(const FrameSequence& frames, const PointCloud& scene,
         checkDetectionShapes(w.frame, w.det);
         w.sel = selectMasks(w.det, lc, &w.stats);
         if (!w.sel.masks.empty()) {
-          w.vis = projectVisible(scene.positions, w.frame.pose, w.frame.K, w.frame.depth,
+          w.vis = projectVisible(scene.positions, runs, w.frame.pose, w.frame.K, w.frame.depth,
                                  lc.depth_tolerance);
           w.segs = liftSelected(w.det, w.sel, w.vis, lc, lift_clusterer, &w.stats);
         }

@@ -68,6 +68,8 @@ void CgsmConfig::validate() const {
   configCheck(final_min_vertices >= 0, "cgsm.final_min_vertices must be ≥ 0");
   configCheck(final_visibility_ratio >= 0, "cgsm.final_visibility_ratio must be ≥ 0");
   configCheck(neighbour_graph_max_mb >= 0, "cgsm.neighbour_graph_max_mb must be ≥ 0");
+  configCheck(neighbour_graph_max_neighbours >= 0,
+              "cgsm.neighbour_graph_max_neighbours must be ≥ 0");
 }
 
 void IfaConfig::validate() const {

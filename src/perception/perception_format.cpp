@@ -1,5 +1,6 @@
 #include "og/perception/perception_format.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <fmt/format.h>
@@ -129,6 +130,20 @@ void writePerceptionFrame(const fs::path& file, const FrameDetections& d,
 
 namespace {
 
+// Each byte's 8 bits (most significant first, np.packbits order) as 8 bytes of 0/1.
+const std::array<std::uint64_t, 256>& bitsToBytes() {
+  static const std::array<std::uint64_t, 256> table = [] {
+    std::array<std::uint64_t, 256> t{};
+    for (unsigned b = 0; b < 256; ++b) {
+      std::uint8_t bytes[8];
+      for (unsigned k = 0; k < 8; ++k) bytes[k] = (b >> (7 - k)) & 1u;
+      std::memcpy(&t[b], bytes, 8);
+    }
+    return t;
+  }();
+  return table;
+}
+
 // Bytes to 0/1 in place, a word at a time (NumPy bools are 0/1 already; other bytes are rare).
 void normaliseToBits(std::vector<std::uint8_t>& px) {
   constexpr std::uint64_t kHigh = 0xfefefefefefefefeull;
@@ -224,9 +239,14 @@ FrameDetections readPerceptionFrame(const fs::path& file, int expected_width, in
         MaskImage mask(static_cast<int>(W), static_cast<int>(H));
         std::uint8_t* dst = mask.data();
         const std::uint8_t* src = bytes + i * H * wb;
-        for (std::size_t y = 0; y < H; ++y)
-          for (std::size_t x = 0; x < W; ++x)
-            dst[y * W + x] = (src[y * wb + x / 8] >> (7 - x % 8)) & 1u;
+        const auto& spread = bitsToBytes();
+        for (std::size_t y = 0; y < H; ++y) {
+          const std::uint8_t* row = src + y * wb;
+          std::uint8_t* out_row = dst + y * W;
+          std::size_t x = 0;
+          for (; x + 8 <= W; x += 8) std::memcpy(out_row + x, &spread[row[x / 8]], 8);
+          for (; x < W; ++x) out_row[x] = (row[x / 8] >> (7 - x % 8)) & 1u;
+        }
         out.masks.push_back(std::move(mask));
       } else {
         const std::uint8_t* src = bytes + i * H * W;

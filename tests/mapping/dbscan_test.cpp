@@ -155,7 +155,7 @@ TEST(Dbscan, FromNeighboursMatchesPointVersion) {
   EXPECT_EQ(dbscanFromNeighbours(nb, 5), dbscan(pts, {0.07, 5, false}));
 }
 
-// Subsets of one scene: the precomputed graph and per-subset trees agree with dbscan().
+// Subsets of one scene: the precomputed graph and per-subset grids agree with dbscan().
 TEST(SceneClusterer, SubsetsMatchDbscanOnTheirPoints) {
   std::mt19937 rng(5);
   const auto scene = randomCloud(rng, 3000);
@@ -163,6 +163,8 @@ TEST(SceneClusterer, SubsetsMatchDbscanOnTheirPoints) {
   const SceneClusterer trees(scene, 0.07, 0);
   ASSERT_TRUE(graph.precomputed());
   ASSERT_FALSE(trees.precomputed());
+  // A cloud denser than the limit gets no graph, whatever the memory allows.
+  EXPECT_FALSE(SceneClusterer(scene, 0.07, std::size_t{1} << 30, 1.0).precomputed());
   EXPECT_GT(graph.graphBytes(), 0u);
   SceneClusterer::Workspace ws;
   for (int trial = 0; trial < 20; ++trial) {

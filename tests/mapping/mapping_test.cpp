@@ -157,8 +157,9 @@ TEST(Mapping, TwoObjectsEndToEnd) {
   const SlidingFrames frames(12);
   FakePerception perception;
   MappingReport report;
-  InstanceMap map = buildInstanceMap(frames, scene, perception, presets::scannet(), nullptr,
-                                     &report);
+  MappingConfig config = presets::scannet();
+  config.cgsm.neighbour_graph_max_neighbours = 1000;  // the test plane is dense: force the graph
+  InstanceMap map = buildInstanceMap(frames, scene, perception, config, nullptr, &report);
   ASSERT_EQ(map.instances.size(), 2u) << report.toJson().dump(1);
   for (int k = 0; k < 2; ++k) {
     const int i = instanceOn(map, scene, k);

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -46,9 +47,10 @@ std::vector<int> dbscanFromNeighbours(std::span<const std::vector<std::uint32_t>
 int largestCluster(std::span<const int> labels);
 
 /// Clusters many subsets of one scene at a fixed eps. When the scene's eps-neighbour graph fits
-/// in `max_bytes` it is computed once (k-d tree, in parallel); otherwise each subset gets its
-/// own k-d tree. Either way cluster() returns exactly what dbscan() gives on the subset's
-/// points in ascending vertex order.
+/// in `max_bytes` and the cloud is sparse (mean neighbourhood ≤ `max_mean_neighbours` points)
+/// it is computed once (k-d tree, in parallel); otherwise each subset is clustered by the grid
+/// DBSCAN. Either way cluster() returns exactly what dbscan() gives on the subset's points in
+/// ascending vertex order.
 class SceneClusterer {
  public:
   /// Scratch memory for one thread.
@@ -64,7 +66,8 @@ class SceneClusterer {
   };
 
   SceneClusterer() = default;
-  SceneClusterer(std::span<const Eigen::Vector3f> points, double eps, std::size_t max_bytes);
+  SceneClusterer(std::span<const Eigen::Vector3f> points, double eps, std::size_t max_bytes,
+                 double max_mean_neighbours = std::numeric_limits<double>::infinity());
 
   double eps() const noexcept { return eps_; }
   std::size_t size() const noexcept { return points_.size(); }

@@ -34,6 +34,30 @@ FrameVisibility projectVisible(std::span<const Eigen::Vector3f> points, const Ve
                                const Pose& camera_to_world, const Intrinsics& K,
                                const DepthImage& depth, double depth_tolerance);
 
+/// Bounding boxes of runs of 256 consecutive vertex ids. Scans list their vertices surface by
+/// surface, so a run is compact and a frame can skip the runs that lie wholly outside its
+/// view: the projection's cost follows what the frame sees, not the scene's size.
+class VertexRuns {
+ public:
+  static constexpr std::size_t kRun = 256;
+  VertexRuns() = default;
+  explicit VertexRuns(std::span<const Eigen::Vector3f> points);
+  std::size_t size() const noexcept { return lo_.size(); }
+  std::size_t vertexCount() const noexcept { return count_; }
+  const Eigen::Vector3f& lo(std::size_t run) const { return lo_[run]; }
+  const Eigen::Vector3f& hi(std::size_t run) const { return hi_[run]; }
+
+ private:
+  std::size_t count_ = 0;
+  std::vector<Eigen::Vector3f> lo_, hi_;
+};
+
+/// projectVisible of every point, skipping the runs whose box is behind the camera, beyond the
+/// farthest depth (+ tolerance) or more than two pixels past an image edge: the same result.
+FrameVisibility projectVisible(std::span<const Eigen::Vector3f> points, const VertexRuns& runs,
+                               const Pose& camera_to_world, const Intrinsics& K,
+                               const DepthImage& depth, double depth_tolerance);
+
 /// Pixel counts and bounds of a mask (non-zero pixels are inside).
 struct MaskStats {
   std::size_t pixels = 0;

@@ -123,8 +123,11 @@ struct CgsmConfig {
   int final_min_vertices = 10;        ///< then keep instances with more vertices than this
   double final_visibility_ratio = 0;  ///< Replica: 0.1; 0 = off
   /// Memory allowed for the scene's precomputed DBSCAN neighbour graph; beyond it each set is
-  /// clustered with its own k-d tree (same result, slower).
+  /// clustered by the grid DBSCAN (same result).
   double neighbour_graph_max_mb = 256;
+  /// Only clouds whose eps-ball holds at most this many points on average get the graph: on
+  /// denser ones building it costs more than the grid DBSCAN of every set (same result).
+  double neighbour_graph_max_neighbours = 32;
 
   template <class V>
   void fields(V& v) {
@@ -162,6 +165,7 @@ struct CgsmConfig {
     v("final_min_vertices", final_min_vertices);
     v("final_visibility_ratio", final_visibility_ratio);
     v("neighbour_graph_max_mb", neighbour_graph_max_mb);
+    v("neighbour_graph_max_neighbours", neighbour_graph_max_neighbours);
   }
   void validate() const;
 };
