@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <random>
+
 namespace og {
 namespace {
 
@@ -242,6 +246,59 @@ TEST(Lifting, DenoiseKeepsTheLargestClusterWhenBigEnough) {
   EXPECT_EQ(segs[0].vertices.ids().back(), vid(10, 10));
   EXPECT_EQ(segs[1].vertices.size(), 36u);
   EXPECT_EQ(stats.denoised, 1u);
+}
+
+}  // namespace
+}  // namespace og
+
+namespace og {
+namespace {
+
+// Skipping runs whose box is outside the view changes nothing: random clouds (in vertex order
+// partly coherent, partly shuffled) seen from random poses, some looking away.
+TEST(Lifting, CulledRunsGiveTheSameVisibility) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(-4.0f, 4.0f);
+  for (int trial = 0; trial < 6; ++trial) {
+    std::vector<Eigen::Vector3f> pts;
+    for (int k = 0; k < 3000; ++k) {  // coherent runs: small patches
+      const Eigen::Vector3f c(u(rng), u(rng), u(rng));
+      for (int j = 0; j < 8; ++j) pts.push_back(c + Eigen::Vector3f(u(rng), u(rng), u(rng)) * 0.02f);
+    }
+    if (trial % 2) std::shuffle(pts.begin() + 12000, pts.end(), rng);
+    const VertexRuns runs(pts);
+    EXPECT_EQ(runs.size(), (pts.size() + VertexRuns::kRun - 1) / VertexRuns::kRun);
+    Intrinsics K;
+    K.fx = K.fy = 60;
+    K.cx = 39.5;
+    K.cy = 29.5;
+    K.width = 80;
+    K.height = 60;
+    for (int view = 0; view < 8; ++view) {
+      const Eigen::Vector3d axis = Eigen::Vector3d::Random().normalized();
+      Pose pose;
+      pose.matrix.block<3, 3>(0, 0) = Eigen::AngleAxisd(1.7 * view, axis).toRotationMatrix();
+      pose.matrix.block<3, 1>(0, 3) = Eigen::Vector3d::Random() * 2;
+      // Depth: what the full projection sees at 1e9 tolerance, so many points are visible.
+      DepthImage depth(80, 60, 0.0f);
+      const auto all = projectVisible(pts, pose, K, DepthImage(80, 60, 3.0f), 1e9);
+      for (std::size_t k = 0; k < all.size(); k += 2) {
+        const Eigen::Vector3d p =
+            pose.inverse().matrix.block<3, 3>(0, 0) * pts[all.vertices[k]].cast<double>() +
+            pose.inverse().matrix.block<3, 1>(0, 3);
+        depth.data()[all.pixels[k]] = static_cast<float>(p.z());
+      }
+      for (double tol : {0.05, 0.5}) {
+        const auto want = projectVisible(pts, pose, K, depth, tol);
+        const auto got = projectVisible(pts, runs, pose, K, depth, tol);
+        EXPECT_EQ(got.vertices, want.vertices) << trial << " " << view;
+        EXPECT_EQ(got.pixels, want.pixels);
+      }
+    }
+  }
+  EXPECT_THROW(projectVisible(std::vector<Eigen::Vector3f>(3), VertexRuns(std::vector<Eigen::Vector3f>(2)),
+                              Pose::identity(), Intrinsics{}, DepthImage(4, 4, 1.0f), 0.1),
+               std::invalid_argument);
 }
 
 }  // namespace
