@@ -476,6 +476,33 @@ TEST_F(Oracle, ExtractGivesTheMajorityInstanceFeature) {
   EXPECT_THROW(o.extract(f.image, "0", MaskImage(3, 3)), InputError);
 }
 
+// One batched call per frame (the instance image read once) gives each mask's extract().
+TEST_F(Oracle, ExtractBatchEqualsExtractPerMask) {
+  testing::TempDir dir;
+  const auto& f = frames[0];
+  writePng(dir / "0.png", f.image);
+  OraclePerception o(testLabels(), encoder, OracleConfig{}, words(), dir.path());
+  Frame frame;
+  frame.id = "0";
+  frame.depth = DepthImage(kW, kH, 1.0f);
+  std::vector<MaskImage> masks;
+  for (const Rect& r : f.rects) masks.push_back(regionOf(f.image, r.id));
+  MaskImage background(kW, kH);
+  background(0, 0) = 1;
+  masks.push_back(background);
+  const auto batch = o.extractBatch(frame, masks);
+  ASSERT_EQ(batch.size(), masks.size());
+  for (std::size_t k = 0; k < masks.size(); ++k) {
+    const auto one = o.extract(frame, masks[k]);
+    ASSERT_EQ(batch[k].has_value(), one.has_value()) << k;
+    if (!one) continue;
+    EXPECT_EQ(batch[k]->visual, one->visual);
+    EXPECT_EQ(batch[k]->caption, one->caption);
+  }
+  EXPECT_FALSE(batch.back().has_value());
+  EXPECT_TRUE(o.extractBatch(frame, {}).empty());
+}
+
 TEST_F(Oracle, UnknownInstanceIdAndBadConfigAreErrors) {
   LabelImage16 image(8, 8);
   image(1, 1) = 99;
