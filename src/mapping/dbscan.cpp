@@ -227,6 +227,7 @@ std::vector<int> dbscanGrid(std::span<const Eigen::Vector3f> points, const Dbsca
   // A neighbour's key is the cell's key plus a constant per offset, so walking the cells in key
   // order, one cursor per offset only moves forward: no lookups, no cache misses.
   std::vector<std::uint32_t> nb_offset(cells + 1, 0), nb_cells;
+  std::vector<std::uint8_t> nb_touching;  // the neighbour cell shares a face, edge or corner
   {
     std::vector<std::size_t> cursor(offsets.size(), 0);
     for (std::size_t c = 0; c < cells; ++c) {
@@ -237,7 +238,10 @@ std::vector<int> dbscanGrid(std::span<const Eigen::Vector3f> points, const Dbsca
         const std::uint64_t target = key(xyz[0] + off.dx, xyz[1] + off.dy, xyz[2] + off.dz);
         std::size_t& k = cursor[o];
         while (k < cells && cell_key[k] < target) ++k;
-        if (k < cells && cell_key[k] == target) nb_cells.push_back(static_cast<std::uint32_t>(k));
+        if (k < cells && cell_key[k] == target) {
+          nb_cells.push_back(static_cast<std::uint32_t>(k));
+          nb_touching.push_back(off.gap == 0 ? 1 : 0);
+        }
       }
       nb_offset[c + 1] = static_cast<std::uint32_t>(nb_cells.size());
     }
@@ -274,24 +278,29 @@ std::vector<int> dbscanGrid(std::span<const Eigen::Vector3f> points, const Dbsca
   std::vector<std::uint8_t> has_core(cells, 0);
   for (std::uint32_t p = 0; p < n; ++p)
     if (core[p]) has_core[point_cell[p]] = 1;
-  for (std::uint32_t a = 0; a < cells; ++a) {
-    if (!has_core[a]) continue;
-    for (std::uint32_t e = nb_offset[a]; e < nb_offset[a + 1]; ++e) {
-      const std::uint32_t b = nb_cells[e];
-      if (b < a || !has_core[b]) continue;
-      std::uint32_t ra = find(a), rb = find(b);
-      if (ra == rb) continue;
-      bool joined = false;
-      for (std::uint32_t p : cellPoints(a)) {
-        if (!core[p]) continue;
-        for (std::uint32_t q : cellPoints(b))
-          if (core[q] && near(p, q)) {
-            joined = true;
-            break;
-          }
-        if (joined) break;
+  // Touching cells first: they nearly always join, so the farther pairs, whose tests mostly
+  // fail, are then already in one component and skipped.
+  for (int pass = 0; pass < 2; ++pass) {
+    for (std::uint32_t a = 0; a < cells; ++a) {
+      if (!has_core[a]) continue;
+      for (std::uint32_t e = nb_offset[a]; e < nb_offset[a + 1]; ++e) {
+        const std::uint32_t b = nb_cells[e];
+        if ((nb_touching[e] != 0) != (pass == 0)) continue;
+        if (b < a || !has_core[b]) continue;
+        std::uint32_t ra = find(a), rb = find(b);
+        if (ra == rb) continue;
+        bool joined = false;
+        for (std::uint32_t p : cellPoints(a)) {
+          if (!core[p]) continue;
+          for (std::uint32_t q : cellPoints(b))
+            if (core[q] && near(p, q)) {
+              joined = true;
+              break;
+            }
+          if (joined) break;
+        }
+        if (joined) parent[std::max(ra, rb)] = std::min(ra, rb);
       }
-      if (joined) parent[std::max(ra, rb)] = std::min(ra, rb);
     }
   }
 
@@ -358,13 +367,19 @@ SceneClusterer::SceneClusterer(std::span<const Eigen::Vector3f> points, double e
   if (!(eps > 0)) throw std::invalid_argument("SceneClusterer: eps must be > 0");
   const std::size_t n = points_.size();
   if (n == 0) return;
-  CloudAdaptor adaptor{points_};
-  KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
   const double radius = searchRadius(eps, true);
   const double eps2 = eps * eps;
 
-  // Estimate the graph's size from an even sample before building it.
+  // Estimate the graph's size before building it: neighbourhoods of an even sample, counted in
+  // an even subsample of at most 64k points (scaled up), so that a cloud too large or too dense
+  // for a graph costs no k-d tree of all its points.
   {
+    const std::size_t step = std::max<std::size_t>(1, n / 65536);
+    std::vector<Eigen::Vector3f> thin;
+    thin.reserve(n / step + 1);
+    for (std::size_t i = 0; i < n; i += step) thin.push_back(points_[i]);
+    CloudAdaptor thin_adaptor{thin};
+    KdTree thin_tree(3, thin_adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
     const std::size_t samples = std::min<std::size_t>(n, 512);
     std::vector<std::pair<std::uint32_t, double>> matches;
     double total = 0;
@@ -372,8 +387,8 @@ SceneClusterer::SceneClusterer(std::span<const Eigen::Vector3f> points, double e
       const std::size_t i = s * n / samples;
       const Eigen::Vector3d q = points_[i].cast<double>();
       matches.clear();
-      tree.radiusSearch(q.data(), radius, matches, nanoflann::SearchParams(32, 0.0f, false));
-      total += static_cast<double>(matches.size());
+      thin_tree.radiusSearch(q.data(), radius, matches, nanoflann::SearchParams(32, 0.0f, false));
+      total += static_cast<double>(matches.size()) * static_cast<double>(step);
     }
     const double mean = total / static_cast<double>(samples);
     const double estimate = mean * static_cast<double>(n) * sizeof(std::uint32_t) +
@@ -383,6 +398,8 @@ SceneClusterer::SceneClusterer(std::span<const Eigen::Vector3f> points, double e
     // (synth medium, 81 neighbours: 2.0 s against 0.1 s; ScanNet, 19: the graph wins).
     if (mean > max_mean_neighbours) return;
   }
+  CloudAdaptor adaptor{points_};
+  KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
 
   // Rows in chunks, concatenated in order (deterministic for any thread count).
   constexpr std::size_t kChunk = 2048;
