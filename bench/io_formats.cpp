@@ -13,12 +13,16 @@
 #include <random>
 #include <vector>
 
+#include "og/core/resources.hpp"
 #include "og/io/image_io.hpp"
 #include "og/io/npz.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
+
+// As the CLI does: large buffers reused rather than page-faulted anew per call.
+const bool kReuse = og::reuseLargeAllocations();
 
 fs::path dataDir() {
   if (const char* env = std::getenv("OG_DATA_DIR")) return env;

@@ -19,6 +19,7 @@
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "og/core/error.hpp"
@@ -186,10 +187,10 @@ bool unfilterRows(const unsigned char* rows, std::size_t height, std::size_t row
   return true;
 }
 
-/// The fast path; nullopt where libpng must decide.
-std::optional<std::vector<unsigned char>> decodePngDirect(const std::vector<unsigned char>& bytes,
-                                                          PngTarget target, int& width,
-                                                          int& height, int& bytes_per_pixel) {
+/// The fast path, decoded straight into the image (T: the target's pixel type); nullopt where
+/// libpng must decide.
+template <class T>
+std::optional<Image<T>> decodePngDirect(const std::vector<unsigned char>& bytes, PngTarget target) {
   const unsigned char* p = bytes.data();
   const std::size_t n = bytes.size();
   if (!isPng(bytes)) return std::nullopt;
@@ -258,25 +259,22 @@ std::optional<std::vector<unsigned char>> decodePngDirect(const std::vector<unsi
           LIBDEFLATE_SUCCESS ||
       produced != raw_size)
     return std::nullopt;
-  std::vector<unsigned char> pixels(rowbytes * h);
-  const bool unfiltered = bpp == 1   ? unfilterRows<1>(raw.data(), h, rowbytes, pixels.data())
-                          : bpp == 2 ? unfilterRows<2>(raw.data(), h, rowbytes, pixels.data())
-                                     : unfilterRows<3>(raw.data(), h, rowbytes, pixels.data());
+  if (bpp != sizeof(T)) return std::nullopt;
+  std::vector<T> pixels(static_cast<std::size_t>(w) * h);
+  auto* out = reinterpret_cast<unsigned char*>(pixels.data());
+  const bool unfiltered = bpp == 1   ? unfilterRows<1>(raw.data(), h, rowbytes, out)
+                          : bpp == 2 ? unfilterRows<2>(raw.data(), h, rowbytes, out)
+                                     : unfilterRows<3>(raw.data(), h, rowbytes, out);
   if (!unfiltered) return std::nullopt;
-  if (bpp == 2)  // big-endian samples to host order, as png_set_swap does
-    for (std::size_t k = 0; k + 1 < pixels.size(); k += 2) std::swap(pixels[k], pixels[k + 1]);
-  width = static_cast<int>(w);
-  height = static_cast<int>(h);
-  bytes_per_pixel = static_cast<int>(bpp);
-  return pixels;
+  if constexpr (std::is_same_v<T, std::uint16_t>)  // big-endian samples to host order
+    for (std::uint16_t& v : pixels) v = static_cast<std::uint16_t>((v >> 8) | (v << 8));
+  return Image<T>(static_cast<int>(w), static_cast<int>(h), std::move(pixels));
 }
 
 /// Decodes into rows of `pixel_bytes` bytes per pixel; returns width/height.
 std::vector<unsigned char> decodePng(const std::vector<unsigned char>& bytes, const fs::path& file,
                                      PngTarget target, int& width, int& height,
                                      int& bytes_per_pixel) {
-  if (auto direct = decodePngDirect(bytes, target, width, height, bytes_per_pixel))
-    return std::move(*direct);
   PngContext ctx;
   ctx.data = bytes.data();
   ctx.size = bytes.size();
@@ -524,6 +522,7 @@ ColorImage readColorImage(const fs::path& file) {
   const std::vector<unsigned char> bytes = readFileBytes<unsigned char>(file);
   if (isJpeg(bytes)) return decodeJpeg(bytes, file);
   if (!isPng(bytes)) throw InputError(file, "not a PNG or JPEG file");
+  if (auto direct = decodePngDirect<Rgb8>(bytes, PngTarget::Rgb8)) return std::move(*direct);
   int w = 0, h = 0, bpp = 0;
   std::vector<unsigned char> pixels = decodePng(bytes, file, PngTarget::Rgb8, w, h, bpp);
   ColorImage img(w, h);
@@ -534,6 +533,8 @@ ColorImage readColorImage(const fs::path& file) {
 Image<std::uint16_t> readPng16(const fs::path& file) {
   const std::vector<unsigned char> bytes = readFileBytes<unsigned char>(file);
   if (!isPng(bytes)) throw InputError(file, "not a PNG file");
+  if (auto direct = decodePngDirect<std::uint16_t>(bytes, PngTarget::Gray16))
+    return std::move(*direct);
   int w = 0, h = 0, bpp = 0;
   const std::vector<unsigned char> pixels = decodePng(bytes, file, PngTarget::Gray16, w, h, bpp);
   Image<std::uint16_t> img(w, h);
@@ -548,6 +549,7 @@ Image<std::uint16_t> readPng16(const fs::path& file) {
 GrayImage readPng8(const fs::path& file) {
   const std::vector<unsigned char> bytes = readFileBytes<unsigned char>(file);
   if (!isPng(bytes)) throw InputError(file, "not a PNG file");
+  if (auto direct = decodePngDirect<std::uint8_t>(bytes, PngTarget::Gray8)) return std::move(*direct);
   int w = 0, h = 0, bpp = 0;
   const std::vector<unsigned char> pixels = decodePng(bytes, file, PngTarget::Gray8, w, h, bpp);
   GrayImage img(w, h);
