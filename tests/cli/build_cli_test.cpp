@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 
 #include "og/eval/class_table.hpp"
@@ -214,6 +215,35 @@ TEST_F(BuildEndToEnd, OutputsAgreeWithEachOther) {
   EXPECT_EQ(stages, (std::vector<std::string>{"open", "scene_cloud", "lift_merge", "ifa",
                                               "labels", "graph", "write"}));
   EXPECT_FALSE(report["mapping"]["heavy_merges"].empty());
+}
+
+// Speed must not move a vertex: the ordered pipeline on 1 thread or all, IFA reusing the
+// lifting pass's visibility or re-projecting depth, DBSCAN through the scene's neighbour graph
+// or the grid — every output file but the report is byte-identical.
+TEST_F(BuildEndToEnd, FastPathsGiveByteIdenticalOutputs) {
+  const fs::path fast = dir() / "paths_fast", slow = dir() / "paths_slow";
+  build(fast, {});
+  const fs::path config = dir() / "slow_paths.json";
+  testing::writeFileBytes(config, R"({"mapping": {"ifa": {"visibility_cache_mb": 0},
+      "cgsm": {"neighbour_graph_max_neighbours": 1e9}}})");
+  ::setenv("OMP_NUM_THREADS", "1", 1);
+  build(slow, {"--config", config.string()});
+  ::unsetenv("OMP_NUM_THREADS");
+  const auto fast_report = readJson(fast / "report.json")["mapping"];
+  const auto slow_report = readJson(slow / "report.json")["mapping"];
+  EXPECT_GT(fast_report["visibility_cache"]["frames"].get<int>(), 0);
+  EXPECT_EQ(slow_report["visibility_cache"]["frames"].get<int>(), 0);
+  EXPECT_EQ(fast_report["neighbour_graph_bytes"].get<std::size_t>(), 0u);  // 3 cm cloud: dense
+  EXPECT_GT(slow_report["neighbour_graph_bytes"].get<std::size_t>(), 0u);
+  std::size_t files = 0;
+  for (const auto& e : fs::recursive_directory_iterator(fast)) {
+    if (!e.is_regular_file() || e.path().filename() == "report.json") continue;
+    const fs::path other = slow / fs::relative(e.path(), fast);
+    ASSERT_TRUE(fs::is_regular_file(other)) << other;
+    EXPECT_EQ(testing::readFileBytes(e.path()), testing::readFileBytes(other)) << e.path();
+    ++files;
+  }
+  EXPECT_GE(files, 8u);
 }
 
 // What each protocol makes build write (docs/evaluation.md#protocols); the map and the graph
