@@ -95,6 +95,19 @@ struct Projector {
   }
 };
 
+// Appends the per-chunk results in chunk order (ascending ids).
+void appendChunks(const std::vector<std::vector<VertexId>>& ids,
+                  const std::vector<std::vector<std::uint32_t>>& pix, FrameVisibility& out) {
+  std::size_t total = 0;
+  for (const auto& c : ids) total += c.size();
+  out.vertices.reserve(total);
+  out.pixels.reserve(total);
+  for (std::size_t c = 0; c < ids.size(); ++c) {
+    out.vertices.insert(out.vertices.end(), ids[c].begin(), ids[c].end());
+    out.pixels.insert(out.pixels.end(), pix[c].begin(), pix[c].end());
+  }
+}
+
 // Projects points id(0..n-1) and keeps the visible ones, ascending.
 template <class IdAt>
 FrameVisibility projectImpl(std::span<const Eigen::Vector3f> points, std::size_t n, IdAt&& idAt,
@@ -122,14 +135,7 @@ FrameVisibility projectImpl(std::span<const Eigen::Vector3f> points, std::size_t
       cp.push_back(pixel);
     }
   }
-  std::size_t total = 0;
-  for (const auto& c : ids) total += c.size();
-  out.vertices.reserve(total);
-  out.pixels.reserve(total);
-  for (std::size_t c = 0; c < chunks; ++c) {
-    out.vertices.insert(out.vertices.end(), ids[c].begin(), ids[c].end());
-    out.pixels.insert(out.pixels.end(), pix[c].begin(), pix[c].end());
-  }
+  appendChunks(ids, pix, out);
   return out;
 }
 
@@ -183,14 +189,7 @@ FrameVisibility projectVisible(std::span<const Eigen::Vector3f> points, const Ve
       }
     }
   }
-  std::size_t total = 0;
-  for (const auto& c : ids) total += c.size();
-  out.vertices.reserve(total);
-  out.pixels.reserve(total);
-  for (std::size_t c = 0; c < chunks; ++c) {
-    out.vertices.insert(out.vertices.end(), ids[c].begin(), ids[c].end());
-    out.pixels.insert(out.pixels.end(), pix[c].begin(), pix[c].end());
-  }
+  appendChunks(ids, pix, out);
   return out;
 }
 

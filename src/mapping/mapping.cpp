@@ -24,6 +24,21 @@ double since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
+// Seconds summed over the threads of a pipeline.
+class ThreadSeconds {
+ public:
+  void add(Clock::time_point start) {
+    const double dt = since(start);
+    std::lock_guard g(mutex_);
+    total_ += dt;
+  }
+  double total() const { return total_; }
+
+ private:
+  std::mutex mutex_;
+  double total_ = 0;
+};
+
 std::string frameName(const Frame& f) {
   return "frame " + (f.id.empty() ? std::to_string(f.index) : f.id);
 }
@@ -239,8 +254,7 @@ MergedScan mergeScan(const FrameSequence& frames, const PointCloud& scene,
   const FrameParts parts = perception.needsColor() ? FrameParts::all() : FrameParts::depthOnly();
   PipelineOptions po;
   po.parallel_read = frames.concurrentReads() && perception.concurrentDetect();
-  double load_seconds = 0, lift_seconds = 0;  // summed over threads
-  std::mutex timing;
+  ThreadSeconds load_seconds, lift_seconds;
   t = Clock::now();
   orderedPipeline<Work>(
       n_frames, po,
@@ -253,9 +267,7 @@ MergedScan mergeScan(const FrameSequence& frames, const PointCloud& scene,
           w.det = perception.detect(w.frame);
           w.usable = true;
         }
-        const double dt = since(t0);
-        std::lock_guard g(timing);
-        load_seconds += dt;
+        load_seconds.add(t0);
         return w;
       },
       [&](std::size_t, Work& w) {
@@ -272,9 +284,7 @@ MergedScan mergeScan(const FrameSequence& frames, const PointCloud& scene,
         w.det.masks = {};
         w.frame.depth = {};
         w.frame.color = {};
-        const double dt = since(t0);
-        std::lock_guard g(timing);
-        lift_seconds += dt;
+        lift_seconds.add(t0);
       },
       [&](std::size_t idx, Work& w) {
         const auto t0 = Clock::now();
@@ -323,8 +333,8 @@ MergedScan mergeScan(const FrameSequence& frames, const PointCloud& scene,
           rep.heavy_merges.push_back(cgsm.heavyMerge(idx));
         rep.seconds.merge += since(t0);
       });
-  rep.seconds.load += load_seconds;
-  rep.seconds.lift += lift_seconds;
+  rep.seconds.load += load_seconds.total();
+  rep.seconds.lift += lift_seconds.total();
   rep.seconds.lift_merge += since(t);
   if (progress) progress->finish();
 
@@ -424,8 +434,7 @@ InstanceMap aggregateInstances(MergedScan merged, const FrameSequence& frames,
     };
     PipelineOptions po;
     po.parallel_read = frames.concurrentReads();
-    double load_seconds = 0, view_seconds = 0;
-    std::mutex timing;
+    ThreadSeconds load_seconds, view_seconds;
     orderedPipeline<FrameViews>(
         todo.size(), po,
         [&](std::size_t k) {
@@ -433,9 +442,7 @@ InstanceMap aggregateInstances(MergedScan merged, const FrameSequence& frames,
           FrameViews fv;
           if (merged.visibility.has(todo[k].first)) return fv;  // seen in the lifting pass
           fv.frame = frames.frame(todo[k].first, FrameParts::depthOnly());
-          const double dt = since(t0);
-          std::lock_guard g(timing);
-          load_seconds += dt;
+          load_seconds.add(t0);
           return fv;
         },
         [&](std::size_t k, FrameViews& fv) {
@@ -460,9 +467,7 @@ InstanceMap aggregateInstances(MergedScan merged, const FrameSequence& frames,
                              convexHull(std::move(px))};
             }
           fv.frame = {};
-          const double dt = since(t0);
-          std::lock_guard g(timing);
-          view_seconds += dt;
+          view_seconds.add(t0);
         },
         [&](std::size_t k, FrameViews& fv) {
           const auto& ids = todo[k].second;
@@ -470,8 +475,8 @@ InstanceMap aggregateInstances(MergedScan merged, const FrameSequence& frames,
             if (fv.found[q].visible > 0) views[ids[q]].push_back(std::move(fv.found[q]));
           if (progress) progress->advance();
         });
-    rep.seconds.ifa_load += load_seconds;
-    rep.seconds.ifa_views += view_seconds;
+    rep.seconds.ifa_load += load_seconds.total();
+    rep.seconds.ifa_views += view_seconds.total();
     for (const auto& [f, ids] : todo) rep.visibility_frames += merged.visibility.has(f) ? 1 : 0;
     rep.visibility_bytes = merged.visibility.bytes();
     if (progress) progress->finish();
@@ -510,17 +515,14 @@ InstanceMap aggregateInstances(MergedScan merged, const FrameSequence& frames,
     const bool parallel_extract = perception.concurrentDetect();
     PipelineOptions po;
     po.parallel_read = frames.concurrentReads();
-    double load_seconds = 0, feature_seconds = 0;
-    std::mutex timing;
+    ThreadSeconds load_seconds, feature_seconds;
     orderedPipeline<FrameMasks>(
         todo.size(), po,
         [&](std::size_t k) {
           const auto t0 = Clock::now();
           FrameMasks fm;
           fm.frame = frames.frame(todo[k].first, parts);
-          const double dt = since(t0);
-          std::lock_guard g(timing);
-          load_seconds += dt;
+          load_seconds.add(t0);
           return fm;
         },
         [&](std::size_t k, FrameMasks& fm) {
@@ -530,9 +532,7 @@ InstanceMap aggregateInstances(MergedScan merged, const FrameSequence& frames,
           for (const auto& [i, s] : todo[k].second)
             fm.masks.push_back(fillConvexPolygon(views[i][s].hull, W, H));
           if (parallel_extract) fm.features = perception.extractBatch(fm.frame, fm.masks);
-          const double dt = since(t0);
-          std::lock_guard g(timing);
-          feature_seconds += dt;
+          feature_seconds.add(t0);
         },
         [&](std::size_t k, FrameMasks& fm) {
           const auto t0 = Clock::now();
@@ -554,12 +554,10 @@ InstanceMap aggregateInstances(MergedScan merged, const FrameSequence& frames,
             ++rep.views_extracted;
           }
           if (progress) progress->advance();
-          const double dt = since(t0);
-          std::lock_guard g(timing);
-          feature_seconds += dt;
+          feature_seconds.add(t0);
         });
-    rep.seconds.ifa_load += load_seconds;
-    rep.seconds.ifa_features += feature_seconds;
+    rep.seconds.ifa_load += load_seconds.total();
+    rep.seconds.ifa_features += feature_seconds.total();
     if (progress) progress->finish();
   }
 
