@@ -95,9 +95,19 @@ struct Projector {
   }
 };
 
-// Appends the per-chunk results in chunk order (ascending ids).
-void appendChunks(const std::vector<std::vector<VertexId>>& ids,
-                  const std::vector<std::vector<std::uint32_t>>& pix, FrameVisibility& out) {
+// Runs body(first, last, ids, pixels) on the chunks of [0, n) in parallel and appends their
+// results to `out` in chunk order (ascending ids).
+template <class Body>
+void collectChunks(std::size_t n, std::size_t min_chunk, FrameVisibility& out, Body&& body) {
+  const auto bounds = chunkBounds(n, min_chunk);
+  const std::size_t chunks = bounds.size() - 1;
+  std::vector<std::vector<VertexId>> ids(chunks);
+  std::vector<std::vector<std::uint32_t>> pix(chunks);
+#pragma omp parallel for schedule(static, 1) if (chunks > 1)
+  for (long c = 0; c < static_cast<long>(chunks); ++c) {
+    const auto k = static_cast<std::size_t>(c);
+    body(bounds[k], bounds[k + 1], ids[k], pix[k]);
+  }
   std::size_t total = 0;
   for (const auto& c : ids) total += c.size();
   out.vertices.reserve(total);
@@ -118,24 +128,15 @@ FrameVisibility projectImpl(std::span<const Eigen::Vector3f> points, std::size_t
   out.height = depth.height();
   if (n == 0 || depth.empty()) return out;
   const Projector proj(camera_to_world, K, depth, tolerance);
-  const auto bounds = chunkBounds(n, 4096);
-  const std::size_t chunks = bounds.size() - 1;
-  std::vector<std::vector<VertexId>> ids(chunks);
-  std::vector<std::vector<std::uint32_t>> pix(chunks);
-#pragma omp parallel for schedule(static, 1) if (chunks > 1)
-  for (long c = 0; c < static_cast<long>(chunks); ++c) {
-    auto& ci = ids[static_cast<std::size_t>(c)];
-    auto& cp = pix[static_cast<std::size_t>(c)];
-    for (std::size_t k = bounds[static_cast<std::size_t>(c)];
-         k < bounds[static_cast<std::size_t>(c) + 1]; ++k) {
+  collectChunks(n, 4096, out, [&](std::size_t first, std::size_t last, auto& ci, auto& cp) {
+    for (std::size_t k = first; k < last; ++k) {
       const VertexId id = idAt(k);
       const std::uint32_t pixel = proj.visiblePixel(points[id]);
       if (pixel == UINT32_MAX) continue;
       ci.push_back(id);
       cp.push_back(pixel);
     }
-  }
-  appendChunks(ids, pix, out);
+  });
   return out;
 }
 
@@ -169,16 +170,8 @@ FrameVisibility projectVisible(std::span<const Eigen::Vector3f> points, const Ve
   float far = 0;
   for (float v : depth.pixels()) far = std::max(far, v);
   const double beyond = static_cast<double>(far) + depth_tolerance;
-  const auto bounds = chunkBounds(runs.size(), 16);
-  const std::size_t chunks = bounds.size() - 1;
-  std::vector<std::vector<VertexId>> ids(chunks);
-  std::vector<std::vector<std::uint32_t>> pix(chunks);
-#pragma omp parallel for schedule(static, 1) if (chunks > 1)
-  for (long c = 0; c < static_cast<long>(chunks); ++c) {
-    auto& ci = ids[static_cast<std::size_t>(c)];
-    auto& cp = pix[static_cast<std::size_t>(c)];
-    for (std::size_t r = bounds[static_cast<std::size_t>(c)];
-         r < bounds[static_cast<std::size_t>(c) + 1]; ++r) {
+  collectChunks(runs.size(), 16, out, [&](std::size_t first, std::size_t last, auto& ci, auto& cp) {
+    for (std::size_t r = first; r < last; ++r) {
       if (proj.boxIsOutside(runs.lo(r), runs.hi(r), beyond)) continue;
       const std::size_t end = std::min(points.size(), (r + 1) * VertexRuns::kRun);
       for (std::size_t k = r * VertexRuns::kRun; k < end; ++k) {
@@ -188,8 +181,7 @@ FrameVisibility projectVisible(std::span<const Eigen::Vector3f> points, const Ve
         cp.push_back(pixel);
       }
     }
-  }
-  appendChunks(ids, pix, out);
+  });
   return out;
 }
 
