@@ -254,6 +254,10 @@ MergedScan mergeScan(const FrameSequence& frames, const PointCloud& scene,
   const FrameParts parts = perception.needsColor() ? FrameParts::all() : FrameParts::depthOnly();
   PipelineOptions po;
   po.parallel_read = frames.concurrentReads() && perception.concurrentDetect();
+  // A source that is not thread-safe (a model) runs on one pipeline thread, outside any active
+  // parallel region, so that its own threads (libtorch's OpenMP) and lifting's inner parallel
+  // loops keep every core.
+  if (!perception.concurrentDetect()) po.threads = 1;
   ThreadSeconds load_seconds, lift_seconds;
   t = Clock::now();
   orderedPipeline<Work>(
@@ -515,6 +519,7 @@ InstanceMap aggregateInstances(MergedScan merged, const FrameSequence& frames,
     const bool parallel_extract = perception.concurrentDetect();
     PipelineOptions po;
     po.parallel_read = frames.concurrentReads();
+    if (!parallel_extract) po.threads = 1;  // the model keeps its own threads (see above)
     ThreadSeconds load_seconds, feature_seconds;
     orderedPipeline<FrameMasks>(
         todo.size(), po,

@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <omp.h>
 
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <random>
 
 #include "og/core/error.hpp"
@@ -80,16 +82,24 @@ class FakePerception : public PerceptionSource {
   float score = 0.9f;
   bool none = false;
   int mask_width = kW;
-  mutable int extract_calls = 0;
+  mutable std::atomic<int> extract_calls{0};
   bool colour = true;                  // needsColor()
+  bool concurrent = false;             // concurrentDetect()
   std::vector<std::size_t> detected;   // frame indices in call order
   std::vector<bool> had_colour;        // whether each detected frame carried colour
+  std::vector<bool> in_parallel;       // omp_in_parallel() during each call
+  std::mutex record;
 
   std::string name() const override { return "fake"; }
   bool needsColor() const override { return colour; }
+  bool concurrentDetect() const override { return concurrent; }
   FrameDetections detect(const Frame& frame) override {
-    detected.push_back(frame.index);
-    had_colour.push_back(!frame.color.empty());
+    {
+      std::lock_guard g(record);
+      detected.push_back(frame.index);
+      had_colour.push_back(!frame.color.empty());
+      in_parallel.push_back(omp_in_parallel() != 0);
+    }
     FrameDetections d;
     if (none) return d;
     std::mt19937 rng(static_cast<unsigned>(frame.index));
@@ -312,7 +322,31 @@ TEST(Mapping, SourcesThatAreNotThreadSafeSeeFramesInOrder) {
   omp_set_num_threads(before);
   ASSERT_EQ(perception.detected.size(), 12u);
   for (std::size_t i = 0; i < 12; ++i) EXPECT_EQ(perception.detected[i], i);
+  // …outside any active parallel region, so a model's own threads stay available.
+  for (bool p : perception.in_parallel) EXPECT_FALSE(p);
   EXPECT_EQ(map.instances.size(), 2u);
+}
+
+// A thread-safe source is perceived ahead on several threads; the map is the same.
+TEST(Mapping, ThreadSafeSourcesArePerceivedInParallelWithTheSameResult) {
+  const PointCloud scene = planeScene();
+  const SlidingFrames frames(12);
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(4);
+  FakePerception serial, parallel;
+  parallel.concurrent = true;
+  serial.extract_ = parallel.extract_ = true;
+  const auto a = buildInstanceMap(frames, scene, serial, presets::scannet());
+  const auto b = buildInstanceMap(frames, scene, parallel, presets::scannet());
+  omp_set_num_threads(before);
+  EXPECT_EQ(std::count(parallel.in_parallel.begin(), parallel.in_parallel.end(), true), 12);
+  ASSERT_EQ(a.instances.size(), b.instances.size());
+  for (std::size_t i = 0; i < a.instances.size(); ++i) {
+    EXPECT_EQ(a.instances[i].vertices, b.instances[i].vertices);
+    EXPECT_EQ(a.instances[i].detection_counts, b.instances[i].detection_counts);
+    EXPECT_EQ(a.instances[i].feature, b.instances[i].feature);
+    EXPECT_EQ(a.instances[i].views, b.instances[i].views);
+  }
 }
 
 // Colour is decoded only for sources that read it; the map does not change.

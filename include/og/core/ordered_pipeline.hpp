@@ -23,7 +23,9 @@ namespace og {
 struct PipelineOptions {
   std::size_t window = 0;      ///< items read but not yet consumed, at most (0 = 4 × threads)
   bool parallel_read = true;   ///< false: read(i) runs one at a time, in order of i
-  int threads = 0;             ///< 0 = omp_get_max_threads()
+  /// 0 = omp_get_max_threads(). With 1 the region is inactive, so parallel regions inside the
+  /// steps (and libraries using OpenMP, such as libtorch) still get every thread.
+  int threads = 0;
 };
 
 /// Runs read(i) → T, then work(i, T&) and consume(i, T&) for every i in [0, n). consume sees
