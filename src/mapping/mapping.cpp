@@ -8,8 +8,6 @@
 #include <memory>
 #include <mutex>
 
-#include <omp.h>
-
 #include "og/core/error.hpp"
 #include "og/core/ordered_pipeline.hpp"
 #include "og/core/progress.hpp"
