@@ -162,6 +162,17 @@ int instanceOn(const InstanceMap& map, const PointCloud& scene, int k) {
   return -1;
 }
 
+// The same instances: vertices, counts, features and views.
+void expectSameInstances(const InstanceMap& a, const InstanceMap& b) {
+  ASSERT_EQ(a.instances.size(), b.instances.size());
+  for (std::size_t i = 0; i < a.instances.size(); ++i) {
+    EXPECT_EQ(a.instances[i].vertices, b.instances[i].vertices);
+    EXPECT_EQ(a.instances[i].detection_counts, b.instances[i].detection_counts);
+    EXPECT_EQ(a.instances[i].feature, b.instances[i].feature);
+    EXPECT_EQ(a.instances[i].views, b.instances[i].views);
+  }
+}
+
 TEST(Mapping, TwoObjectsEndToEnd) {
   const PointCloud scene = planeScene();
   const SlidingFrames frames(12);
@@ -275,13 +286,7 @@ TEST(Mapping, DeterministicForAnyThreadCount) {
     return map;
   };
   const auto a = run(1), b = run(3);
-  ASSERT_EQ(a.instances.size(), b.instances.size());
-  for (std::size_t i = 0; i < a.instances.size(); ++i) {
-    EXPECT_EQ(a.instances[i].vertices, b.instances[i].vertices);
-    EXPECT_EQ(a.instances[i].detection_counts, b.instances[i].detection_counts);
-    EXPECT_EQ(a.instances[i].feature, b.instances[i].feature);
-    EXPECT_EQ(a.instances[i].views, b.instances[i].views);
-  }
+  expectSameInstances(a, b);
 }
 
 TEST(Mapping, MaskOfTheWrongSizeIsAnInputError) {
@@ -340,13 +345,7 @@ TEST(Mapping, ThreadSafeSourcesArePerceivedInParallelWithTheSameResult) {
   const auto b = buildInstanceMap(frames, scene, parallel, presets::scannet());
   omp_set_num_threads(before);
   EXPECT_EQ(std::count(parallel.in_parallel.begin(), parallel.in_parallel.end(), true), 12);
-  ASSERT_EQ(a.instances.size(), b.instances.size());
-  for (std::size_t i = 0; i < a.instances.size(); ++i) {
-    EXPECT_EQ(a.instances[i].vertices, b.instances[i].vertices);
-    EXPECT_EQ(a.instances[i].detection_counts, b.instances[i].detection_counts);
-    EXPECT_EQ(a.instances[i].feature, b.instances[i].feature);
-    EXPECT_EQ(a.instances[i].views, b.instances[i].views);
-  }
+  expectSameInstances(a, b);
 }
 
 // Colour is decoded only for sources that read it; the map does not change.
