@@ -25,6 +25,7 @@
 #include "og/core/error.hpp"
 #include "og/io/file_bytes.hpp"
 #include "og/io/atomic_output.hpp"
+#include "inflate.hpp"
 
 namespace fs = std::filesystem;
 
@@ -246,16 +247,12 @@ std::optional<Image<T>> decodePngDirect(const std::vector<unsigned char>& bytes,
   const std::size_t raw_size = (rowbytes + 1) * h;
   thread_local std::vector<unsigned char> raw;
   raw.resize(raw_size);
-  struct Free {
-    void operator()(libdeflate_decompressor* d) const { libdeflate_free_decompressor(d); }
-  };
-  thread_local std::unique_ptr<libdeflate_decompressor, Free> decompressor(
-      libdeflate_alloc_decompressor());
+  libdeflate_decompressor* decompressor = detail::threadDecompressor();
   if (!decompressor) return std::nullopt;
   const unsigned char* z = idat_chunks == 1 ? single : idat.data();
   const std::size_t z_size = idat_chunks == 1 ? single_size : idat.size();
   std::size_t produced = 0;
-  if (libdeflate_zlib_decompress(decompressor.get(), z, z_size, raw.data(), raw_size, &produced) !=
+  if (libdeflate_zlib_decompress(decompressor, z, z_size, raw.data(), raw_size, &produced) !=
           LIBDEFLATE_SUCCESS ||
       produced != raw_size)
     return std::nullopt;

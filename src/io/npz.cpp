@@ -14,6 +14,7 @@
 #include "og/core/error.hpp"
 #include "og/io/file_bytes.hpp"
 #include "og/io/atomic_output.hpp"
+#include "inflate.hpp"
 
 namespace fs = std::filesystem;
 
@@ -47,17 +48,13 @@ std::uint32_t crc32Of(const std::byte* data, std::size_t size) {
 /// three times zlib's speed); false on corrupt, short or long data.
 bool inflateRaw(const std::byte* in, std::size_t in_size, std::byte* out, std::size_t out_size,
                 std::string& error) {
-  struct Free {
-    void operator()(libdeflate_decompressor* d) const { libdeflate_free_decompressor(d); }
-  };
-  thread_local std::unique_ptr<libdeflate_decompressor, Free> decompressor(
-      libdeflate_alloc_decompressor());
+  libdeflate_decompressor* decompressor = detail::threadDecompressor();
   if (!decompressor) {
     error = "cannot allocate a decompressor";
     return false;
   }
   std::size_t produced = 0;
-  switch (libdeflate_deflate_decompress(decompressor.get(), in, in_size, out, out_size, &produced)) {
+  switch (libdeflate_deflate_decompress(decompressor, in, in_size, out, out_size, &produced)) {
     case LIBDEFLATE_SUCCESS:
       break;
     case LIBDEFLATE_INSUFFICIENT_SPACE:

@@ -308,8 +308,10 @@ MergedScan mergeScan(const FrameSequence& frames, const PointCloud& scene,
           ++rep.frames_without_masks;
         } else {
           cgsm.observe(w.vis.vertices, static_cast<std::uint32_t>(idx));
-          if (!w.segs.empty()) out.visibility.add(static_cast<std::uint32_t>(idx), w.vis);
-          if (w.segs.empty()) ++rep.frames_without_segments;
+          if (w.segs.empty())
+            ++rep.frames_without_segments;
+          else
+            out.visibility.add(static_cast<std::uint32_t>(idx), w.vis);
         }
         if (!w.segs.empty()) {
           std::vector<Instance> instances;
@@ -504,8 +506,8 @@ InstanceMap aggregateInstances(MergedScan merged, const FrameSequence& frames,
         by_frame[views[i][s].frame].push_back(
             {static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(s)});
     if (progress) progress->begin("ifa features", by_frame.size());
-    // Frames read and view masks drawn ahead in parallel; features extracted a frame at a
-    // time (one batched call per frame), in frame order unless the source is thread-safe.
+    // Frames read, view masks drawn and features extracted ahead (one batched call per frame);
+    // a source that is not thread-safe gets one pipeline thread, so its calls come in order.
     using Slots = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
     const std::vector<std::pair<std::uint32_t, Slots>> todo(by_frame.begin(), by_frame.end());
     struct FrameMasks {
@@ -514,10 +516,9 @@ InstanceMap aggregateInstances(MergedScan merged, const FrameSequence& frames,
       std::vector<std::optional<RegionFeatures>> features;
     };
     const FrameParts parts = perception.needsColor() ? FrameParts::all() : FrameParts::depthOnly();
-    const bool parallel_extract = perception.concurrentDetect();
     PipelineOptions po;
     po.parallel_read = frames.concurrentReads();
-    if (!parallel_extract) po.threads = 1;  // the model keeps its own threads (see above)
+    if (!perception.concurrentDetect()) po.threads = 1;  // the model keeps its own threads
     ThreadSeconds load_seconds, feature_seconds;
     orderedPipeline<FrameMasks>(
         todo.size(), po,
@@ -534,12 +535,10 @@ InstanceMap aggregateInstances(MergedScan merged, const FrameSequence& frames,
           const int H = fm.frame.depth.empty() ? fm.frame.K.height : fm.frame.depth.height();
           for (const auto& [i, s] : todo[k].second)
             fm.masks.push_back(fillConvexPolygon(views[i][s].hull, W, H));
-          if (parallel_extract) fm.features = perception.extractBatch(fm.frame, fm.masks);
+          fm.features = perception.extractBatch(fm.frame, fm.masks);
           feature_seconds.add(t0);
         },
         [&](std::size_t k, FrameMasks& fm) {
-          const auto t0 = Clock::now();
-          if (!parallel_extract) fm.features = perception.extractBatch(fm.frame, fm.masks);
           const Slots& slots = todo[k].second;
           if (fm.features.size() != slots.size())
             throw std::logic_error("extractBatch returned " + std::to_string(fm.features.size()) +
@@ -557,7 +556,6 @@ InstanceMap aggregateInstances(MergedScan merged, const FrameSequence& frames,
             ++rep.views_extracted;
           }
           if (progress) progress->advance();
-          feature_seconds.add(t0);
         });
     rep.seconds.ifa_load += load_seconds.total();
     rep.seconds.ifa_features += feature_seconds.total();

@@ -92,16 +92,18 @@ std::vector<std::optional<RegionFeatures>> SegmenterPerception::extractBatch(
     const Frame& frame, std::span<const MaskImage> masks) {
   std::vector<std::optional<RegionFeatures>> out(masks.size());
   if (!encoder_) return out;
-  std::vector<MaskImage> filled;
-  std::vector<std::size_t> slot;
+  std::vector<std::size_t> slot;  // the non-empty masks
   for (std::size_t k = 0; k < masks.size(); ++k) {
     const auto px = masks[k].pixels();
-    if (std::none_of(px.begin(), px.end(), [](std::uint8_t p) { return p; })) continue;
-    filled.push_back(masks[k]);
-    slot.push_back(k);
+    if (std::any_of(px.begin(), px.end(), [](std::uint8_t p) { return p; })) slot.push_back(k);
   }
-  if (filled.empty()) return out;
-  const FeatureMatrix f = encoder_->encodeMasks(frame.color, filled);
+  if (slot.empty()) return out;
+  // Empty masks are rare: copy the others only when there is one to leave out.
+  std::vector<MaskImage> filled;
+  if (slot.size() < masks.size())
+    for (std::size_t k : slot) filled.push_back(masks[k]);
+  const FeatureMatrix f = encoder_->encodeMasks(
+      frame.color, slot.size() < masks.size() ? std::span<const MaskImage>(filled) : masks);
   for (std::size_t j = 0; j < slot.size(); ++j) {
     RegionFeatures r;
     r.visual.assign(f.row(j).begin(), f.row(j).end());
