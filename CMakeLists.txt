@@ -40,6 +40,7 @@ og_add_stage(graph  DEPS og_octree og_mapping og_io)
 og_add_stage(query  DEPS og_graph og_perception PkgConfig::HTTPLIB)
 og_add_stage(planning DEPS og_graph)
 og_add_stage(server DEPS og_query og_planning og_graph PkgConfig::HTTPLIB)
+og_add_stage(pipeline DEPS og_eval og_io)
 
 add_library(octree_graph INTERFACE)
 target_link_libraries(octree_graph INTERFACE ${OG_STAGE_TARGETS})

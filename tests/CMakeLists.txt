@@ -3,7 +3,7 @@ include(GoogleTest)
 # Which suites to build and register: "all", or a list of names (core … server, cli, torch,
 # browser). CI's optimised half builds only torch;browser, the tests its sanitized half
 # cannot run (docs/building.md).
-set(OG_TEST_SUITES "all" CACHE STRING "Test suites to build: all or a list (core;io;…;cli;torch;browser)")
+set(OG_TEST_SUITES "all" CACHE STRING "Test suites to build: all or a list (core;io;…;cli;slurm;torch;browser)")
 function(og_suite_enabled suite out)
   if("all" IN_LIST OG_TEST_SUITES OR suite IN_LIST OG_TEST_SUITES)
     set(${out} TRUE PARENT_SCOPE)
@@ -19,7 +19,7 @@ target_link_libraries(og_testing PUBLIC og_core GTest::gtest og_options)
 target_compile_definitions(og_testing PRIVATE OG_DATA_DIR="${OG_DATA_DIR}"
   OG_CLI_PATH="$<TARGET_FILE:octree-graph>")
 
-foreach(stage core io perception synth mapping eval octree graph query planning server cli)
+foreach(stage core io perception synth mapping eval octree graph query planning server pipeline cli)
   og_suite_enabled(${stage} _enabled)
   if(_enabled)
     og_add_stage_test(${stage})
@@ -41,6 +41,16 @@ if(OG_WITH_TORCH AND _torch_enabled)
   if(TARGET test_cli)
     add_dependencies(test_cli og_torch)
   endif()
+endif()
+
+# `batch` on a real one-node Slurm cluster started by the test itself (tests/slurm): an array job
+# over three synthetic scans must equal a local batch. Needs slurm-wlm and munge (install-deps).
+og_suite_enabled(slurm _slurm_enabled)
+if(_slurm_enabled)
+  add_test(NAME slurm.BatchArrayEqualsLocalBatch
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_batch_test.sh
+                   $<TARGET_FILE:octree-graph> ${OG_DATA_DIR})
+  set_tests_properties(slurm.BatchArrayEqualsLocalBatch PROPERTIES TIMEOUT 900 COST 40)
 endif()
 
 # Browser tests of the viewer (Chromium + playwright-core); not in the sanitized build.

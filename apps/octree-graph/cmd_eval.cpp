@@ -13,6 +13,7 @@
 #include "og/core/config.hpp"
 #include "og/core/error.hpp"
 #include "og/eval/class_table.hpp"
+#include "og/eval/dataset_table.hpp"
 #include "og/eval/ground_truth_input.hpp"
 #include "og/eval/instance_ap.hpp"
 #include "og/eval/prediction_layout.hpp"
@@ -20,6 +21,7 @@
 #include "og/eval/report.hpp"
 #include "og/eval/semantic.hpp"
 #include "og/io/atomic_output.hpp"
+#include "og/pipeline/batch.hpp"
 
 namespace fs = std::filesystem;
 
@@ -56,6 +58,25 @@ std::vector<std::uint32_t> idsFrom(const std::vector<std::int64_t>& values, cons
   return ids;
 }
 
+/// Ground truth of one scene of a dataset, named as its predictions.
+SceneGroundTruth datasetGroundTruth(const GroundTruthLocation& where, const std::string& scene) {
+  SceneGroundTruth gt = loadSceneGroundTruth(where.path, where.scene.empty() ? "" : scene);
+  gt.scene = scene;
+  return gt;
+}
+
+/// The one scene of a build's prediction folder.
+std::string onlyScene(const fs::path& folder) {
+  const auto scenes = predictionScenes(folder);
+  if (scenes.size() != 1)
+    throw InputError(folder, fmt::format("expected one <scene>.txt, found {}", scenes.size()));
+  return scenes.front();
+}
+
+void writeCsv(const std::string& file, const DatasetTable& table) {
+  if (!file.empty()) writeFileAtomic(file, [&](std::ostream& out) { out << table.csv(); });
+}
+
 // ---------------------------------------------------------------------------------------------
 // eval semantic
 
@@ -64,7 +85,7 @@ constexpr const char* kProtocolHelp =
     "(ScanNet-benchmark conventions); see docs/evaluation.md#protocols";
 
 struct SemanticArgs {
-  std::string pred, gt, gt_semantic, positions, scene, classes, config_file, json;
+  std::string pred, gt, gt_semantic, positions, scene, classes, config_file, json, csv;
   std::string protocol = "paper";
   std::optional<int> k;
   std::string fill, ignore;
@@ -72,11 +93,72 @@ struct SemanticArgs {
   bool exclude_ignored_pred = false;
 };
 
+void checkSemanticGroundTruth(const SceneGroundTruth& gt, const SemanticEvalConfig& config) {
+  if (gt.semantic.empty()) throw InputError(gt.source, "no semantic ground truth");
+  if (config.fill != "none" && gt.positions.empty())
+    throw InputError("the k-NN fill (--fill " + config.fill +
+                     ") needs vertex positions: give --positions or a --gt with them, or use "
+                     "--fill none");
+}
+
+struct ScoredSemantic {
+  SemanticResult result;
+  ClassTable table;
+};
+
+/// Scores one scene's per-vertex predictions (`pred` names them in messages).
+ScoredSemantic scoreSemantic(const SceneGroundTruth& gt, const std::vector<std::int64_t>& predicted,
+                             const std::string& pred, const SemanticArgs& a,
+                             const SemanticEvalConfig& config, EvalProtocol protocol) {
+  checkSemanticGroundTruth(gt, config);
+  SemanticTruth truth = semanticTruth(gt, protocol, a.classes);
+  if (predicted.size() != gt.semantic.size())
+    throw InputError(pred, "prediction has " + std::to_string(predicted.size()) +
+                               " vertices but the ground truth (" + gt.source + ") has " +
+                               std::to_string(gt.semantic.size()));
+  SemanticResult result = evaluateSemantic(predicted, truth.ids, gt.positions, truth.table, config);
+  return {std::move(result), std::move(truth.table)};
+}
+
+/// Every scene of a folder of build outputs, scored alone; the dataset row is their mean.
+int runSemanticDataset(const SemanticArgs& a, const SemanticEvalConfig& config, EvalProtocol protocol) {
+  DatasetTable table;
+  table.columns = {"mIoU", "F-mIoU", "mAcc", "pAcc"};
+  table.aggregation = "mean over scenes (HOV-SG)";
+  nlohmann::json scenes = nlohmann::json::array();
+  for (const SceneOutput& s : sceneOutputs(a.pred)) {
+    const std::string name = onlyScene(s.output / "pred");
+    const SceneGroundTruth gt = datasetGroundTruth(sceneGroundTruth(s, a.gt), name);
+    const fs::path labels = s.output / "vertex_labels.npy";
+    const ScoredSemantic scored =
+        scoreSemantic(gt, readPerVertexValues(labels), labels.string(), a, config, protocol);
+    const SemanticResult& r = scored.result;
+    table.scenes.push_back({s.name, {r.miou, r.fmiou, r.macc, r.pacc}});
+    nlohmann::json j = semanticResultJson(r);
+    j["scene"] = s.name;
+    j["class_table"] = scored.table.source();
+    scenes.push_back(std::move(j));
+  }
+  table.dataset = meanOverScenes(table.scenes, table.columns.size());
+  std::cout << table.text();
+  if (!a.json.empty()) {
+    writeJson(a.json, {{"kind", "semantic"},
+                       {"protocol", evalProtocolName(protocol)},
+                       {"dataset", table.json()},
+                       {"scenes", scenes},
+                       {"config", toJson(config)}});
+  }
+  writeCsv(a.csv, table);
+  return 0;
+}
+
 Action setupSemantic(CLI::App& app) {
   auto a = std::make_shared<SemanticArgs>();
   app.add_option("--pred", a->pred,
-                 "Predicted class id per vertex: .npy or .txt (ids <= 0 = unlabelled), or a "
-                 "prediction folder in the ScanNet benchmark layout (masks painted in file order)")
+                 "Predicted class id per vertex: .npy or .txt (ids <= 0 = unlabelled), a "
+                 "prediction folder in the ScanNet benchmark layout (masks painted in file order), "
+                 "or a folder of build outputs (`batch --out`): every scene's vertex_labels.npy, "
+                 "scored per scene and averaged (HOV-SG)")
       ->required();
   app.add_option("--gt", a->gt,
                  "Ground truth: a dataset folder with ground truth, a folder of "
@@ -103,6 +185,7 @@ Action setupSemantic(CLI::App& app) {
                "also counts them on ignored vertices)");
   app.add_option("--config", a->config_file, "JSON file with semantic evaluation settings");
   app.add_option("--json", a->json, "Write the metrics as JSON to this file");
+  app.add_option("--csv", a->csv, "With a folder of build outputs: the per-scene rows and the dataset row as CSV");
   app.footer(
       "Metrics (HOV-SG protocol as run by the paper's code): IoU_c = TP/(GT_c + PRED_c - TP) per "
       "non-ignored class present in the ground truth; mIoU = mean IoU; F-mIoU = IoU weighted by "
@@ -122,6 +205,7 @@ Action setupSemantic(CLI::App& app) {
       throw InputError(e.what());
     }
 
+    if (isSceneOutputsFolder(a->pred)) return runSemanticDataset(*a, config, protocol);
     SceneGroundTruth gt;
     if (!a->gt_semantic.empty()) {
       gt.source = a->gt_semantic;
@@ -132,14 +216,8 @@ Action setupSemantic(CLI::App& app) {
     } else {
       throw InputError("eval semantic needs --gt or --gt-semantic");
     }
-    if (gt.semantic.empty()) throw InputError(gt.source, "no semantic ground truth");
-    const SemanticTruth truth = semanticTruth(gt, protocol, a->classes);
     if (!a->positions.empty()) gt.positions = readVertexPositions(a->positions);
-    if (config.fill != "none" && gt.positions.empty())
-      throw InputError("the k-NN fill (--fill " + config.fill +
-                       ") needs vertex positions: give --positions or a --gt with them, or use "
-                       "--fill none");
-
+    checkSemanticGroundTruth(gt, config);
     std::vector<std::int64_t> predicted;
     if (fs::is_directory(a->pred)) {
       std::string scene = gt.scene;
@@ -155,21 +233,15 @@ Action setupSemantic(CLI::App& app) {
       predicted = paintPredictions(preds, gt.semantic.size());
     } else {
       predicted = readPerVertexValues(a->pred);
-      if (predicted.size() != gt.semantic.size())
-        throw InputError(a->pred, "prediction has " + std::to_string(predicted.size()) +
-                                      " vertices but the ground truth (" + gt.source + ") has " +
-                                      std::to_string(gt.semantic.size()));
     }
-
-    const ClassTable& table = truth.table;
-    const SemanticResult result =
-        evaluateSemantic(predicted, truth.ids, gt.positions, table, config);
+    const ScoredSemantic scored = scoreSemantic(gt, predicted, a->pred, *a, config, protocol);
+    const SemanticResult& result = scored.result;
     std::cout << formatSemanticTable(result);
     if (!a->json.empty()) {
       nlohmann::json j = semanticResultJson(result);
       j["kind"] = "semantic";
       j["scene"] = gt.scene;
-      j["class_table"] = table.source();
+      j["class_table"] = scored.table.source();
       j["protocol"] = evalProtocolName(protocol);
       j["config"] = toJson(config);
       writeJson(a->json, j);
@@ -182,18 +254,66 @@ Action setupSemantic(CLI::App& app) {
 // eval instance
 
 struct InstanceArgs {
-  std::string pred, gt, gt_instance, gt_semantic, classes, config_file, json;
+  std::string pred, gt, gt_instance, gt_semantic, classes, config_file, json, csv;
   std::vector<std::string> scenes, exclude;
   std::string protocol;
   std::optional<int> min_region_size;
   bool class_agnostic = false, all_classes = false;
 };
 
+/// One scene for the evaluator: ground truth (moved out of `gt`) and the predictions of `index`.
+InstanceScene instanceScene(SceneGroundTruth& gt, const fs::path& index) {
+  if (gt.instance.empty()) throw InputError(gt.source, "no instance ground truth");
+  InstanceScene scene;
+  scene.name = gt.scene;
+  scene.predictions = readInstancePredictions(index, gt.instance.size());
+  if (!gt.semantic.empty()) scene.gt_class = instanceClassesFromSemantic(gt.instance, gt.semantic);
+  scene.gt_instance = std::move(gt.instance);
+  return scene;
+}
+
+/// Every scene of a folder of build outputs: one AP pooled over all scenes (the benchmark's
+/// rule) and each scene's own AP as a row.
+int runInstanceDataset(const InstanceArgs& a, const InstanceEvalConfig& config) {
+  std::vector<InstanceScene> scenes;
+  std::optional<ClassTable> table;
+  for (const SceneOutput& s : sceneOutputs(a.pred)) {
+    const fs::path folder = s.output / (config.class_agnostic ? "pred_agnostic" : "pred");
+    const std::string name = onlyScene(folder);
+    SceneGroundTruth gt = datasetGroundTruth(sceneGroundTruth(s, a.gt), name);
+    if (!table) table = pickClassTable(a.classes, gt, "scannet200");
+    scenes.push_back(instanceScene(gt, folder / (name + ".txt")));
+    scenes.back().name = s.name;
+  }
+  const InstanceApResult pooled = evaluateInstances(scenes, *table, config);
+  DatasetTable rows;
+  rows.columns = {"AP", "AP50", "AP25"};
+  rows.aggregation = "pooled: all scenes' predictions matched per class, one AP per class (ScanNet benchmark)";
+  for (const InstanceScene& scene : scenes) {
+    const InstanceApResult r = evaluateInstances(std::span(&scene, 1), *table, config);
+    rows.scenes.push_back({scene.name, {r.ap, r.ap50, r.ap25}});
+  }
+  rows.dataset = {"dataset", {pooled.ap, pooled.ap50, pooled.ap25}};
+  std::cout << formatInstanceTable(pooled, a.all_classes) << "\n" << rows.text();
+  if (!a.json.empty()) {
+    nlohmann::json j = instanceResultJson(pooled);
+    j["kind"] = "instance";
+    j["class_table"] = table->source();
+    j["config"] = toJson(config);
+    j["dataset"] = rows.json();
+    writeJson(a.json, j);
+  }
+  writeCsv(a.csv, rows);
+  return 0;
+}
+
 Action setupInstance(CLI::App& app) {
   auto a = std::make_shared<InstanceArgs>();
   app.add_option("--pred", a->pred,
                  "Prediction folder in the ScanNet benchmark layout: <scene>.txt lines "
-                 "'pred_mask/<scene>_<k>.txt <class id> <confidence>' + mask files")
+                 "'pred_mask/<scene>_<k>.txt <class id> <confidence>' + mask files; or a folder "
+                 "of build outputs (`batch --out`): every scene's pred/ (pred_agnostic/ with "
+                 "--class-agnostic), pooled into one AP as the benchmark does, with per-scene rows")
       ->required();
   app.add_option("--gt", a->gt,
                  "Ground truth: a dataset folder with ground truth, a folder of "
@@ -222,6 +342,7 @@ Action setupInstance(CLI::App& app) {
   app.add_flag("--all-classes", a->all_classes, "Print every class, also those without data");
   app.add_option("--config", a->config_file, "JSON file with instance evaluation settings");
   app.add_option("--json", a->json, "Write the metrics as JSON to this file");
+  app.add_option("--csv", a->csv, "With a folder of build outputs: the per-scene rows and the dataset row as CSV");
   app.footer(
       "AP as the ScanNet benchmark evaluator computes it: mean over overlaps 0.50:0.05:0.90 and "
       "classes with ground truth; AP50, AP25 at one overlap. See docs/evaluation.md.");
@@ -241,6 +362,7 @@ Action setupInstance(CLI::App& app) {
       throw InputError(e.what());
     }
 
+    if (isSceneOutputsFolder(a->pred)) return runInstanceDataset(*a, config);
     const auto pred_scenes = predictionScenes(a->pred);
     std::vector<SceneGroundTruth> gts;
     std::vector<fs::path> indexes;
@@ -291,16 +413,7 @@ Action setupInstance(CLI::App& app) {
     }
 
     std::vector<InstanceScene> scenes;
-    for (std::size_t i = 0; i < gts.size(); ++i) {
-      SceneGroundTruth& gt = gts[i];
-      if (gt.instance.empty()) throw InputError(gt.source, "no instance ground truth");
-      InstanceScene scene;
-      scene.name = gt.scene;
-      scene.predictions = readInstancePredictions(indexes[i], gt.instance.size());
-      if (!gt.semantic.empty()) scene.gt_class = instanceClassesFromSemantic(gt.instance, gt.semantic);
-      scene.gt_instance = std::move(gt.instance);
-      scenes.push_back(std::move(scene));
-    }
+    for (std::size_t i = 0; i < gts.size(); ++i) scenes.push_back(instanceScene(gts[i], indexes[i]));
     const ClassTable table = pickClassTable(a->classes, gts.front(), "scannet200");
     const InstanceApResult result = evaluateInstances(scenes, table, config);
     std::cout << formatInstanceTable(result, a->all_classes);

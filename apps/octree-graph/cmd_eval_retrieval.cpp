@@ -9,7 +9,9 @@
 #include "og/core/config.hpp"
 #include "og/core/error.hpp"
 #include "og/graph/ogx.hpp"
+#include "og/eval/dataset_table.hpp"
 #include "og/io/atomic_output.hpp"
+#include "og/pipeline/batch.hpp"
 #include "og/query/graph_encoder.hpp"
 #include "og/query/retrieval_benchmark.hpp"
 
@@ -20,15 +22,13 @@ namespace {
 
 struct EvalRetrievalArgs {
   std::string graph, gt, scene, classes, encoder = "auto", data = defaultDataDir(), config_file, generator_file, json,
-      save_graph;
+      save_graph, csv;
   std::optional<int> queries, per_relation;
   std::optional<std::uint64_t> seed;
   bool gt_graph = false, list = false;
 };
 
-int runEvalRetrieval(const EvalRetrievalArgs& a) {
-  if (a.graph.empty() == !a.gt_graph)
-    throw InputError("give a graph file or --gt-graph (not both)");
+QueryGeneratorConfig generatorConfig(const EvalRetrievalArgs& a) {
   QueryGeneratorConfig gen = a.generator_file.empty()
                                  ? QueryGeneratorConfig{}
                                  : loadConfig<QueryGeneratorConfig>(loadJsonFile(a.generator_file),
@@ -36,9 +36,72 @@ int runEvalRetrieval(const EvalRetrievalArgs& a) {
   if (a.queries) gen.max_queries = *a.queries;
   if (a.per_relation) gen.max_per_relation = *a.per_relation;
   if (a.seed) gen.seed = *a.seed;
-  const RetrievalConfig config =
-      a.config_file.empty() ? RetrievalConfig{}
-                            : loadConfig<RetrievalConfig>(loadJsonFile(a.config_file), a.config_file);
+  return gen;
+}
+
+RetrievalConfig retrievalConfig(const EvalRetrievalArgs& a) {
+  return a.config_file.empty() ? RetrievalConfig{}
+                               : loadConfig<RetrievalConfig>(loadJsonFile(a.config_file), a.config_file);
+}
+
+RetrievalTally& operator+=(RetrievalTally& t, const RetrievalTally& o) {
+  t.queries += o.queries;
+  t.parsed += o.parsed;
+  t.plan_matches += o.plan_matches;
+  t.hits_010 += o.hits_010;
+  t.hits_025 += o.hits_025;
+  t.oracle_010 += o.oracle_010;
+  t.oracle_025 += o.oracle_025;
+  return t;
+}
+
+std::vector<double> tallyRow(const RetrievalTally& t) {
+  return {t.acc010(), t.acc025(), t.bound025(), t.coverage(), double(t.queries)};
+}
+
+/// Every scene of a folder of build outputs: queries generated per scene, accuracy pooled over
+/// all queries (as Sr3D reports it) and per-scene rows.
+int runRetrievalDataset(const EvalRetrievalArgs& a) {
+  const QueryGeneratorConfig gen = generatorConfig(a);
+  const RetrievalConfig config = retrievalConfig(a);
+  DatasetTable table;
+  table.columns = {"Acc@0.1", "Acc@0.25", "bound@.25", "coverage", "queries"};
+  table.aggregation = "pooled over every scene's queries";
+  RetrievalTally total;
+  nlohmann::json scenes = nlohmann::json::array();
+  for (const SceneOutput& s : sceneOutputs(a.graph)) {
+    const GroundTruthLocation where = sceneGroundTruth(s, a.gt);
+    const GroundTruthScene scene = loadBenchmarkScene(where.path, where.scene, a.classes);
+    const std::vector<BenchmarkQuery> queries = generateQueries(scene, gen);
+    const OctreeGraph graph = loadOgx(s.output / "scene.ogx");
+    const GraphEncoder encoder = textEncoderForGraph(graph, parseTextEncoderKind(a.encoder), a.data);
+    const RetrievalEvaluation ev = evaluateRetrieval(Retriever(graph, *encoder.encoder, config), scene, queries);
+    total += ev.overall;
+    table.scenes.push_back({s.name, tallyRow(ev.overall)});
+    nlohmann::json j = toJson(ev, queries);
+    j.erase("queries");
+    j["scene"] = s.name;
+    j["encoder"] = encoder.encoder->name();
+    scenes.push_back(std::move(j));
+  }
+  table.dataset = {"dataset", tallyRow(total)};
+  std::cout << table.text();
+  if (!a.json.empty()) {
+    const nlohmann::json j{{"kind", "retrieval"}, {"dataset", table.json()}, {"scenes", scenes},
+                           {"generator", toJson(gen)}, {"retrieval", toJson(config)}};
+    writeFileAtomic(a.json, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
+  }
+  if (!a.csv.empty()) writeFileAtomic(a.csv, [&](std::ostream& out) { out << table.csv(); });
+  return 0;
+}
+
+int runEvalRetrieval(const EvalRetrievalArgs& a) {
+  if (a.graph.empty() == !a.gt_graph)
+    throw InputError("give a graph file or --gt-graph (not both)");
+  if (!a.gt_graph && isSceneOutputsFolder(a.graph)) return runRetrievalDataset(a);
+  if (a.gt.empty()) throw InputError("eval retrieval needs --gt (the scan's ground truth)");
+  const QueryGeneratorConfig gen = generatorConfig(a);
+  const RetrievalConfig config = retrievalConfig(a);
 
   const GroundTruthScene scene = loadBenchmarkScene(a.gt, a.scene, a.classes);
   const std::vector<BenchmarkQuery> queries = generateQueries(scene, gen);
@@ -93,12 +156,14 @@ int runEvalRetrieval(const EvalRetrievalArgs& a) {
 
 std::function<int()> setupEvalRetrieval(CLI::App& app) {
   auto a = std::make_shared<EvalRetrievalArgs>();
-  app.add_option("graph", a->graph, "The .ogx Octree-Graph of the scene");
+  app.add_option("graph", a->graph,
+                 "The .ogx Octree-Graph of the scene, or a folder of build outputs (`batch --out`): "
+                 "every scene's scene.ogx against its scan's ground truth, pooled");
   app.add_option("--gt", a->gt,
                  "Ground truth: a scan folder with gt/objects.json (octree-graph synth / "
                  "render-cloud), an objects.json, or a folder of ScanNet <scene>_*_label_all.npy "
-                 "arrays")
-      ->required();
+                 "arrays; with a folder of build outputs: a folder of scans, a batch manifest, or "
+                 "nothing (each scene's own scan)");
   app.add_option("--scene", a->scene, "Scene of a ScanNet array folder with several");
   app.add_option("--classes", a->classes,
                  "Class table (id, name TSV) of ScanNet arrays (default "
@@ -115,6 +180,7 @@ std::function<int()> setupEvalRetrieval(CLI::App& app) {
   app.add_option("--generator", a->generator_file, "JSON file with query generator settings");
   app.add_flag("--list", a->list, "Print every query with its outcome");
   app.add_option("--json", a->json, "Write the metrics and every query's outcome as JSON");
+  app.add_option("--csv", a->csv, "With a folder of build outputs: the per-scene rows and the dataset row as CSV");
   app.footer(
       "Generates Sr3D-style queries from the ground truth (a target with same-class distractors,\n"
       "a unique anchor, a template utterance), parses and executes each on the graph, and counts\n"

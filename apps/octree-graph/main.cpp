@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
       "octree-graph: turn a posed RGB-D scan into an open-vocabulary Octree-Graph of 3D objects,\n"
       "query it with text and plan paths on it.",
       "octree-graph"};
-  app.set_version_flag("--version", "octree-graph 0.1.0");
+  app.set_version_flag("--version", "octree-graph " OG_VERSION);
   app.require_subcommand(1);
   GlobalOptions global;
   app.add_flag("-q,--quiet", global.quiet, "No progress output");

@@ -85,6 +85,8 @@ void writeFileBytes(const fs::path& file, const std::string& bytes) {
   out << bytes;
 }
 
+fs::path cliPath() { return OG_CLI_PATH; }
+
 CliResult runCli(const std::vector<std::string>& args) {
   TempDir capture;
   const fs::path out_file = capture / "stdout", err_file = capture / "stderr";

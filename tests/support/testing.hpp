@@ -30,6 +30,8 @@ struct CliResult {
   int exit_code = -1;
   std::string out, err;
 };
+/// The octree-graph program the tests run.
+std::filesystem::path cliPath();
 /// Runs the octree-graph program with the arguments (no shell); captures stdout and stderr.
 CliResult runCli(const std::vector<std::string>& args);
 
