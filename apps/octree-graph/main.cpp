@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstdlib>
 #include <iostream>
 
@@ -27,6 +28,9 @@ std::vector<EvalKind>& evalRegistry() {
 int main(int argc, char** argv) {
   using namespace og::cli;
   og::reuseLargeAllocations();  // frame buffers reused, not page-faulted anew per frame
+  // Past a file-size limit a write fails (EFBIG) and is reported like a full disk, instead of
+  // the signal killing the program with a partial temporary left behind.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{
       "octree-graph: turn a posed RGB-D scan into an open-vocabulary Octree-Graph of 3D objects,\n"
       "query it with text and plan paths on it.",

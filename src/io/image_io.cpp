@@ -10,6 +10,7 @@
 
 #include <csetjmp>
 #include <cstdint>
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -36,6 +37,14 @@ static_assert(sizeof(Rgb8) == 3, "Rgb8 must be packed RGB");
 namespace {
 
 constexpr std::size_t kMaxPixels = std::size_t{1} << 28;
+/// Deflate expands at most 1032:1, so PNG pixel data larger than this many times the file
+/// cannot be in it: a header that declares more is corrupt (checked before allocating).
+constexpr std::size_t kMaxDeflateRatio = 1032;
+/// A Huffman-coded JPEG spends at least one bit per 8×8 block, 512 pixels per byte; twice that
+/// (and any image up to kSmallJpegPixels) is accepted, a larger size claimed by a smaller file is
+/// a corrupt header, rejected before the image is allocated.
+constexpr std::size_t kMaxJpegPixelsPerByte = 1024;
+constexpr std::size_t kSmallJpegPixels = std::size_t{1} << 20;
 
 void writeBytes(const fs::path& file, const unsigned char* data, std::size_t size) {
   writeFileAtomic(file, [&](std::ostream& out) {
@@ -245,6 +254,7 @@ std::optional<Image<T>> decodePngDirect(const std::vector<unsigned char>& bytes,
   else return std::nullopt;
   const std::size_t rowbytes = static_cast<std::size_t>(w) * bpp;
   const std::size_t raw_size = (rowbytes + 1) * h;
+  if (raw_size / kMaxDeflateRatio > n) return std::nullopt;  // libpng's path names the problem
   thread_local std::vector<unsigned char> raw;
   raw.resize(raw_size);
   libdeflate_decompressor* decompressor = detail::threadDecompressor();
@@ -280,6 +290,19 @@ std::vector<unsigned char> decodePng(const std::vector<unsigned char>& bytes, co
   if (!g.png) throw std::runtime_error("png_create_read_struct failed");
   g.info = png_create_info_struct(g.png);
   if (!g.info) throw std::runtime_error("png_create_info_struct failed");
+  // libpng allocates some chunks' declared length (eXIf) before reading them: every chunk up to
+  // IEND must fit in the file, and decompressed text and profiles are limited to the file's size
+  // or 8 MB.
+  for (std::size_t pos = 8; isPng(bytes) && pos + 8 <= bytes.size();) {
+    const std::uint32_t len = be32(bytes.data() + pos);
+    if (len > bytes.size() - pos - 8 || bytes.size() - pos - 8 - len < 4)
+      throw InputError(file, "truncated PNG: a chunk declares " + std::to_string(len) +
+                                 " bytes at offset " + std::to_string(pos) + " of " +
+                                 std::to_string(bytes.size()));
+    if (std::memcmp(bytes.data() + pos + 4, "IEND", 4) == 0) break;
+    pos += 12 + std::size_t{len};
+  }
+  png_set_chunk_malloc_max(g.png, std::max<std::size_t>(bytes.size(), std::size_t{8} << 20));
   const auto fail = [&](const char* stage) {
     return InputError(file, std::string("corrupt PNG (") + stage + "): " + ctx.message);
   };
@@ -289,6 +312,18 @@ std::vector<unsigned char> decodePng(const std::vector<unsigned char>& bytes, co
       h.height > 1u << 30)
     throw InputError(file, "PNG image too large (" + std::to_string(h.width) + "x" +
                                std::to_string(h.height) + ")");
+  {
+    const int channels = h.color_type == PNG_COLOR_TYPE_RGB          ? 3
+                         : h.color_type == PNG_COLOR_TYPE_RGB_ALPHA  ? 4
+                         : h.color_type == PNG_COLOR_TYPE_GRAY_ALPHA ? 2
+                                                                     : 1;
+    const std::size_t data_bytes =
+        (static_cast<std::size_t>(h.width) * channels * h.bit_depth + 7) / 8 * h.height;
+    if (data_bytes / kMaxDeflateRatio > bytes.size())
+      throw InputError(file, "corrupt PNG: a " + std::to_string(h.width) + "x" +
+                                 std::to_string(h.height) + " image cannot fit in " +
+                                 std::to_string(bytes.size()) + " bytes");
+  }
   if (target != PngTarget::Rgb8) {
     if (h.color_type != PNG_COLOR_TYPE_GRAY)
       throw InputError(
@@ -445,6 +480,9 @@ ColorImage decodeJpeg(const std::vector<unsigned char>& bytes, const fs::path& f
   if (w == 0 || h == 0 || w * h > kMaxPixels)
     throw InputError(
         file, "JPEG image size " + std::to_string(w) + "x" + std::to_string(h) + " not supported");
+  if (w * h > kSmallJpegPixels && w * h / kMaxJpegPixelsPerByte > bytes.size())
+    throw InputError(file, "corrupt JPEG: a " + std::to_string(w) + "x" + std::to_string(h) +
+                               " image cannot fit in " + std::to_string(bytes.size()) + " bytes");
   if (cinfo.output_components != 3) throw InputError(file, "unsupported JPEG colour space");
   ColorImage img(static_cast<int>(w), static_cast<int>(h));
   if (!jpegDecode(&cinfo, &err, reinterpret_cast<unsigned char*>(img.data()), w * 3))

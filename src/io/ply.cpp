@@ -317,6 +317,8 @@ void readBody(Source& src, const Header& h, const fs::path& file, PlyMesh& mesh)
     if (e.name == "vertex") vertex_count = e.count;
 
   for (const Element& e : h.elements) {
+    // An element without properties has no data, whatever its count (no loop over 10^18 items).
+    if (e.props.empty() && e.name != "vertex") continue;
     // Cheapest possible size of one item, to reject absurd counts before allocating.
     std::uint64_t min_item = 0;
     for (const Property& p : e.props) min_item += typeSize(p.is_list ? p.count_type : p.type);

@@ -38,21 +38,6 @@ bool isScan(const fs::path& p) {
   return fs::is_directory(p, ec) && !detectDatasetFormat(p).empty();
 }
 
-/// A build's temporary output folder (AtomicDirectory: "<target>.tmp-<pid>-<n>").
-bool isTemporary(const fs::path& p) { return p.filename().string().find(".tmp-") != std::string::npos; }
-
-/// Removes temporary folders of `target` left by builds that were killed (their process is gone).
-void removeStaleTemporaries(const fs::path& target) {
-  std::error_code ec;
-  const std::string prefix = target.filename().string() + ".tmp-";
-  for (const auto& e : fs::directory_iterator(target.parent_path(), ec)) {
-    const std::string name = e.path().filename().string();
-    if (!name.starts_with(prefix)) continue;
-    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
-    if (pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(e.path(), ec);
-  }
-}
-
 bool isGlobPattern(const std::string& s) { return s.find_first_of("*?[") != std::string::npos; }
 
 std::string readText(const fs::path& file) {
@@ -750,7 +735,7 @@ bool isSceneOutputsFolder(const fs::path& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return false;
   for (const auto& e : fs::directory_iterator(dir, ec))
-    if (e.is_directory() && !isTemporary(e.path()) && fs::exists(e.path() / "report.json")) return true;
+    if (e.is_directory() && !isTemporaryOutput(e.path()) && fs::exists(e.path() / "report.json")) return true;
   return false;
 }
 
@@ -759,7 +744,7 @@ std::vector<SceneOutput> sceneOutputs(const fs::path& dir) {
   const auto records = recordsIn(dir);
   std::vector<SceneOutput> out;
   for (const auto& e : fs::directory_iterator(dir)) {
-    if (!e.is_directory() || isTemporary(e.path()) || !fs::exists(e.path() / "report.json")) continue;
+    if (!e.is_directory() || isTemporaryOutput(e.path()) || !fs::exists(e.path() / "report.json")) continue;
     SceneOutput s;
     s.name = e.path().filename().string();
     s.output = e.path();

@@ -88,7 +88,7 @@ TEST(PerceiveCli, ClearErrorsAndNoOutput) {
   const auto not_a_scan = runCli({"perceive", (dir / "empty").string(), "--out", out.string()});
   EXPECT_EQ(not_a_scan.exit_code, 2);
 
-  if (testing::haveData("livingroom1-micro")) {
+  if (testing::haveData("livingroom1-micro") || testing::sharedDataRequired()) {
     const auto bogus = runCli(
         {"perceive", livingRoom().string(), "--segmenter", "sam", "--out", out.string()});
     EXPECT_EQ(bogus.exit_code, 2);

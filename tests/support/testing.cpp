@@ -43,6 +43,11 @@ fs::path dataDir() {
 
 bool haveData(const std::string& relative) { return fs::exists(dataDir() / relative); }
 
+bool sharedDataRequired() {
+  const char* v = std::getenv("OG_REQUIRE_SHARED_DATA");
+  return v && std::string(v) == "1";
+}
+
 fs::path sharedFixture(const std::string& name, const std::string& key,
                        const std::function<void(const fs::path&)>& make) {
   const fs::path cli = OG_CLI_PATH;

@@ -25,6 +25,9 @@ class TempDir {
 std::filesystem::path dataDir();
 /// True when dataDir()/relative exists; tests GTEST_SKIP() with a message otherwise.
 bool haveData(const std::string& relative);
+/// True when $OG_REQUIRE_SHARED_DATA is 1 (CI sets it): a test that needs the shared data
+/// then fails instead of skipping, so that a broken data path cannot pass as a skip.
+bool sharedDataRequired();
 
 struct CliResult {
   int exit_code = -1;
@@ -56,8 +59,12 @@ void writeFileBytes(const std::filesystem::path& file, const std::string& bytes)
 
 }  // namespace og::testing
 
-#define OG_REQUIRE_DATA(relative)                                                    \
-  do {                                                                               \
-    if (!::og::testing::haveData(relative))                                          \
+#define OG_REQUIRE_DATA(relative)                                                        \
+  do {                                                                                   \
+    if (!::og::testing::haveData(relative)) {                                            \
+      if (::og::testing::sharedDataRequired())                                           \
+        FAIL() << "shared data not found: " << (::og::testing::dataDir() / relative)      \
+               << " (OG_REQUIRE_SHARED_DATA=1: it must be there)";                       \
       GTEST_SKIP() << "shared data not found: " << (::og::testing::dataDir() / relative); \
+    }                                                                                    \
   } while (0)
