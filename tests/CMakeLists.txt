@@ -3,7 +3,7 @@ include(GoogleTest)
 # Which suites to build and register: "all", or a list of names (core … server, cli, torch,
 # browser). CI's optimised half builds only torch;browser, the tests its sanitized half
 # cannot run (docs/building.md).
-set(OG_TEST_SUITES "all" CACHE STRING "Test suites to build: all or a list (core;io;…;cli;slurm;torch;browser)")
+set(OG_TEST_SUITES "all" CACHE STRING "Test suites to build: all or a list (core;io;…;cli;slurm;load;torch;browser)")
 function(og_suite_enabled suite out)
   if("all" IN_LIST OG_TEST_SUITES OR suite IN_LIST OG_TEST_SUITES)
     set(${out} TRUE PARENT_SCOPE)
@@ -51,6 +51,16 @@ if(_slurm_enabled)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_batch_test.sh
                    $<TARGET_FILE:octree-graph> ${OG_DATA_DIR})
   set_tests_properties(slurm.BatchArrayEqualsLocalBatch PROPERTIES TIMEOUT 900 COST 40)
+endif()
+
+# `serve` under load on loopback (bench/load/serve_load.sh, bounded: 200 connections for 5 s plus
+# 70 slow clients): no failed request, no 5xx, slow clients cut off, memory flat. Needs wrk.
+og_suite_enabled(load _load_enabled)
+if(_load_enabled)
+  add_test(NAME load.ServeUnderLoad
+           COMMAND bash ${CMAKE_SOURCE_DIR}/bench/load/serve_load.sh --bin $<TARGET_FILE:octree-graph>
+                   --connections 200 --seconds 5 --data ${OG_DATA_DIR})
+  set_tests_properties(load.ServeUnderLoad PROPERTIES TIMEOUT 300 COST 30 RUN_SERIAL TRUE)
 endif()
 
 # Browser tests of the viewer (Chromium + playwright-core); not in the sanitized build.

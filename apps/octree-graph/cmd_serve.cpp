@@ -18,7 +18,7 @@ namespace {
 struct ServeOptions {
   std::string file, cloud, host = "127.0.0.1", static_dir, encoder = "auto", data = defaultDataDir(), llm_config;
   int port = 8080;
-  int threads = 8;
+  int threads = ServerConfig{}.threads;  // 128: a slow client holds one until it is cut off
   bool no_plan = false;
 };
 

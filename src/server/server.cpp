@@ -6,12 +6,23 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <map>
+#include <condition_variable>
 #include <fstream>
 #include <sstream>
 #include <thread>
 
+#include <netdb.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+
 #include <sys/socket.h>
 
+#include "connection_watchdog.hpp"
 #include "og/core/error.hpp"
 
 namespace og {
@@ -25,6 +36,9 @@ void ServerConfig::validate() const {
   configCheck(max_body_bytes >= 1024 && max_body_bytes <= 64u * 1024 * 1024,
               "max_body_bytes must be in 1 KiB..64 MiB");
   configCheck(threads >= 1 && threads <= 256, "threads must be in 1..256");
+  configCheck(request_timeout_s > 0 && request_timeout_s <= 86400, "request_timeout_s must be in (0, 86400]");
+  configCheck(connection_timeout_s > 0 && connection_timeout_s <= 86400,
+              "connection_timeout_s must be in (0, 86400]");
 }
 
 std::string contentTypeFor(const fs::path& file) {
@@ -84,7 +98,8 @@ void sendError(httplib::Response& res, int status, const std::string& message) {
 
 /// Unknown query parameters are refused, naming the first.
 void allowParams(const httplib::Request& req, std::initializer_list<const char*> allowed) {
-  for (const auto& [key, value] : req.params) {
+  for (const auto& param : req.params) {
+    const std::string& key = param.first;  // not a structured binding: clang 14 cannot capture one
     if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; }))
       throw RequestError(400, fmt::format("unknown parameter \"{}\"", key));
     if (req.get_param_value_count(key) > 1) throw RequestError(400, fmt::format("parameter \"{}\" given twice", key));
@@ -123,12 +138,16 @@ httplib::Server::Handler guarded(F f) {
 
 }  // namespace
 
+constexpr int kListenBacklog = 1024;  // pending connections the kernel queues (capped by somaxconn)
+
 struct Server::Impl {
   const SceneService* service;
   ServerConfig config;
   fs::path static_root;  // canonical; empty when the folder does not exist
   httplib::Server http;
   int port = -1;
+  int listen_socket = -1;  // set when httplib creates it (socket options callback)
+  std::unique_ptr<ConnectionWatchdog> watchdog;  // while serving
   std::thread thread;
   std::atomic<bool> finished{false};
 
@@ -237,9 +256,13 @@ Server::Server(const SceneService& service, ServerConfig config) : impl_(std::ma
   impl_->http.set_keep_alive_timeout(2);
   // httplib's default adds SO_REUSEPORT, which would let a second server share the port: only
   // SO_REUSEADDR (a restart may bind while old connections linger), so a port in use is an error.
-  impl_->http.set_socket_options([](socket_t sock) {
+  impl_->http.set_socket_options([impl = impl_.get()](socket_t sock) {
     int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    // Accepted sockets inherit it (Linux): without, a response written as headers + body waits
+    // for the client's delayed ACK (Nagle), 40 ms per request.
+    setsockopt(sock, IPPROTO_TCP, TCP_NODELAY, &yes, sizeof yes);
+    impl->listen_socket = sock;
   });
   impl_->routes();
 }
@@ -258,17 +281,24 @@ int Server::bind() {
   if (port <= 0)
     throw InputError(fmt::format("cannot listen on {}:{} (address in use, or not an address of this machine)",
                                  c.host, c.port));
+  // httplib listens with a backlog of 5: a burst of clients would see dropped SYNs and connect
+  // only after the kernel's 1 s / 3 s retries. Listening again on Linux just raises the backlog.
+  if (impl_->listen_socket >= 0) ::listen(impl_->listen_socket, kListenBacklog);
   impl_->port = port;
   return port;
 }
 
 void Server::run() {
   bind();
+  impl_->watchdog = std::make_unique<ConnectionWatchdog>(impl_->port, impl_->config.request_timeout_s,
+                                                         impl_->config.connection_timeout_s);
   impl_->http.listen_after_bind();
 }
 
 void Server::start() {
   bind();
+  impl_->watchdog = std::make_unique<ConnectionWatchdog>(impl_->port, impl_->config.request_timeout_s,
+                                                         impl_->config.connection_timeout_s);
   impl_->finished = false;
   impl_->thread = std::thread([this] {
     impl_->http.listen_after_bind();
@@ -280,6 +310,7 @@ void Server::start() {
 void Server::stop() {
   impl_->http.stop();
   if (impl_->thread.joinable()) impl_->thread.join();
+  impl_->watchdog.reset();
 }
 
 int Server::port() const noexcept { return impl_->port; }

@@ -17,7 +17,15 @@ struct ServerConfig {
   int port = 8080;                       ///< 0: a free port chosen by the system
   std::filesystem::path static_dir;      ///< the viewer (index.html, viewer.js); empty: none
   std::size_t max_body_bytes = 64 * 1024;  ///< larger request bodies answer 413
-  int threads = 8;                       ///< worker threads (concurrent connections served)
+  /// Worker threads: connections served at once (a slow client holds one until it is cut off).
+  int threads = 128;
+  /// A connection that has sent request bytes and had no answer for this long is shut down:
+  /// a client trickling its headers or never finishing its body (httplib times out each read,
+  /// not the request). Answers take milliseconds; the margin covers queueing under load.
+  double request_timeout_s = 5.0;
+  /// Any connection open longer than this is shut down (keep-alive connections live at most
+  /// 5 requests + 2 s idle each).
+  double connection_timeout_s = 60.0;
 
   template <class V>
   void fields(V& v) {
@@ -25,6 +33,8 @@ struct ServerConfig {
     v("port", port);
     v("max_body_bytes", max_body_bytes);
     v("threads", threads);
+    v("request_timeout_s", request_timeout_s);
+    v("connection_timeout_s", connection_timeout_s);
   }
   void validate() const;
 };
