@@ -9,7 +9,7 @@ nlohmann::json loadJsonFile(const std::filesystem::path& file) {
   if (!in) throw InputError(file, "cannot open file");
   try {
     return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // syntax errors, numbers out of range (1e999)
     throw InputError(file, std::string("invalid JSON: ") + e.what());
   }
 }

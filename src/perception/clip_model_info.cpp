@@ -42,7 +42,8 @@ ClipModelInfo loadClipModelInfo(const std::filesystem::path& dir) {
   if (!j.is_object()) throw InputError(file, "must be a JSON object");
   static const char* known[] = {"name",  "image_model", "text_model",     "vocabulary", "image_size",
                                 "mean",  "std",         "context_length", "embed_dim",  "normalize"};
-  for (const auto& [key, value] : j.items()) {
+  for (const auto& item : j.items()) {
+    const std::string& key = item.key();  // not a structured binding: clang 14 cannot capture one
     if (std::find_if(std::begin(known), std::end(known), [&](const char* k) { return key == k; }) ==
         std::end(known))
       throw InputError(file, fmt::format("unknown key \"{}\"", key));

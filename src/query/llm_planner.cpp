@@ -104,7 +104,7 @@ std::size_t matchBrace(std::string_view text, std::size_t begin) {
 std::optional<nlohmann::json> tryParse(std::string_view text, std::string& error) {
   try {
     return nlohmann::json::parse(text.begin(), text.end());
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // syntax errors, numbers out of range (1e999)
     error = e.what();
     return std::nullopt;
   }

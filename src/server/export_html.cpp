@@ -142,7 +142,7 @@ json extractExportData(std::string_view html) {
   if (end == std::string_view::npos) throw InputError("the og-data script is not closed");
   try {
     return json::parse(html.substr(start, end - start));
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // syntax errors, numbers out of range (1e999)
     throw InputError(std::string("the og-data script is not JSON: ") + e.what());
   }
 }
