@@ -3,7 +3,8 @@
 # for S seconds against a mix of GET /api/graph, POST /api/query, POST /api/plan (and 1 in 11
 # malformed queries, which must get 400), while 50 slow clients trickle headers byte by byte
 # and 20 send bodies that never finish. Fails on any connect/read/write error or timeout, any
-# 5xx or unexpected status, a slow client that is not cut off, or RSS growth over 50 MB.
+# 5xx or unexpected status, a slow client that is not cut off, or RSS growth over 50 MB during
+# the run (measured after a warm-up run that touches every worker).
 #   bench/load/serve_load.sh [--bin BIN] [--connections C] [--seconds S] [--data DIR] [--work DIR]
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -35,6 +36,11 @@ if [[ ! -f $work/built/scene.ogx ]]; then
   "$bin" build "$work/scan" --data "$data" --out "$work/built" -q
 fi
 ulimit -n 65536 2>/dev/null || ulimit -n 4096 2>/dev/null || true
+# Under AddressSanitizer (the sanitized CTest run) freed memory waits in a 256 MB quarantine,
+# which would read as growth: keep it small, so that RSS still shows what the server holds.
+if [[ ${OG_SANITIZED:-0} == 1 ]]; then
+  export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}quarantine_size_mb=8:thread_local_quarantine_size_kb=64"
+fi
 "$bin" serve "$work/built/scene.ogx" --port 0 --data "$data" > "$work/serve.log" 2>&1 &
 pid=$!
 for _ in $(seq 1 200); do grep -q "serving http" "$work/serve.log" && break; sleep 0.05; done
@@ -43,6 +49,11 @@ url=$(grep -o "http://[0-9.:]*" "$work/serve.log" | head -1)
 port=${url##*:}
 rss() { awk '/VmRSS/ {print $2}' "/proc/$pid/status"; }
 rss_before=$(rss)
+# A warm-up run first: every worker thread and cache is touched, so that the growth measured
+# over the main run is what requests leave behind.
+wrk -t2 -c"$connections" -d"$(( seconds < 5 ? seconds : 5 ))s" --timeout 10s -s "$here/mix.lua" "$url" \
+  > "$work/warmup.txt" 2>&1
+rss_warm=$(rss)
 
 python3 "$here/slow_clients.py" "$port" --trickle 50 --unfinished 20 --limit 5 --seconds "$seconds" \
   > "$work/slow.json" &
@@ -53,7 +64,8 @@ rss_after=$(rss)
 extra=$(curl -s -o /dev/null -w "%{http_code}" -H 'Content-Type: application/json' \
   --data-binary @<(head -c 70000 /dev/zero | tr '\0' ' ') "$url/api/query")
 
-python3 - "$work/wrk.txt" "$work/slow.json" "$rss_before" "$rss_after" "$extra" "$connections" "$seconds" <<'PY'
+python3 - "$work/wrk.txt" "$work/slow.json" "$rss_before" "$rss_after" "$extra" "$connections" "$seconds" \
+  "$rss_warm" <<'PY'
 import json, re, sys
 text = open(sys.argv[1]).read()
 m = re.search(r"^LOAD (.*)$", text, re.M)
@@ -61,23 +73,25 @@ if not m:
     sys.exit("serve_load: wrk printed no result:\n" + text)
 load = json.loads(m.group(1))
 slow = json.load(open(sys.argv[2]))
-before, after = int(sys.argv[3]), int(sys.argv[4])
+before, after, warm = int(sys.argv[3]), int(sys.argv[4]), int(sys.argv[8])
 oversized, conns, secs = sys.argv[5], sys.argv[6], sys.argv[7]
 statuses = {int(k): v for k, v in load["statuses"].items()}
 errors = load["connect_errors"] + load["read_errors"] + load["write_errors"] + load["timeouts"]
 report = dict(load, connections=int(conns), requests_per_s=load["requests"] / load["seconds"],
-              rss_before_kb=before, rss_after_kb=after, slow_clients=slow, oversized_status=oversized)
+              rss_before_kb=before, rss_warm_kb=warm, rss_after_kb=after, slow_clients=slow,
+              oversized_status=oversized)
 print(json.dumps(report))
 print(f"serve_load: {conns} connections, {secs} s: {report['requests_per_s']:.0f} requests/s, "
       f"p50 {load['p50_ms']:.1f} ms, p99 {load['p99_ms']:.1f} ms, max {load['max_ms']:.0f} ms; "
-      f"statuses {statuses}; errors {errors}; RSS {before / 1024:.1f} -> {after / 1024:.1f} MB; "
+      f"statuses {statuses}; errors {errors}; RSS {before / 1024:.1f} MB, after warm-up "
+      f"{warm / 1024:.1f}, after {after / 1024:.1f} MB; "
       f"slow clients cut off after {slow['trickle_closed_max_s']:.1f} s (trickle) / "
       f"{slow['unfinished_closed_max_s']:.1f} s (unfinished body); oversized body -> {oversized}")
 bad = []
 if errors: bad.append(f"{errors} socket errors or timeouts")
 if set(statuses) - {200, 400}: bad.append(f"unexpected statuses {statuses}")
 if statuses.get(400, 0) * 8 > load["requests"]: bad.append("more 400s than the malformed share")
-if after - before > 50 * 1024: bad.append(f"RSS grew by {(after - before) / 1024:.0f} MB")
+if after - warm > 50 * 1024: bad.append(f"RSS grew by {(after - warm) / 1024:.0f} MB over the run")
 if oversized != "413": bad.append(f"oversized body answered {oversized}")
 if bad:
     sys.exit("serve_load: FAIL: " + "; ".join(bad))
