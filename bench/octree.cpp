@@ -207,7 +207,7 @@ void BM_OgxParse(benchmark::State& state) {
 }
 BENCHMARK(BM_OgxParse)->Unit(benchmark::kMicrosecond);
 
-// Storage and mEOR per L_max, adaptive vs cubic (ALGORITHM.md §4; dilation 0.005 m, standard
+// Storage and mEOR per L_max, adaptive vs cubic (docs/algorithm.md §4; dilation 0.005 m, standard
 // error < 2 % or 4 M samples per object).
 void BM_StorageEor(benchmark::State& state) {
   const int depth = static_cast<int>(state.range(0));

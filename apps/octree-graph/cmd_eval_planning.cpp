@@ -1,5 +1,5 @@
 // octree-graph eval planning SCENE.ogx --gt SCAN_DIR: the path-planning success-rate protocol
-// (ALGORITHM.md §7) on the Octree-Graph and on the dense point-cloud grid of the same scan.
+// (docs/algorithm.md §7) on the Octree-Graph and on the dense point-cloud grid of the same scan.
 #include <fmt/format.h>
 
 #include <algorithm>

@@ -171,7 +171,7 @@ TEST(MappingConfig, PresetsDifferAsTheOfficialCode) {
   EXPECT_DOUBLE_EQ(r.cgsm.final_visibility_ratio, 0.1);
   EXPECT_FALSE(r.cgsm.final_largest_component);
   EXPECT_DOUBLE_EQ(r.ifa.view_fraction, 1.0);
-  // Loop constants of ALGORITHM.md §2 D–F.
+  // Loop constants of docs/algorithm.md §2 D–F.
   EXPECT_DOUBLE_EQ(s.cgsm.loop_centred.iou, 0.35);
   EXPECT_DOUBLE_EQ(s.cgsm.loop_centred.cosine, 0.90);
   EXPECT_DOUBLE_EQ(s.cgsm.loop_centred.recall_floor, 0.6);

@@ -1,5 +1,5 @@
 #pragma once
-// The Octree-Graph (ALGORITHM.md §5): object nodes with semantics and an adaptive octree,
+// The Octree-Graph (docs/algorithm.md §5): object nodes with semantics and an adaptive octree,
 // edges with distances and relation words.
 #include <Eigen/Core>
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-// CGSM: chronological group-wise segment merging (ALGORITHM.md §2, the official behaviour).
+// CGSM: chronological group-wise segment merging (docs/algorithm.md §2, the official behaviour).
 //
 // Ratios follow the official code's arithmetic: single precision, ratio_epsilon added to every
 // denominator, thresholds compared as floats. Pairwise intersections come from an inverted

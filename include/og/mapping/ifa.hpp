@@ -1,5 +1,5 @@
 #pragma once
-// IFA: view masks by re-projection and instance feature aggregation (ALGORITHM.md §3).
+// IFA: view masks by re-projection and instance feature aggregation (docs/algorithm.md §3).
 #include <Eigen/Core>
 #include <cstdint>
 #include <span>

@@ -1,5 +1,5 @@
 #pragma once
-// The segment / instance record merging works on (ALGORITHM.md §1, last paragraph).
+// The segment / instance record merging works on (docs/algorithm.md §1, last paragraph).
 #include <cstdint>
 #include <span>
 #include <vector>

@@ -1,5 +1,5 @@
 #pragma once
-// Open-vocabulary labels for instances (ALGORITHM.md §3.4).
+// Open-vocabulary labels for instances (docs/algorithm.md §3.4).
 #include <span>
 #include <string>
 #include <vector>

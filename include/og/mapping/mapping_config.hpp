@@ -1,5 +1,5 @@
 #pragma once
-// Tunables of lifting, CGSM merging, IFA and labelling (ALGORITHM.md §1–3), with the presets.
+// Tunables of lifting, CGSM merging, IFA and labelling (docs/algorithm.md §1–3), with the presets.
 //
 // Defaults are the official code's ScanNet behaviour; presets::replica() is its Replica one.
 // The paper's variants (variance-based under-segment filter, fixed group interval, paper IFA)

@@ -1,5 +1,5 @@
 #pragma once
-// Effective occupancy ratio (ALGORITHM.md §4): how much of an octree's occupied volume is near
+// Effective occupancy ratio (docs/algorithm.md §4): how much of an octree's occupied volume is near
 // the points it was built from.
 //
 // O_pc = points dilated by `dilation`; O_oct = union of occupied leaves;

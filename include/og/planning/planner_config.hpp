@@ -1,5 +1,5 @@
 #pragma once
-// Settings of the path planner on an occupancy grid (ALGORITHM.md §7).
+// Settings of the path planner on an occupancy grid (docs/algorithm.md §7).
 #include <cstddef>
 #include <optional>
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-// The planning success-rate protocol (ALGORITHM.md §7, HOV-SG): random start/goal pairs in
+// The planning success-rate protocol (docs/algorithm.md §7, HOV-SG): random start/goal pairs in
 // ground-truth free space, success when the path ends near the goal without crossing
 // ground-truth obstacles; plus time, expansions and storage of each representation.
 #include <Eigen/Core>

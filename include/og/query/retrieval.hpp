@@ -1,6 +1,6 @@
 #pragma once
-// The retrieval engine (ALGORITHM.md §6): Query(target) and Query(anchors, relation, target) on
-// an Octree-Graph, executing a QueryPlan from the parser or an LLM planner. docs/retrieval.md.
+// The retrieval engine (docs/algorithm.md §6): Query(target) and Query(anchors, relation, target)
+// on an Octree-Graph, executing a QueryPlan from the parser or an LLM planner. docs/retrieval.md.
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -21,7 +21,7 @@ namespace og {
 
 /// Retrieval tunables. Distances in metres.
 struct RetrievalConfig {
-  /// Node score = w·cos(text, visual) + (1 − w)·cos(text, caption) (ALGORITHM §3.4); visual
+  /// Node score = w·cos(text, visual) + (1 − w)·cos(text, caption) (docs/algorithm.md §3.4); visual
   /// alone for nodes or graphs without caption features.
   double visual_weight = 0.7;
   /// A noun's candidates are the nodes whose label names it (same normalised text, or the

@@ -1,6 +1,6 @@
 #pragma once
 // The retrieval benchmark: Sr3D-style referring queries generated from ground-truth objects, and
-// their evaluation by Acc@0.1 / Acc@0.25 (ALGORITHM.md §6, docs/retrieval.md).
+// their evaluation by Acc@0.1 / Acc@0.25 (docs/algorithm.md §6, docs/retrieval.md).
 #include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
