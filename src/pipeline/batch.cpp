@@ -25,6 +25,7 @@
 #include "og/core/hash.hpp"
 #include "og/io/atomic_output.hpp"
 #include "og/io/dataset.hpp"
+#include "og/io/file_bytes.hpp"
 
 extern char** environ;
 
@@ -39,14 +40,6 @@ bool isScan(const fs::path& p) {
 }
 
 bool isGlobPattern(const std::string& s) { return s.find_first_of("*?[") != std::string::npos; }
-
-std::string readText(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file, "cannot be read");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 fs::path resolveFrom(const fs::path& base, const std::string& value) {
   const fs::path p(value);
@@ -96,7 +89,7 @@ BatchScan scanAt(const fs::path& folder, const std::string& where) {
 
 void readTextList(const fs::path& file, BatchManifest& m) {
   const fs::path base = fs::absolute(file).parent_path();
-  std::istringstream in(readText(file));
+  std::istringstream in(readTextFile(file));
   std::string line;
   int number = 0;
   while (std::getline(in, line)) {
@@ -300,7 +293,7 @@ std::optional<ScanRecord> readRecord(const fs::path& file) {
   std::error_code ec;
   if (!fs::exists(file, ec)) return std::nullopt;
   try {
-    return ScanRecord::fromJson(nlohmann::json::parse(readText(file)));
+    return ScanRecord::fromJson(nlohmann::json::parse(readTextFile(file)));
   } catch (const std::exception&) {
     return std::nullopt;  // unreadable (an older format or damaged): run the scan again
   }
@@ -551,7 +544,7 @@ std::string scanConfigHash(const BatchScan& scan, std::span<const std::string> b
     text += build_arguments[i] + "\n";
     if (build_arguments[i] == "--config" && i + 1 < build_arguments.size()) {
       std::error_code ec;
-      if (fs::is_regular_file(build_arguments[i + 1], ec)) text += readText(build_arguments[i + 1]) + "\n";
+      if (fs::is_regular_file(build_arguments[i + 1], ec)) text += readTextFile(build_arguments[i + 1]) + "\n";
     }
   }
   for (const auto& k : options.eval) text += "eval " + k + "\n";
@@ -643,7 +636,7 @@ BatchSummary runBatch(const BatchManifest& manifest, const BatchOptions& options
     ScanRecord& r = t.record;
     if (r.status == "ok") {
       try {
-        const nlohmann::json report = nlohmann::json::parse(readText(out / r.name / "report.json"));
+        const nlohmann::json report = nlohmann::json::parse(readTextFile(out / r.name / "report.json"));
         const auto& d = report.value("dataset", nlohmann::json::object());
         const auto& c = report.value("counts", nlohmann::json::object());
         r.counts = {{"frames", d.value("frames", 0)},
@@ -706,7 +699,7 @@ BatchSummary runBatch(const BatchManifest& manifest, const BatchOptions& options
     }
     if (!step.eval_kind.empty()) {
       try {
-        const nlohmann::json figures = headline(step.eval_kind, nlohmann::json::parse(readText(step.json)));
+        const nlohmann::json figures = headline(step.eval_kind, nlohmann::json::parse(readTextFile(step.json)));
         for (const auto& [k, v] : figures.items()) t.record.metrics[k] = v;
       } catch (const std::exception& e) {
         t.record.status = "failed";
@@ -753,7 +746,7 @@ std::vector<SceneOutput> sceneOutputs(const fs::path& dir) {
       s.gt = r->second.gt;
     } else {
       try {
-        const nlohmann::json report = nlohmann::json::parse(readText(e.path() / "report.json"));
+        const nlohmann::json report = nlohmann::json::parse(readTextFile(e.path() / "report.json"));
         s.scan = report.at("dataset").at("path").get<std::string>();
         s.gt = s.scan;
       } catch (const std::exception&) {
