@@ -44,17 +44,6 @@ RetrievalConfig retrievalConfig(const EvalRetrievalArgs& a) {
                                : loadConfig<RetrievalConfig>(loadJsonFile(a.config_file), a.config_file);
 }
 
-RetrievalTally& operator+=(RetrievalTally& t, const RetrievalTally& o) {
-  t.queries += o.queries;
-  t.parsed += o.parsed;
-  t.plan_matches += o.plan_matches;
-  t.hits_010 += o.hits_010;
-  t.hits_025 += o.hits_025;
-  t.oracle_010 += o.oracle_010;
-  t.oracle_025 += o.oracle_025;
-  return t;
-}
-
 std::vector<double> tallyRow(const RetrievalTally& t) {
   return {t.acc010(), t.acc025(), t.bound025(), t.coverage(), double(t.queries)};
 }

@@ -585,9 +585,8 @@ BatchSummary runBatch(const BatchManifest& manifest, const BatchOptions& options
                           fs::exists(out / scan.name / "report.json");
     if (options.report_only || !options.shard.contains(i)) {
       slot = previous ? *previous : fresh;
-      if (previous && previous->config_hash != fresh.config_hash && previous->status == "ok")
-        slot.status = "pending";  // complete, but for another configuration
-      if (previous && !complete && previous->status == "ok") slot.status = "pending";
+      // ok, but for another configuration or with its outputs gone: still to do
+      if (previous && previous->status == "ok" && !complete) slot.status = "pending";
       slot.this_run = options.report_only ? "not run" : "other shard";
       continue;
     }

@@ -146,6 +146,17 @@ struct RetrievalTally {
   /// The oracle bound: the accuracy of always picking the node that overlaps the target most.
   double bound010() const { return queries ? double(oracle_010) / double(queries) : 0.0; }
   double bound025() const { return queries ? double(oracle_025) / double(queries) : 0.0; }
+  /// Adds another tally's counts (pooling scenes: accuracies over all their queries).
+  RetrievalTally& operator+=(const RetrievalTally& o) {
+    queries += o.queries;
+    parsed += o.parsed;
+    plan_matches += o.plan_matches;
+    hits_010 += o.hits_010;
+    hits_025 += o.hits_025;
+    oracle_010 += o.oracle_010;
+    oracle_025 += o.oracle_025;
+    return *this;
+  }
 };
 
 /// Acc@0.1 / Acc@0.25 overall and per relation, and the parser's coverage.
