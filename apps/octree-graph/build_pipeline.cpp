@@ -87,8 +87,13 @@ Settings loadSettings(const BuildRequest& r) {
   j.erase("segmenter");
   j.erase("floor_layer");
   s.build = loadConfig<BuildSettings>(j, where);
-  if (!r.preset.empty()) mapping["preset"] = r.preset;
   if (!mapping.is_object()) throw InputError(where, "'mapping' must be an object");
+  // `build` merges with `improved` unless told otherwise; the library's default stays the
+  // authors' merge (presets::scannet()).
+  if (!r.preset.empty())
+    mapping["preset"] = r.preset;
+  else if (!mapping.contains("preset"))
+    mapping["preset"] = "improved";
   s.mapping = mappingConfigFromJson(mapping, where + ": mapping");
   s.graph = loadConfig<GraphConfig>(graph, where + ": graph");
   s.segmenter = loadConfig<RgbdSegmenterConfig>(segmenter, where + ": segmenter");

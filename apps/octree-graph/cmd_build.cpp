@@ -34,8 +34,9 @@ Registrar build_command{
                       "With --perception oracle: 'perfect' (no errors) or a JSON error model; "
                       "default: the one in DATASET/perception/oracle.json, else the defaults");
        app.add_option("--preset", r->preset,
-                      "Mapping preset: scannet (the authors' ScanNet merge, default), improved "
-                      "(keeps the floor whole, docs/mapping.md#improved) or replica");
+                      "Mapping preset: improved (default: keeps floors whole, keeps touching "
+                      "objects apart, docs/mapping.md#improved), scannet (the authors' ScanNet "
+                      "merge, bit for bit) or replica (the authors' Replica merge)");
        app.add_option("--config", r->config_file,
                       "JSON build config: stride, width, height, vocabulary, encoder, and "
                       "'mapping', 'graph' and 'segmenter' (builtin segmenter) sections "

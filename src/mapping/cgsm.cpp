@@ -425,6 +425,49 @@ void Cgsm::observe(std::span<const VertexId> visible, std::uint32_t frame) {
   if (!frame_bits_.empty()) frame_bits_.add(visible, frame);
 }
 
+std::vector<std::uint32_t> Cgsm::bridgedInstances(const Instance& seg, std::int64_t anchor,
+                                                 std::span<const std::uint32_t> touched,
+                                                 std::span<const std::uint32_t> inter,
+                                                 std::span<const std::uint32_t> visible_in,
+                                                 std::vector<double>& norms) const {
+  // Instances the segment covers: at least bridge_cover of their visible part, and at least
+  // bridge_min_vertices vertices.
+  std::vector<std::uint32_t> covered;
+  for (std::uint32_t b : touched) {
+    const std::size_t n = inter[b];
+    if (n >= static_cast<std::size_t>(config_.bridge_min_vertices) &&
+        static_cast<double>(n) >= config_.bridge_cover * visible_in[b])
+      covered.push_back(b);
+  }
+  std::vector<std::uint32_t> out;
+  if (covered.size() < 2) return out;
+  for (std::uint32_t b : covered)
+    if (norms[b] < 0) norms[b] = std::sqrt(dotD(instances_[b].feature_sum, instances_[b].feature_sum));
+  // Whether the segment covers b1 and b2 on mostly different vertices (not nested sets), with
+  // features that differ: an alike pair may well be two pieces of one object the mask joins.
+  const auto apart = [&](std::uint32_t b1, std::uint32_t b2) {
+    if (pairCosine(instances_[b1], instances_[b2], norms[b1], norms[b2]) >
+        static_cast<float>(config_.bridge_cosine))
+      return false;
+    std::size_t both = 0;
+    for (VertexId v : seg.vertices) {
+      const auto sets = index_.setsOf(v);
+      both += std::find(sets.begin(), sets.end(), b1) != sets.end() &&
+              std::find(sets.begin(), sets.end(), b2) != sets.end();
+    }
+    return 2 * both <= std::min(inter[b1], inter[b2]);
+  };
+  if (anchor >= 0) {
+    for (std::uint32_t b : covered)
+      if (b != anchor && apart(static_cast<std::uint32_t>(anchor), b)) out.push_back(b);
+    return out;
+  }
+  for (std::size_t x = 0; x < covered.size(); ++x)
+    for (std::size_t y = x + 1; y < covered.size(); ++y)
+      if (apart(covered[x], covered[y])) return {covered[x], covered[y]};
+  return out;
+}
+
 LightMergeStats Cgsm::lightMerge(std::vector<Instance> segments,
                                  std::span<const VertexId> visible) {
   LightMergeStats stats;
@@ -449,6 +492,8 @@ LightMergeStats Cgsm::lightMerge(std::vector<Instance> segments,
   std::vector<double> norms(k, -1.0);  // feature norms, computed for candidates only
   // Decide every segment against the frame-start instances (the official matrices).
   std::vector<std::int64_t> target(segments.size(), -1);
+  std::vector<std::uint8_t> bridging(segments.size(), 0);  // dropped (bridge_guard)
+  std::vector<std::vector<std::uint8_t>> carve(segments.size());  // vertices kept (bridge_guard)
   std::vector<std::uint32_t> inter(k, 0), touched;
   for (std::size_t a = 0; a < segments.size(); ++a) {
     const Instance& seg = segments[a];
@@ -461,7 +506,6 @@ LightMergeStats Cgsm::lightMerge(std::vector<Instance> segments,
     float best_iou = 0;
     for (std::uint32_t b : touched) {
       const std::size_t n = inter[b];
-      inter[b] = 0;
       const float iou = ratio(n, seg.size() + visible_in[b] - n);
       if (!atLeast(iou, config_.light_iou)) continue;
       const auto& fb = instances_[b].feature_sum;
@@ -472,7 +516,33 @@ LightMergeStats Cgsm::lightMerge(std::vector<Instance> segments,
         best_iou = iou;
       }
     }
+    if (config_.bridge_guard && touched.size() > 1) {
+      const auto others = bridgedInstances(seg, target[a], touched, inter, visible_in, norms);
+      if (!others.empty()) {
+        ++stats.bridging;
+        if (target[a] < 0) {
+          bridging[a] = 1;  // two objects and neither matches: nothing to keep
+        } else {
+          // Keep the mask's evidence for its target, without the other objects' vertices.
+          const auto tb = static_cast<std::uint32_t>(target[a]);
+          std::vector<std::uint8_t> keep(seg.size(), 1);
+          for (std::size_t q = 0; q < seg.size(); ++q) {
+            const auto sets = index_.setsOf(seg.vertices[q]);
+            if (std::find(sets.begin(), sets.end(), tb) != sets.end()) continue;
+            for (std::uint32_t o : others)
+              if (std::find(sets.begin(), sets.end(), o) != sets.end()) keep[q] = 0;
+          }
+          carve[a] = std::move(keep);
+        }
+      }
+    }
+    for (std::uint32_t b : touched) inter[b] = 0;
   }
+  for (std::size_t a = 0; a < segments.size(); ++a)
+    if (!carve[a].empty()) {
+      keepVertices(segments[a], carve[a]);
+      segments[a].detection_sizes = {static_cast<std::uint32_t>(segments[a].size())};
+    }
   for (std::size_t a = 0; a < segments.size(); ++a) {
     if (target[a] < 0) continue;
     Instance& b = instances_[static_cast<std::size_t>(target[a])];
@@ -482,7 +552,7 @@ LightMergeStats Cgsm::lightMerge(std::vector<Instance> segments,
     ++stats.merged;
   }
   for (std::size_t a = 0; a < segments.size(); ++a) {
-    if (target[a] >= 0) continue;
+    if (target[a] >= 0 || bridging[a]) continue;
     index_.add(static_cast<std::uint32_t>(instances_.size()), segments[a].vertices.ids());
     instances_.push_back(std::move(segments[a]));
     ++stats.created;

@@ -175,7 +175,8 @@ nlohmann::json MappingReport::toJson() const {
         {"small", lift.small},
         {"denoised", lift.denoised}}},
       {"segments", lift.segments},
-      {"light_merge", {{"merged", light_merged}, {"created", light_created}}},
+      {"light_merge",
+       {{"merged", light_merged}, {"created", light_created}, {"bridging", light_bridging}}},
       {"group_interval", group_interval},
       {"heavy_merges", heavy},
       {"instances",
@@ -331,6 +332,7 @@ MergedScan mergeScan(const FrameSequence& frames, const PointCloud& scene,
           const LightMergeStats ls = cgsm.lightMerge(std::move(instances), w.vis.vertices);
           rep.light_merged += ls.merged;
           rep.light_created += ls.created;
+          rep.light_bridging += ls.bridging;
         }
         if (isGroupBoundary(idx, n_frames, interval) &&
             (!w.segs.empty() || cc.merge_on_empty_frames))

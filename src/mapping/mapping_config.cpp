@@ -40,6 +40,9 @@ void MergeLoopConfig::validate() const {
 void CgsmConfig::validate() const {
   configCheck(light_iou > 0 && light_iou <= 1, "cgsm.light_iou must be in (0, 1]");
   configCheck(light_cosine >= -1 && light_cosine <= 1, "cgsm.light_cosine must be in [-1, 1]");
+  configCheck(bridge_cover > 0 && bridge_cover <= 1, "cgsm.bridge_cover must be in (0, 1]");
+  configCheck(bridge_min_vertices >= 1, "cgsm.bridge_min_vertices must be at least 1");
+  configCheck(bridge_cosine >= -1 && bridge_cosine <= 1, "cgsm.bridge_cosine must be in [-1, 1]");
   configCheck(group_interval >= 0, "cgsm.group_interval must be ≥ 0 (0 = official rule)");
   checkPositive(denoise_eps, "cgsm.denoise_eps");
   configCheck(denoise_min_points >= 1, "cgsm.denoise_min_points must be ≥ 1");
@@ -124,6 +127,7 @@ MappingConfig improved() {
   c.lift.denoise_min_points = 5;
   c.cgsm.denoise_min_points = 5;
   c.surfaces.enabled = true;
+  c.cgsm.bridge_guard = true;
   return c;
 }
 

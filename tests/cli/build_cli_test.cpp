@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "og/eval/class_table.hpp"
@@ -481,7 +482,24 @@ TEST(BuildScanNetRender, ImprovedPresetKeepsTheFloorWhole) {
   testing::TempDir dir;
   struct Result {
     double ap50 = 0, floor_iou = 0;
+    std::size_t same_class_pairs = 0;
   };
+  // Vertices and NYU40 class of each annotated object of ≥ 100 vertices that is not structure
+  // (wall 1, floor 2, ceiling 22).
+  std::map<std::uint32_t, std::size_t> object_size;
+  std::map<std::uint32_t, std::map<std::uint32_t, std::size_t>> object_votes;
+  for (std::size_t v = 0; v < gt.vertexCount(); ++v)
+    if (gt.instance[v] != 0) {
+      ++object_size[gt.instance[v]];
+      ++object_votes[gt.instance[v]][gt.nyu40[v]];
+    }
+  std::map<std::uint32_t, std::uint32_t> object_class;
+  for (const auto& [o, votes] : object_votes) {
+    const auto best = std::max_element(votes.begin(), votes.end(),
+                                       [](const auto& a, const auto& b) { return a.second < b.second; });
+    if (object_size[o] >= 100 && best->first != 1 && best->first != 2 && best->first != 22)
+      object_class[o] = best->first;
+  }
   const auto run = [&](const std::string& preset) {
     const fs::path out = dir / preset;
     auto r = runCli({"build", scan.string(), "--stride", "1", "--preset", preset, "--data",
@@ -502,21 +520,32 @@ TEST(BuildScanNetRender, ImprovedPresetKeepsTheFloorWhole) {
     for (const InstancePrediction& p :
          readInstancePredictions(out / "pred_agnostic" / "scene0000_00.txt", gt.vertexCount())) {
       std::size_t inter = 0;
-      for (VertexId v : p.vertices) inter += floor[v];
+      std::map<std::uint32_t, std::size_t> held;  // object → its vertices in p
+      for (VertexId v : p.vertices) {
+        inter += floor[v];
+        if (object_class.count(gt.instance[v])) ++held[gt.instance[v]];
+      }
       res.floor_iou = std::max(res.floor_iou, static_cast<double>(inter) /
                                                   static_cast<double>(p.vertices.size() + floor_size - inter));
+      // Distinct objects of one class that p holds at least half of.
+      std::map<std::uint32_t, std::size_t> per_class;
+      for (const auto& [o, n] : held)
+        if (2 * n >= object_size[o]) ++per_class[object_class[o]];
+      for (const auto& [c, k] : per_class) res.same_class_pairs += k * (k - 1) / 2;
     }
     return res;
   };
   const Result official = run("scannet"), improved = run("improved");
   std::printf("[ measured ] scene0000_00 dense render: class-agnostic AP50 scannet %.3f, improved "
-              "%.3f; floor IoU %.3f, %.3f\n",
-              official.ap50, improved.ap50, official.floor_iou, improved.floor_iou);
-  // Measured: AP50 0.512 → 0.538, floor IoU 0.110 → 0.833.
-  EXPECT_GT(improved.ap50, official.ap50);
-  EXPECT_GE(improved.ap50, 0.50);
+              "%.3f; floor IoU %.3f, %.3f; same-class pairs merged %zu, %zu\n",
+              official.ap50, improved.ap50, official.floor_iou, improved.floor_iou,
+              official.same_class_pairs, improved.same_class_pairs);
+  // Measured: AP50 0.512 → 0.659, floor IoU 0.110 → 0.82, same-class pairs 1 → 0.
+  EXPECT_GT(improved.ap50, official.ap50 + 0.1);
+  EXPECT_GE(improved.ap50, 0.62);
   EXPECT_GE(improved.floor_iou, 0.75);
   EXPECT_LT(official.floor_iou, 0.3);
+  EXPECT_EQ(improved.same_class_pairs, 0u);
 }
 
 }  // namespace

@@ -202,6 +202,124 @@ TEST(Cgsm, LightMergeAppendsUnmatchedInMaskOrder) {
   EXPECT_EQ(f.cgsm.instances()[2].vertices, range(1000, 1100));
 }
 
+// ---------------------------------------------------------------- bridge guard
+
+// Two touching objects [0, 200) and [200, 300) with features at cos `between`, then one mask
+// over both (an under-segmented detection with the larger object's feature).
+struct BridgeCase {
+  LightMergeStats stats;
+  std::vector<Instance> instances;
+};
+
+BridgeCase bridge(bool guard, double between, VertexSet mask, std::span<const VertexId> visible) {
+  CgsmConfig c;
+  c.bridge_guard = guard;
+  Fixture f(c);
+  const auto all = allVertices();
+  std::vector<Instance> a;
+  a.push_back(seg(0, 200, 1.0));
+  a.push_back(seg(200, 300, between));
+  f.cgsm.lightMerge(std::move(a), all);
+  std::vector<Instance> b;
+  b.push_back(makeSegment(std::move(mask), feat(1.0), 1, false, 1));
+  BridgeCase out;
+  out.stats = f.cgsm.lightMerge(std::move(b), visible);
+  out.instances = f.cgsm.instances();
+  return out;
+}
+
+TEST(Cgsm, BridgeGuardOffCarriesTheOtherObjectIn) {
+  const auto all = allVertices();
+  const BridgeCase r = bridge(false, 0.85, range(0, 300), all);  // IoU 200/300 with the first
+  EXPECT_EQ(r.stats.merged, 1u);
+  EXPECT_EQ(r.instances[0].vertices, range(0, 300));
+}
+
+// The mask matches the first object (IoU 200/300) and is merged into it without the second's
+// vertices.
+TEST(Cgsm, BridgeGuardCarvesTheOtherObjectOut) {
+  const auto all = allVertices();
+  const BridgeCase r = bridge(true, 0.85, range(0, 300), all);
+  EXPECT_EQ(r.stats.bridging, 1u);
+  EXPECT_EQ(r.stats.merged, 1u);
+  ASSERT_EQ(r.instances.size(), 2u);
+  EXPECT_EQ(r.instances[0].vertices, range(0, 200));
+  EXPECT_EQ(r.instances[0].merge_count, 2u);
+  EXPECT_EQ(r.instances[0].detection_sizes.back(), 200u);
+  EXPECT_EQ(r.instances[1].vertices, range(200, 300));
+}
+
+// A mask over two dissimilar objects that matches neither (IoU 100/300 each) is dropped; off,
+// it would become a third instance holding both.
+TEST(Cgsm, BridgeGuardDropsAMaskThatMatchesNeither) {
+  for (const bool guard : {true, false}) {
+    CgsmConfig c;
+    c.bridge_guard = guard;
+    Fixture f(c);
+    const auto all = allVertices();
+    std::vector<Instance> a;
+    a.push_back(seg(0, 100, 1.0));
+    a.push_back(seg(100, 200, 0.85));
+    f.cgsm.lightMerge(std::move(a), all);
+    std::vector<Instance> b;
+    b.push_back(makeSegment(range(0, 300), feat(1.0), 1, false, 1));
+    const auto st = f.cgsm.lightMerge(std::move(b), all);
+    EXPECT_EQ(st.bridging, guard ? 1u : 0u);
+    EXPECT_EQ(st.created, guard ? 0u : 1u);
+    EXPECT_EQ(f.cgsm.instances().size(), guard ? 2u : 3u);
+  }
+}
+
+// Two pieces of one object (cos above bridge_cosine 0.9): the mask joining them is evidence.
+TEST(Cgsm, BridgeGuardKeepsAMaskOverTwoAlikePieces) {
+  const auto all = allVertices();
+  const BridgeCase r = bridge(true, 0.95, range(0, 300), all);
+  EXPECT_EQ(r.stats.bridging, 0u);
+  EXPECT_EQ(r.stats.merged, 1u);
+  EXPECT_EQ(r.instances[0].vertices, range(0, 300));
+}
+
+// Coverage is of the visible part (≥ bridge_cover 0.5) and at least bridge_min_vertices (25).
+TEST(Cgsm, BridgeGuardCoverageThresholds) {
+  const auto all = allVertices();
+  // 50 of the second object's 100 vertices: covered; 49: not.
+  const BridgeCase half = bridge(true, 0.85, range(0, 250), all);
+  EXPECT_EQ(half.stats.bridging, 1u);
+  EXPECT_EQ(half.instances[0].vertices, range(0, 200));
+  const BridgeCase partial = bridge(true, 0.85, range(0, 249), all);
+  EXPECT_EQ(partial.stats.bridging, 0u);
+  EXPECT_EQ(partial.instances[0].vertices, range(0, 249));
+  // Seen only on [200, 240): the mask covers all 40 visible vertices, 40 ≥ 25.
+  const auto visible = unite(range(0, 200), range(200, 240));
+  EXPECT_EQ(bridge(true, 0.85, range(0, 240), visible.ids()).stats.bridging, 1u);
+  // Seen only on [200, 220): 20 < 25 vertices.
+  const auto barely = unite(range(0, 200), range(200, 220));
+  EXPECT_EQ(bridge(true, 0.85, range(0, 220), barely.ids()).stats.bridging, 0u);
+}
+
+// Nested instances (a fragment inside a larger one) are not two objects.
+TEST(Cgsm, BridgeGuardIgnoresNestedInstances) {
+  CgsmConfig c;
+  c.bridge_guard = true;
+  Fixture f(c);
+  const auto all = allVertices();
+  std::vector<Instance> a;
+  a.push_back(seg(0, 200, 1.0));
+  a.push_back(seg(50, 150, 0.85));
+  f.cgsm.lightMerge(std::move(a), all);
+  std::vector<Instance> b;
+  b.push_back(makeSegment(range(0, 200), feat(1.0), 1, false, 1));
+  const auto st = f.cgsm.lightMerge(std::move(b), all);
+  EXPECT_EQ(st.bridging, 0u);
+  EXPECT_EQ(st.merged, 1u);
+}
+
+TEST(Cgsm, BridgeGuardIsInTheImprovedPresetOnly) {
+  EXPECT_FALSE(presets::scannet().cgsm.bridge_guard);
+  EXPECT_FALSE(presets::replica().cgsm.bridge_guard);
+  EXPECT_TRUE(presets::improved().cgsm.bridge_guard);
+}
+
 TEST(Cgsm, MergingUnionsAndSums) {
   Instance a = makeSegment(range(0, 100), feat(1.0), 3, true, 7);
   const Instance b = makeSegment(range(50, 150), feat(0.0), 1, false, 9);

@@ -122,12 +122,13 @@ TEST(Labeling, ChoosesFromTheInstanceFeature) {
 }
 
 // improved = scannet plus the two documented changes, nothing else.
-TEST(MappingConfig, ImprovedIsScanNetWithTwoChanges) {
+TEST(MappingConfig, ImprovedIsScanNetWithThreeChanges) {
   MappingConfig i = presets::improved();
   EXPECT_EQ(i.preset, "improved");
   EXPECT_EQ(i.lift.denoise_min_points, 5);
   EXPECT_EQ(i.cgsm.denoise_min_points, 5);
   EXPECT_TRUE(i.surfaces.enabled);
+  EXPECT_TRUE(i.cgsm.bridge_guard);
   // Options measured worse and left out of the preset (docs/mapping.md#improved).
   EXPECT_EQ(i.cgsm.visibility_frames, "all");
   EXPECT_EQ(i.cgsm.heavy_overlap, "all");
@@ -138,6 +139,7 @@ TEST(MappingConfig, ImprovedIsScanNetWithTwoChanges) {
   s.lift.denoise_min_points = i.lift.denoise_min_points;
   s.cgsm.denoise_min_points = i.cgsm.denoise_min_points;
   s.surfaces.enabled = true;
+  s.cgsm.bridge_guard = true;
   EXPECT_EQ(toJson(s), toJson(i));
   EXPECT_EQ(toJson(mappingPreset("improved")), toJson(i));
   EXPECT_TRUE(mappingConfigFromJson({{"preset", "improved"}}, "test").surfaces.enabled);

@@ -101,6 +101,9 @@ MergeLoopReport runMergeLoop(std::vector<Instance>& instances, const MergeLoopCo
 struct LightMergeStats {
   std::size_t merged = 0;   ///< segments merged into an instance
   std::size_t created = 0;  ///< segments that became instances
+  /// Segments spanning dissimilar instances (bridge_guard): merged without the other
+  /// instances' vertices, or dropped when they match none.
+  std::size_t bridging = 0;
 };
 
 /// The merging state over a scan: instances, the vertex → instance index, visibility counts.
@@ -127,6 +130,15 @@ class Cgsm {
   std::size_t vertexCount() const noexcept { return vertex_count_; }
 
  private:
+  // Instances `seg` covers besides `anchor` (its light-merge target) whose features differ
+  // from the anchor's (CgsmConfig::bridge_guard); with no anchor (−1), a pair of such instances.
+  // inter[b] = |seg ∩ b| for the touched instances b. Fills norms[b] (−1 = not yet) as needed.
+  std::vector<std::uint32_t> bridgedInstances(const Instance& seg, std::int64_t anchor,
+                                              std::span<const std::uint32_t> touched,
+                                              std::span<const std::uint32_t> inter,
+                                              std::span<const std::uint32_t> visible_in,
+                                              std::vector<double>& norms) const;
+
   std::size_t vertex_count_;
   CgsmConfig config_;
   const SceneClusterer* denoise_;

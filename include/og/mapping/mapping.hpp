@@ -87,6 +87,7 @@ struct MappingReport {
   std::size_t visibility_bytes = 0;
   LiftStats lift;
   std::size_t light_merged = 0, light_created = 0;
+  std::size_t light_bridging = 0;  ///< segments dropped by CgsmConfig::bridge_guard
   std::size_t group_interval = 0;
   std::vector<HeavyMergeReport> heavy_merges;
   std::size_t instances_before_post = 0, instances_after_post = 0;

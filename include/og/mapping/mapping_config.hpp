@@ -76,6 +76,15 @@ struct CgsmConfig {
   // Light merge, every frame.
   double light_iou = 0.4;     ///< ScanNet 0.4, Replica 0.5
   double light_cosine = 0.8;
+  /// Drop a segment that covers two dissimilar instances (an under-segmented mask spanning two
+  /// touching objects): each covered on ≥ bridge_cover of its visible part and ≥
+  /// bridge_min_vertices vertices, mostly different vertices, features with cos ≤ bridge_cosine.
+  /// Merged into either, such a mask carries the other object's vertices into it, and the
+  /// heavy merge then joins the two. Off in the official presets.
+  bool bridge_guard = false;
+  double bridge_cover = 0.5;
+  int bridge_min_vertices = 25;
+  double bridge_cosine = 0.9;  ///< the official "dissimilar" cosine (contained_cosine)
   // Group boundaries.
   int group_interval = 0;  ///< frames per group; 0 = the official rule (about four groups)
   /// Also run the heavy merge at a boundary frame that produced no segment (the official code
@@ -133,6 +142,10 @@ struct CgsmConfig {
   void fields(V& v) {
     v("light_iou", light_iou);
     v("light_cosine", light_cosine);
+    v("bridge_guard", bridge_guard);
+    v("bridge_cover", bridge_cover);
+    v("bridge_min_vertices", bridge_min_vertices);
+    v("bridge_cosine", bridge_cosine);
     v("group_interval", group_interval);
     v("merge_on_empty_frames", merge_on_empty_frames);
     v("denoise_eps", denoise_eps);
@@ -285,8 +298,9 @@ namespace presets {
 /// The official ScanNet behaviour (the struct defaults).
 MappingConfig scannet();
 /// ScanNet beyond the official merge (docs/mapping.md#improved): DBSCAN denoising with 5 points
-/// (10 cuts decimated floors into dozens of clusters) and the pieces of the floor joined after
-/// the scan across the furniture between them (not across walls).
+/// (10 cuts decimated floors into dozens of clusters), masks spanning two dissimilar instances
+/// dropped (bridge_guard), and the pieces of the floor joined after the scan across the
+/// furniture between them (not across walls).
 MappingConfig improved();
 /// The official Replica behaviour: no border filter or segment DBSCAN, light IoU 0.5, visibility
 /// ratio 0.05, dissimilar share 0.75, no DBSCAN in the loops, no cos weighting in loop F, a
