@@ -6,6 +6,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "og/core/hash.hpp"
 #include "og/eval/class_table.hpp"
 #include "og/eval/ground_truth_input.hpp"
 #include "og/eval/prediction_layout.hpp"
@@ -22,6 +23,11 @@ namespace fs = std::filesystem;
 using testing::runCli;
 
 using testing::contains;
+
+// Recorded from dd79c7e's `build --preset scannet --stride 1` on the BuildEndToEnd scan.
+constexpr std::uint64_t kScanNetInstancesHash = 0x817633039ff89943ULL;
+constexpr std::uint64_t kScanNetLabelsHash = 0x4f1685dbb160a2faULL;
+constexpr int kScanNetInstances = 25;
 
 nlohmann::json readJson(const fs::path& file) {
   return nlohmann::json::parse(testing::readFileBytes(file));
@@ -245,6 +251,22 @@ TEST_F(BuildEndToEnd, FastPathsGiveByteIdenticalOutputs) {
     ++files;
   }
   EXPECT_GE(files, 8u);
+}
+
+// The authors' merge stays what it was, bit for bit: `--preset scannet` on the suite's scan
+// gives the per-vertex instances and labels that the binary before `improved` became build's
+// default (dd79c7e) wrote. A change that moves one vertex of the reference fails here.
+TEST_F(BuildEndToEnd, ScanNetPresetGivesTheRecordedOutputs) {
+  const fs::path out = dir() / "scannet_preset";
+  build(out, {"--preset", "scannet"});
+  const auto hashOf = [&](const char* name) {
+    const std::string bytes = testing::readFileBytes(out / name);
+    return hashBytes(bytes.data(), bytes.size());
+  };
+  EXPECT_EQ(hashOf("vertex_instances.npy"), kScanNetInstancesHash);
+  EXPECT_EQ(hashOf("vertex_labels.npy"), kScanNetLabelsHash);
+  EXPECT_EQ(readJson(out / "report.json")["mapping"]["instances"]["final"].get<int>(),
+            kScanNetInstances);
 }
 
 // What each protocol makes build write (docs/evaluation.md#protocols); the map and the graph
