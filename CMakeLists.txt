@@ -41,6 +41,20 @@ og_add_stage(graph  DEPS og_octree og_mapping og_io)
 og_add_stage(query  DEPS og_graph og_perception PkgConfig::HTTPLIB)
 og_add_stage(planning DEPS og_graph)
 og_add_stage(server DEPS og_query og_planning og_graph PkgConfig::HTTPLIB)
+# The built viewer (web/dist from scripts/build-web) compiled into og_server, so that serve and
+# export-html need no source tree: copied into the build folder at every build (only when it
+# changed; empty files when the viewer is not built) and included by the assembler.
+set(OG_VIEWER_COPY ${CMAKE_BINARY_DIR}/viewer)
+add_custom_target(og_viewer_files
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}/web/dist -DDST=${OG_VIEWER_COPY}
+          -P ${CMAKE_SOURCE_DIR}/cmake/CopyViewer.cmake
+  BYPRODUCTS ${OG_VIEWER_COPY}/index.html ${OG_VIEWER_COPY}/viewer.js
+  VERBATIM)
+add_dependencies(og_server og_viewer_files)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/server/viewer_assets.cpp PROPERTIES
+  OBJECT_DEPENDS "${OG_VIEWER_COPY}/index.html;${OG_VIEWER_COPY}/viewer.js"
+  COMPILE_DEFINITIONS "OG_VIEWER_DIR=\"${OG_VIEWER_COPY}\""
+  SKIP_UNITY_BUILD_INCLUSION ON)
 og_add_stage(pipeline DEPS og_eval og_io)
 
 add_library(octree_graph INTERFACE)

@@ -87,7 +87,8 @@ function(og_add_stage_test name)
     message(FATAL_ERROR "tests/${name} has no stage library src/${name}")
   endif()
   target_link_libraries(test_${name} PRIVATE og_testing GTest::gtest_main GTest::gmock og_options)
-  target_compile_definitions(test_${name} PRIVATE OG_DATA_DIR="${OG_DATA_DIR}")
+  target_compile_definitions(test_${name} PRIVATE OG_DATA_DIR="${OG_DATA_DIR}"
+    OG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   # The CLI cases run whole pipelines: a higher COST starts them first under ctest -j, so
   # the run does not end waiting on one of them (a fresh build has no timing history).
   set(_cost 0)

@@ -18,19 +18,25 @@ struct ExportHtmlOptions {
 };
 
 int runExportHtml(const ExportHtmlOptions& o, const GlobalOptions& global) {
-  const fs::path static_dir = o.static_dir.empty() ? defaultWebDir() : fs::path(o.static_dir);
-  if (!fs::exists(static_dir / "viewer.js") || !fs::exists(static_dir / "index.html"))
-    throw InputError(static_dir, "viewer not built: run scripts/build-web (no index.html / viewer.js here)");
+  fs::path dir = requestedWebDir(o.static_dir);
+  std::optional<ViewerFiles> viewer = dir.empty() ? embeddedViewer() : std::nullopt;
+  if (!viewer) {
+    if (dir.empty()) dir = sourceWebDir();
+    if (!fs::exists(dir / "viewer.js") || !fs::exists(dir / "index.html"))
+      throw InputError(dir, "viewer not built: run scripts/build-web (no index.html / viewer.js here)");
+    viewer = readViewerFiles(dir);
+  }
   SceneOptions options;
   options.cloud = o.cloud;
   options.enable_query = false;
   options.enable_plan = false;
   const SceneService service = SceneService::load(o.file, options);
-  writeHtmlExport(service, static_dir, o.out, o.max_points);
+  writeHtmlExport(service, *viewer, o.out, o.max_points);
   if (!global.quiet)
-    std::cout << fmt::format("wrote {}: {} nodes, {} edges, {} cloud points ({} bytes)\n", o.out,
-                             service.graph().nodes.size(), service.graph().edges.size(),
-                             std::min(o.max_points, service.cloud().size()), fs::file_size(o.out));
+    std::cout << fmt::format("wrote {}: {} nodes, {} edges, {} cloud points ({} bytes; viewer from {})\n",
+                             o.out, service.graph().nodes.size(), service.graph().edges.size(),
+                             std::min(o.max_points, service.cloud().size()), fs::file_size(o.out),
+                             viewer->origin);
   return 0;
 }
 
@@ -46,8 +52,7 @@ Registrar export_html_command{{"export-html", "Write the viewer and a graph as o
                      ->check(CLI::Range(std::size_t{1}, kMaxCloudPoints))
                      ->capture_default_str();
                  app.add_option("--static", o->static_dir,
-                                "The built viewer (index.html, viewer.js); default $OG_WEB_DIR, else " +
-                                    defaultWebDir().string());
+                                "The built viewer (index.html, viewer.js); default " + webDirDefaultText());
                  app.footer(
                      "The page opens from disk with no server: the graph, leaf boxes and cloud are inlined\n"
                      "(docs/server.md); queries and paths need `octree-graph serve`. Exit codes: 0 written,\n"

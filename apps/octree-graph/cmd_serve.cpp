@@ -34,7 +34,11 @@ int runServe(const ServeOptions& o, const GlobalOptions& global) {
   config.host = o.host;
   config.port = o.port;
   config.threads = o.threads;
-  config.static_dir = o.static_dir.empty() ? defaultWebDir() : fs::path(o.static_dir);
+  config.static_dir = requestedWebDir(o.static_dir);
+  if (config.static_dir.empty()) {
+    config.viewer = embeddedViewer();
+    if (!config.viewer) config.static_dir = sourceWebDir();
+  }
   try {
     config.validate();
   } catch (const ConfigError& e) {
@@ -55,9 +59,13 @@ int runServe(const ServeOptions& o, const GlobalOptions& global) {
               << " edges, " << service.cloud().size() << " cloud points\n"
               << "query: " << (service.canQuery() ? "on" : "off (" + service.queryUnavailable() + ")") << "\n"
               << "plan: " << (service.canPlan() ? "on" : "off (" + service.planUnavailable() + ")") << "\n";
-    if (!fs::exists(config.static_dir / "index.html"))
+    if (config.viewer)
+      std::cerr << "viewer: compiled into the program\n";
+    else if (!fs::exists(config.static_dir / "index.html"))
       std::cerr << "viewer: not built (no " << (config.static_dir / "index.html").string()
                 << "): run scripts/build-web; the API still answers\n";
+    else
+      std::cerr << "viewer: " << config.static_dir.string() << "\n";
   }
   std::cout << "serving " << server.url() << std::endl;
   int signal = 0;
@@ -79,8 +87,7 @@ Registrar serve_command{{"serve", "Serve the browser viewer and the JSON API of 
                      ->check(CLI::Range(0, 65535))
                      ->capture_default_str();
                  app.add_option("--static", o->static_dir,
-                                "The viewer folder (index.html, viewer.js); default $OG_WEB_DIR, else " +
-                                    defaultWebDir().string());
+                                "The viewer folder (index.html, viewer.js); default " + webDirDefaultText());
                  app.add_option("--encoder", o->encoder, "Text encoder for queries: auto, clip, hash")
                      ->capture_default_str();
                  app.add_option("--data", o->data, "Shared data folder with the CLIP table");

@@ -18,14 +18,6 @@ namespace {
 constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
 constexpr std::string_view kDataOpen = R"(<script id="og-data" type="application/json">)";
 
-std::string readText(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file, "viewer not built: run scripts/build-web (or give --static DIR)");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 void replaceAll(std::string& text, std::string_view from, std::string_view to) {
   for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
     text.replace(at, from.size(), to);
@@ -112,26 +104,35 @@ json exportData(const SceneService& service, std::size_t max_points) {
           {"cloud", base64Encode(service.cloudBytes(max_points))}};
 }
 
-std::string exportHtml(const SceneService& service, const fs::path& static_dir, std::size_t max_points) {
-  const std::string index = readText(static_dir / "index.html");
-  const std::string bundle = readText(static_dir / "viewer.js");
+std::string exportHtml(const SceneService& service, const ViewerFiles& viewer, std::size_t max_points) {
+  const std::string& index = viewer.index_html;
   const std::size_t at = index.find(kViewerScriptTag);
   if (at == std::string::npos)
-    throw InputError(static_dir / "index.html", fmt::format("has no {} line to inline the viewer into", kViewerScriptTag));
+    throw InputError(fmt::format("the viewer's index.html ({}) has no {} line to inline the viewer into",
+                                 viewer.origin, kViewerScriptTag));
   std::string out = index.substr(0, at);
   out += kDataOpen;
   out += scriptSafeJson(exportData(service, max_points));
   out += "</script>\n<script>\n";
-  out += scriptSafeCode(bundle);
+  out += scriptSafeCode(viewer.viewer_js);
   out += "\n</script>";
   out += index.substr(at + kViewerScriptTag.size());
   return out;
 }
 
+std::string exportHtml(const SceneService& service, const fs::path& static_dir, std::size_t max_points) {
+  return exportHtml(service, readViewerFiles(static_dir), max_points);
+}
+
+void writeHtmlExport(const SceneService& service, const ViewerFiles& viewer, const fs::path& out,
+                     std::size_t max_points) {
+  const std::string html = exportHtml(service, viewer, max_points);
+  writeFileAtomic(out, [&](std::ostream& s) { s.write(html.data(), static_cast<std::streamsize>(html.size())); });
+}
+
 void writeHtmlExport(const SceneService& service, const fs::path& static_dir, const fs::path& out,
                      std::size_t max_points) {
-  const std::string html = exportHtml(service, static_dir, max_points);
-  writeFileAtomic(out, [&](std::ostream& s) { s.write(html.data(), static_cast<std::streamsize>(html.size())); });
+  writeHtmlExport(service, readViewerFiles(static_dir), out, max_points);
 }
 
 json extractExportData(std::string_view html) {

@@ -216,6 +216,18 @@ struct Server::Impl {
 
   void serveStatic(const httplib::Request& req, httplib::Response& res) {
     const bool index = req.path == "/" || req.path == "/index.html";
+    if (static_root.empty() && config.viewer) {
+      if (index || req.path == "/viewer.js") {
+        res.set_header("Cache-Control", "no-cache");
+        if (index)
+          res.set_content(config.viewer->index_html, "text/html; charset=utf-8");
+        else
+          res.set_content(config.viewer->viewer_js, "text/javascript; charset=utf-8");
+        return;
+      }
+      sendError(res, 404, fmt::format("not found: {}", req.path));
+      return;
+    }
     const auto file = staticFile(static_root, req.path);
     if (!file) {
       if (index) {

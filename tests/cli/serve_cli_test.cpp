@@ -10,6 +10,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
@@ -227,6 +229,27 @@ TEST_F(ServeCli, ExportHtmlRoundTrip) {
   EXPECT_EQ(data["graph"]["capabilities"], json({{"query", false}, {"plan", false}}));
   EXPECT_EQ(data["leaves"]["3"], service.leavesJson(3)->at("boxes"));
   EXPECT_EQ(base64Decode(data["cloud"].get<std::string>()), service.cloudBytes(300));
+}
+
+// Without --static or $OG_WEB_DIR the page carries the viewer compiled into the program, from
+// any working directory; serve says which viewer it serves.
+TEST_F(ServeCli, ExportHtmlUsesTheViewerInsideTheProgram) {
+  const fs::path dist = fs::path(OG_SOURCE_DIR) / "web" / "dist";
+  if (!fs::exists(dist / "viewer.js")) GTEST_SKIP() << "the viewer is not built (scripts/build-web)";
+  ::unsetenv("OG_WEB_DIR");
+  const fs::path out = dir_ / "inside.html";
+  const fs::path cwd = fs::current_path();
+  fs::current_path(dir_.path());
+  const auto r = runCli({"export-html", ogx(), out.string(), "--max-points", "100"});
+  fs::current_path(cwd);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("viewer from the program"));
+  const std::string html = testing::readFileBytes(out);
+  EXPECT_EQ(html.find("src=\"viewer.js\""), std::string::npos);
+  EXPECT_GT(html.size(), fs::file_size(dist / "viewer.js"));
+  EXPECT_EQ(extractExportData(html)["graph"]["nodes"].size(), 17u);
+  const auto help = runCli({"export-html", "--help"});
+  EXPECT_THAT(help.out, HasSubstr("the viewer compiled into the program"));
 }
 
 TEST_F(ServeCli, ExportHtmlErrors) {

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "og/core/error.hpp"
+#include "og/server/export_html.hpp"
 #include "og/server/server.hpp"
 #include "server_fixtures.hpp"
 #include "testing.hpp"
@@ -263,6 +264,56 @@ TEST(ServerSetup, MissingViewerAndBusyPort) {
   }
   server.stop();
   EXPECT_FALSE(c.Get("/api/graph"));
+}
+
+// A viewer held in memory (the one compiled into the program) answers "/", "/index.html" and
+// "/viewer.js"; nothing else of a folder is served.
+TEST(ServerSetup, ViewerFromMemory) {
+  ServerConfig config;
+  config.port = 0;
+  config.viewer = ViewerFiles{"<!doctype html><title>in memory</title>", "console.log(1);", "test"};
+  Server server(studyService(), config);
+  server.start();
+  httplib::Client c("127.0.0.1", server.port());
+  for (const char* path : {"/", "/index.html"}) {
+    auto r = c.Get(path);
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 200) << path;
+    EXPECT_EQ(r->body, config.viewer->index_html);
+    EXPECT_EQ(r->get_header_value("Content-Type"), "text/html; charset=utf-8");
+  }
+  auto js = c.Get("/viewer.js");
+  ASSERT_TRUE(js);
+  EXPECT_EQ(js->body, config.viewer->viewer_js);
+  EXPECT_EQ(js->get_header_value("Content-Type"), "text/javascript; charset=utf-8");
+  EXPECT_EQ(c.Get("/css/app.css")->status, 404);
+  EXPECT_EQ(c.Get("/api/graph")->status, 200);
+  server.stop();
+}
+
+// The program carries the viewer scripts/build-web made (web/dist), byte for byte.
+TEST(EmbeddedViewer, IsTheSourceTreesBuiltViewer) {
+  const fs::path dist = fs::path(OG_SOURCE_DIR) / "web" / "dist";
+  if (!fs::exists(dist / "index.html") || !fs::exists(dist / "viewer.js")) {
+    EXPECT_FALSE(embeddedViewer()) << "no web/dist, yet a viewer is compiled in";
+    GTEST_SKIP() << "the viewer is not built (scripts/build-web)";
+  }
+  const auto viewer = embeddedViewer();
+  ASSERT_TRUE(viewer);
+  EXPECT_EQ(viewer->index_html, testing::readFileBytes(dist / "index.html"));
+  EXPECT_EQ(viewer->viewer_js, testing::readFileBytes(dist / "viewer.js"));
+  EXPECT_NE(viewer->index_html.find(kViewerScriptTag), std::string::npos);
+}
+
+TEST(ViewerFiles, MissingFilesSayHowToBuildThem) {
+  testing::TempDir empty;
+  try {
+    readViewerFiles(empty.path());
+    FAIL() << "read a viewer from an empty folder";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("index.html"));
+    EXPECT_THAT(e.what(), HasSubstr("viewer not built: run scripts/build-web"));
+  }
 }
 
 TEST(ServerSetup, ConfigValidation) {

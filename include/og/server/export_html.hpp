@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "og/server/scene_service.hpp"
+#include "og/server/viewer_assets.hpp"
 
 namespace og {
 
@@ -18,13 +19,18 @@ inline constexpr std::string_view kViewerScriptTag = R"(<script src="viewer.js">
 /// GET /api/cloud?max_points=max_points}.
 nlohmann::json exportData(const SceneService& service, std::size_t max_points = kDefaultCloudPoints);
 
-/// index.html of `static_dir` with the viewer.js tag replaced by
+/// The viewer's index.html with the viewer.js tag replaced by
 /// <script id="og-data" type="application/json">DATA</script><script>BUNDLE</script>. Throws
-/// InputError "viewer not built: run scripts/build-web" when index.html or viewer.js is missing,
-/// and when index.html lacks the tag.
+/// InputError when index.html lacks the tag.
+std::string exportHtml(const SceneService& service, const ViewerFiles& viewer,
+                       std::size_t max_points = kDefaultCloudPoints);
+/// The same with the viewer read from `static_dir` (readViewerFiles: InputError "viewer not
+/// built: run scripts/build-web" when index.html or viewer.js is missing).
 std::string exportHtml(const SceneService& service, const std::filesystem::path& static_dir,
                        std::size_t max_points = kDefaultCloudPoints);
 /// Writes exportHtml atomically.
+void writeHtmlExport(const SceneService& service, const ViewerFiles& viewer,
+                     const std::filesystem::path& out, std::size_t max_points = kDefaultCloudPoints);
 void writeHtmlExport(const SceneService& service, const std::filesystem::path& static_dir,
                      const std::filesystem::path& out, std::size_t max_points = kDefaultCloudPoints);
 

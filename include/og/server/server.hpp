@@ -4,10 +4,12 @@
 #include <cstddef>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "og/core/config.hpp"
 #include "og/server/scene_service.hpp"
+#include "og/server/viewer_assets.hpp"
 
 namespace og {
 
@@ -16,6 +18,9 @@ struct ServerConfig {
   std::string host = "127.0.0.1";
   int port = 8080;                       ///< 0: a free port chosen by the system
   std::filesystem::path static_dir;      ///< the viewer (index.html, viewer.js); empty: none
+  /// The viewer served from memory (e.g. embeddedViewer()) when static_dir is empty: "/" and
+  /// "/index.html" answer its index.html, "/viewer.js" its script.
+  std::optional<ViewerFiles> viewer;
   std::size_t max_body_bytes = 64 * 1024;  ///< larger request bodies answer 413
   /// Worker threads: connections served at once (a slow client holds one until it is cut off).
   int threads = 128;

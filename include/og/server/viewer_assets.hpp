@@ -1,0 +1,26 @@
+#pragma once
+// The browser viewer's two files (web/dist: index.html, viewer.js), from a folder or compiled
+// into the program, so that serve and export-html work from any directory and after
+// installation (docs/viewer.md).
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace og {
+
+/// The built viewer.
+struct ViewerFiles {
+  std::string index_html;
+  std::string viewer_js;
+  std::string origin;  ///< where they came from, for messages: a folder, or "the program"
+};
+
+/// The viewer compiled into the program: web/dist as scripts/build-web left it when the program
+/// was built; nullopt when it was built without the viewer.
+std::optional<ViewerFiles> embeddedViewer();
+
+/// index.html and viewer.js of `folder`. Throws InputError "viewer not built: run
+/// scripts/build-web" naming the missing file.
+ViewerFiles readViewerFiles(const std::filesystem::path& folder);
+
+}  // namespace og
