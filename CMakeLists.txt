@@ -17,6 +17,7 @@ option(OG_FUZZ "Build the libFuzzer targets in fuzz/ (clang; see scripts/fuzz)" 
 set(OG_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
 set(OG_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Shared test data folder")
 
+include(GNUInstallDirs)
 include(cmake/Dependencies.cmake)
 include(cmake/Stage.cmake)
 
@@ -61,6 +62,7 @@ add_library(octree_graph INTERFACE)
 target_link_libraries(octree_graph INTERFACE ${OG_STAGE_TARGETS})
 
 add_subdirectory(apps/octree-graph)
+include(cmake/Install.cmake)
 
 if(OG_BUILD_TESTS)
   enable_testing()

@@ -61,8 +61,10 @@ function(og_add_stage name)
     list(APPEND _deps ${d})
   endforeach()
   add_library(og_${name} STATIC ${_srcs})
-  target_include_directories(og_${name} PUBLIC ${CMAKE_SOURCE_DIR}/include)
-  target_link_libraries(og_${name} PUBLIC ${_deps} og_options OpenMP::OpenMP_CXX)
+  target_include_directories(og_${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
+                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  # The project's warning and sanitizer flags reach what is built here, not installed users.
+  target_link_libraries(og_${name} PUBLIC ${_deps} $<BUILD_INTERFACE:og_options> OpenMP::OpenMP_CXX)
   set_target_properties(og_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
   set(OG_STAGE_TARGETS ${OG_STAGE_TARGETS} og_${name} PARENT_SCOPE)
 endfunction()

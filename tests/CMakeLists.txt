@@ -3,7 +3,7 @@ include(GoogleTest)
 # Which suites to build and register: "all", or a list of names (core … server, cli, torch,
 # browser). CI's optimised half builds only torch;browser, the tests its sanitized half
 # cannot run (docs/building.md).
-set(OG_TEST_SUITES "all" CACHE STRING "Test suites to build: all or a list (core;io;…;cli;slurm;load;torch;browser)")
+set(OG_TEST_SUITES "all" CACHE STRING "Test suites to build: all or a list (core;io;…;cli;slurm;load;torch;browser;install)")
 function(og_suite_enabled suite out)
   if("all" IN_LIST OG_TEST_SUITES OR suite IN_LIST OG_TEST_SUITES)
     set(${out} TRUE PARENT_SCOPE)
@@ -51,6 +51,16 @@ if(_slurm_enabled)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_batch_test.sh
                    $<TARGET_FILE:octree-graph> ${OG_DATA_DIR})
   set_tests_properties(slurm.BatchArrayEqualsLocalBatch PROPERTIES TIMEOUT 900 COST 40)
+endif()
+
+# The installed tree and the Debian package (tests/install): the README's Library program built
+# against them with find_package and pkg-config, the packaged program run from a scratch root.
+og_suite_enabled(install _install_enabled)
+if(_install_enabled AND NOT OG_SANITIZE)  # what users install: the optimised build
+  add_test(NAME install.PackageAndLibraryWorkAwayFromTheSourceTree
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR}
+                   ${CMAKE_SOURCE_DIR} ${OG_DATA_DIR} ${CMAKE_CXX_COMPILER})
+  set_tests_properties(install.PackageAndLibraryWorkAwayFromTheSourceTree PROPERTIES TIMEOUT 900 COST 45)
 endif()
 
 # `serve` under load on loopback (bench/load/serve_load.sh, bounded: 200 connections for 5 s plus
