@@ -23,8 +23,9 @@ struct Command {
 
 std::vector<Command>& registry();
 
-/// The shared data folder (CLIP table, ScanNet samples): $OG_DATA_DIR, else the one the
-/// program was built with.
+/// The shared data folder (CLIP table, ScanNet samples) when --data is not given: $OG_DATA_DIR,
+/// else <prefix>/share/octree-graph/data of an installed program when it exists, else the one
+/// the program was built with (the source tree's ../shared/data).
 std::string defaultDataDir();
 
 /// One protocol of `octree-graph eval <kind>`, registered like a command:

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <csignal>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 
 #include "command.hpp"
@@ -16,7 +17,14 @@ std::vector<Command>& registry() {
   return commands;
 }
 std::string defaultDataDir() {
-  if (const char* env = std::getenv("OG_DATA_DIR")) return env;
+  if (const char* env = std::getenv("OG_DATA_DIR"); env && *env) return env;
+  // An installed program: <prefix>/share/octree-graph/data beside <prefix>/bin.
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto installed = exe.parent_path().parent_path() / "share/octree-graph/data";
+    if (std::filesystem::is_directory(installed, ec)) return installed.string();
+  }
   return OG_DEFAULT_DATA_DIR;
 }
 std::vector<EvalKind>& evalRegistry() {

@@ -56,6 +56,14 @@ for program in "$work/consumer/build/example" "$work/consumer/example_pc"; do
   "$og" inspect "$work/run/scene.ogx" >"$work/inspect.txt" || fail "the installed program cannot read the graph"
 done
 
+# Without --data or $OG_DATA_DIR an installed program looks in <prefix>/share/octree-graph/data
+# first: an empty one there means no CLIP table, so synth falls back to the hash encoder.
+mkdir -p "$work/prefix/share/octree-graph/data"
+(cd "$work" && env -u OG_DATA_DIR "$og" synth --preset small --seed 2 --frames 4 --out scan2) >"$work/synth2.txt" 2>&1 \
+  || { cat "$work/synth2.txt"; fail "synth without --data failed"; }
+grep -q "text encoder hash-512" "$work/synth2.txt" || { cat "$work/synth2.txt"; fail "the installed data folder was not used"; }
+rm -rf "$work/prefix/share/octree-graph/data"
+
 echo "== cpack -G DEB"
 (cd "$work" && cpack -G DEB --config "$build/CPackConfig.cmake" -B "$work/deb" >"$work/cpack.log" 2>&1) \
   || { cat "$work/cpack.log"; fail "cpack failed"; }
