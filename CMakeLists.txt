@@ -38,7 +38,7 @@ og_add_stage(synth  DEPS og_perception og_io)
 og_add_stage(mapping DEPS og_perception og_io)
 og_add_stage(eval   DEPS og_io)
 og_add_stage(octree DEPS og_core)
-og_add_stage(graph  DEPS og_octree og_mapping og_io)
+og_add_stage(graph  DEPS og_octree og_io)
 og_add_stage(query  DEPS og_graph og_perception PkgConfig::HTTPLIB)
 og_add_stage(planning DEPS og_graph)
 og_add_stage(server DEPS og_query og_planning og_graph PkgConfig::HTTPLIB)
@@ -56,7 +56,9 @@ set_source_files_properties(${CMAKE_SOURCE_DIR}/src/server/viewer_assets.cpp PRO
   OBJECT_DEPENDS "${OG_VIEWER_COPY}/index.html;${OG_VIEWER_COPY}/viewer.js"
   COMPILE_DEFINITIONS "OG_VIEWER_DIR=\"${OG_VIEWER_COPY}\""
   SKIP_UNITY_BUILD_INCLUSION ON)
-og_add_stage(pipeline DEPS og_eval og_io)
+og_add_stage(pipeline DEPS og_eval og_mapping og_graph og_io)
+
+og_check_stage_layers()
 
 add_library(octree_graph INTERFACE)
 target_link_libraries(octree_graph INTERFACE ${OG_STAGE_TARGETS})

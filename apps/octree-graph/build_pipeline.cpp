@@ -15,7 +15,7 @@
 #include "og/eval/prediction_layout.hpp"
 #include "og/eval/protocol.hpp"
 #include "og/graph/export.hpp"
-#include "og/graph/from_instances.hpp"
+#include "og/pipeline/graph_from_instances.hpp"
 #include "og/graph/ogx.hpp"
 #include "og/io/atomic_output.hpp"
 #include "og/io/class_names.hpp"

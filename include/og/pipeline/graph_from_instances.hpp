@@ -1,5 +1,7 @@
 #pragma once
 // The Octree-Graph of an instance map: one node per instance, built from its scene vertices.
+// In the pipeline stage, where mapping meets the graph, so that the graph (and planning, the
+// query engine and the server above it) does not depend on mapping.
 #include "og/core/point_cloud.hpp"
 #include "og/graph/octree_graph.hpp"
 #include "og/mapping/instance_map.hpp"

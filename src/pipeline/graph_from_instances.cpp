@@ -1,4 +1,4 @@
-#include "og/graph/from_instances.hpp"
+#include "og/pipeline/graph_from_instances.hpp"
 
 #include "og/core/error.hpp"
 #include "og/core/feature_matrix.hpp"
