@@ -294,14 +294,21 @@ BuildResult runBuild(const BuildRequest& r) {
   const nlohmann::json oracle_info = live_segmenter ? nlohmann::json() : oracleInfo(perception_dir);
   std::string encoder_name = s.build.encoder;
   std::unique_ptr<TextEncoder> encoder;
+  std::string encoder_reason;  // said in the summary
   if (clip_text) {
     encoder = std::move(clip_text);
+    encoder_reason = "the text tower of --clip";
   } else if (encoder_name.empty()) {
     const std::string recorded = recordedEncoder(oracle_info);
     encoder = recorded.empty() ? makeTextEncoder(TextEncoderKind::Auto, r.data_dir)
                                : makeTextEncoderNamed(recorded, r.data_dir);
+    encoder_reason = recorded.empty()
+                         ? textEncoderReason(TextEncoderKind::Auto, r.data_dir)
+                         : "the one the perception was made with (" +
+                               (perception_dir / "oracle.json").string() + ")";
   } else {
     encoder = makeTextEncoder(parseTextEncoderKind(encoder_name), r.data_dir);
+    encoder_reason = "asked for";
   }
   std::unique_ptr<PerceptionSource> perception;
   if (live_segmenter) {
@@ -497,7 +504,7 @@ BuildResult runBuild(const BuildRequest& r) {
   result.summary = fmt::format(
       "{}: {} frames (stride {}), {} vertices, perception {}\n"
       "{} segments → {} instances ({} merges in {} heavy-merge boundaries), labelled against {} "
-      "({} classes, text encoder {})\n"
+      "({} classes, text encoder {}: {})\n"
       "Octree-Graph: {} nodes, {} edges, {} bytes\n{}"
       "wrote {}: instances.npz, vertex_labels.npy, vertex_instances.npy, vertex_visibility.npy, "
       "instances.ply, pred/, "
@@ -508,7 +515,7 @@ BuildResult runBuild(const BuildRequest& r) {
                        : perception_dir.string(),
       mapping_report.lift.segments,
       map.instances.size(), merges, mapping_report.heavy_merges.size(), vocabulary_table.source,
-      vocabulary_table.names.size(), encoder->name(), graph.nodes.size(), graph.edges.size(),
+      vocabulary_table.names.size(), encoder->name(), encoder_reason, graph.nodes.size(), graph.edges.size(),
       storage.total(), stages, r.out.string(), evalProtocolName(protocol));
   return result;
 }

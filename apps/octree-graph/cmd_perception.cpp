@@ -38,10 +38,11 @@ int runOracle(const OracleOptions& o, const GlobalOptions& global) {
   const OracleSummary s = writeOraclePerception(o.scan, config, *encoder, &progress, write);
   if (!global.quiet)
     std::cout << fmt::format("oracle perception: {} frames, {} detections ({:.1f} per frame), "
-                             "text encoder {} ({}-d), seed {}\nwrote {}\n",
+                             "text encoder {} ({}-d; {}), seed {}\nwrote {}\n",
                              s.frames, s.detections,
                              s.frames ? static_cast<double>(s.detections) / s.frames : 0.0,
-                             s.encoder, encoder->dim(), config.seed,
+                             s.encoder, encoder->dim(),
+                             textEncoderReason(parseTextEncoderKind(o.encoder), o.data_dir), config.seed,
                              (fs::path(o.scan) / "perception").string());
   return 0;
 }

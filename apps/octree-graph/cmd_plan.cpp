@@ -77,6 +77,8 @@ std::optional<std::uint32_t> goalNodeIndex(const PlanArgs& a, const OctreeGraph&
   if (!a.to_query.empty()) {
     const GraphEncoder encoder = textEncoderForGraph(
         graph, TextEncoderKind::Auto, a.data);
+    if (!a.json)
+      std::cout << fmt::format("--to-query: text encoder {} ({})\n", encoder.encoder->name(), encoder.reason);
     const Retriever retriever(graph, *encoder.encoder);
     const QueryOutcome outcome = retriever.query(a.to_query);
     if (!outcome) throw InputError(fmt::format("--to-query \"{}\" not understood: {}", a.to_query,

@@ -57,7 +57,11 @@ int runServe(const ServeOptions& o, const GlobalOptions& global) {
   if (!global.quiet) {
     std::cerr << "scene: " << service.graph().nodes.size() << " nodes, " << service.graph().edges.size()
               << " edges, " << service.cloud().size() << " cloud points\n"
-              << "query: " << (service.canQuery() ? "on" : "off (" + service.queryUnavailable() + ")") << "\n"
+              << "query: "
+              << (service.canQuery() ? "on, text encoder " + service.encoderName() + " (" +
+                                           service.encoderReason() + ")"
+                                     : "off (" + service.queryUnavailable() + ")")
+              << "\n"
               << "plan: " << (service.canPlan() ? "on" : "off (" + service.planUnavailable() + ")") << "\n";
     if (config.viewer)
       std::cerr << "viewer: compiled into the program\n";

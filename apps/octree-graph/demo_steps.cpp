@@ -18,8 +18,8 @@ void demoQueriesAndPath(const OctreeGraph& graph, const std::filesystem::path& o
                         const std::filesystem::path& data_dir, const Eigen::Vector3d& start) {
   const GraphEncoder encoder = textEncoderForGraph(graph, TextEncoderKind::Auto, data_dir);
   const Retriever retriever(graph, *encoder.encoder);
-  std::cout << fmt::format("\n4. Text queries (octree-graph query {} \"…\"), text encoder {}:\n",
-                           ogx.string(), encoder.encoder->name());
+  std::cout << fmt::format("\n4. Text queries (octree-graph query {} \"…\"), text encoder {} ({}):\n",
+                           ogx.string(), encoder.encoder->name(), encoder.reason);
   for (const char* text : {"the tv", "the lamp on the end table", "the bowl on the coffee table",
                            "the chair closest to the tv", "the picture above the couch",
                            "the second largest chair"}) {

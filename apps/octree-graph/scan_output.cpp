@@ -55,7 +55,9 @@ int finishScan(ScanSummary s, AtomicDirectory& dir, const ScanOutputOptions& o,
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
     s.stage_seconds["perception"] = sec;
     s.seconds += sec;
-    perception = fmt::format("{} frames, {} oracle detections, text encoder {}", os.frames, os.detections, os.encoder);
+    perception = fmt::format("{} frames, {} oracle detections, text encoder {} ({})", os.frames,
+                             os.detections, os.encoder,
+                             textEncoderReason(parseTextEncoderKind(o.encoder), o.data_dir));
   }
   if (!o.report.empty()) {
     const auto j = s.toJson();

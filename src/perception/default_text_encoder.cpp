@@ -30,6 +30,15 @@ std::unique_ptr<TextEncoder> makeTextEncoder(TextEncoderKind kind,
   return std::make_unique<TableTextEncoder>(TableTextEncoder::clipScanNet200(data_dir, options));
 }
 
+std::string textEncoderReason(TextEncoderKind kind, const std::filesystem::path& data_dir) {
+  if (kind != TextEncoderKind::Auto) return "asked for";
+  if (TableTextEncoder::haveClipScanNet200(data_dir))
+    return "the CLIP table under " + data_dir.string();
+  return "no CLIP table under " + data_dir.string() +
+         " (clip/scannet200_text_features_vitb.npy): the hash encoder, which matches words only "
+         "exactly; give --data DIR or $OG_DATA_DIR";
+}
+
 std::unique_ptr<TextEncoder> makeTextEncoderNamed(const std::string& name,
                                                   const std::filesystem::path& data_dir) {
   if (name.rfind("hash-", 0) == 0) {

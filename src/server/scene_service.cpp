@@ -278,6 +278,8 @@ bool SceneService::canQuery() const noexcept { return impl_->retriever != nullpt
 bool SceneService::canPlan() const noexcept { return impl_->planner != nullptr; }
 const std::string& SceneService::queryUnavailable() const noexcept { return impl_->query_off; }
 const std::string& SceneService::planUnavailable() const noexcept { return impl_->plan_off; }
+const std::string& SceneService::encoderName() const noexcept { return impl_->encoder_name; }
+const std::string& SceneService::encoderReason() const noexcept { return impl_->encoder_reason; }
 const json& SceneService::graphJson() const noexcept { return impl_->graph_json; }
 const std::string& SceneService::graphBody() const noexcept { return impl_->graph_body; }
 const SceneCloud& SceneService::cloud() const noexcept { return impl_->cloud; }

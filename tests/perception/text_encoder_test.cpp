@@ -242,5 +242,18 @@ TEST(DefaultTextEncoder, ChoiceIsExplicit) {
   EXPECT_THROW(parseTextEncoderKind("clip-vit-h"), InputError);
 }
 
+// What commands print beside the encoder's name: why it was chosen, and how to get the table.
+TEST(DefaultTextEncoder, ReasonSaysWhyAndWhereItLooked) {
+  testing::TempDir empty;
+  const std::string missing = textEncoderReason(TextEncoderKind::Auto, empty.path());
+  EXPECT_THAT(missing, ::testing::HasSubstr("no CLIP table under " + empty.path().string()));
+  EXPECT_THAT(missing, ::testing::HasSubstr("the hash encoder"));
+  EXPECT_THAT(missing, ::testing::HasSubstr("--data DIR or $OG_DATA_DIR"));
+  EXPECT_EQ(textEncoderReason(TextEncoderKind::Hash, empty.path()), "asked for");
+  OG_REQUIRE_DATA("clip/scannet200_text_features_vitb.npy");
+  EXPECT_EQ(textEncoderReason(TextEncoderKind::Auto, testing::dataDir()),
+            "the CLIP table under " + testing::dataDir().string());
+}
+
 }  // namespace
 }  // namespace og

@@ -23,6 +23,11 @@ TextEncoderKind parseTextEncoderKind(const std::string& text);
 std::unique_ptr<TextEncoder> makeTextEncoder(TextEncoderKind kind,
                                              const std::filesystem::path& data_dir);
 
+/// Why makeTextEncoder(kind, data_dir) builds the encoder it does, for a command's output:
+/// "asked for", "the CLIP table under DIR", or, when Auto finds no table, that the hash encoder
+/// is used instead and where the table was looked for.
+std::string textEncoderReason(TextEncoderKind kind, const std::filesystem::path& data_dir);
+
 /// The encoder whose name() is `name` (as recorded in perception/oracle.json or a graph's
 /// metadata): "hash-<dim>", the CLIP table's "table:scannet200_text_features_vitb" or
 /// "torchscript:<model dir>" (TorchScriptTextEncoder, clip_model.hpp). Throws

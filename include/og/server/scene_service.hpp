@@ -79,6 +79,9 @@ class SceneService {
   /// Why query / plan is off ("" when on).
   const std::string& queryUnavailable() const noexcept;
   const std::string& planUnavailable() const noexcept;
+  /// The text encoder queries use and why it was chosen ("" when query is off).
+  const std::string& encoderName() const noexcept;
+  const std::string& encoderReason() const noexcept;
 
   /// GET /api/graph.
   const nlohmann::json& graphJson() const noexcept;
