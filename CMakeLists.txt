@@ -25,6 +25,11 @@ include(cmake/Stage.cmake)
 og_add_stage(core   DEPS Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt nanoflann::nanoflann)
 og_add_stage(io     DEPS og_core PNG::PNG JPEG::JPEG ZLIB::ZLIB PkgConfig::LIBDEFLATE)
 og_add_stage(perception DEPS og_io ${CMAKE_DL_LIBS})
+# CLIP's BPE vocabulary (OpenAI CLIP, MIT) compiled in: the tokenizer's default.
+set(OG_CLIP_VOCABULARY ${CMAKE_SOURCE_DIR}/third_party/clip/bpe_simple_vocab_16e6.txt.gz)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/perception/clip_vocabulary.cpp PROPERTIES
+  OBJECT_DEPENDS ${OG_CLIP_VOCABULARY}
+  COMPILE_DEFINITIONS "OG_CLIP_VOCABULARY=\"${OG_CLIP_VOCABULARY}\"")
 # libtorch lives in a plugin loaded on the first TorchScript model (src/perception/*_torch.cpp),
 # so no other program pays libtorch's start-up (about a second of operator registration).
 if(OG_WITH_TORCH)

@@ -52,7 +52,8 @@ ClipModelInfo loadClipModelInfo(const std::filesystem::path& dir) {
   info.name = j.value("name", dir.filename().string());
   info.image_model = existingFile(dir, required<std::string>(j, "image_model", file), file, "image_model");
   info.text_model = existingFile(dir, required<std::string>(j, "text_model", file), file, "text_model");
-  info.vocabulary = existingFile(dir, required<std::string>(j, "vocabulary", file), file, "vocabulary");
+  if (j.contains("vocabulary"))  // else the built-in one (ClipTokenizer::builtin)
+    info.vocabulary = existingFile(dir, required<std::string>(j, "vocabulary", file), file, "vocabulary");
   info.image_size = required<int>(j, "image_size", file);
   info.embed_dim = required<int>(j, "embed_dim", file);
   info.context_length = j.contains("context_length") ? required<int>(j, "context_length", file) : 77;

@@ -153,7 +153,7 @@ class TorchImageTower : public detail::ImageTower {
 class TorchTextTower : public detail::TextTower {
  public:
   TorchTextTower(const std::filesystem::path& model_dir, const ClipRuntimeConfig& config)
-      : info_(loadClipModelInfo(model_dir)), config_(config), tokenizer_(info_.vocabulary) {
+      : info_(loadClipModelInfo(model_dir)), config_(config), tokenizer_(info_.vocabulary.empty() ? ClipTokenizer::builtin() : ClipTokenizer(info_.vocabulary)) {
     setThreads(config.threads);
     module_ = loadModule(info_.text_model);
     torch::InferenceMode guard;

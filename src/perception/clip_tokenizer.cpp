@@ -14,13 +14,13 @@ namespace {
 
 constexpr int kMerges = 49152 - 256 - 2;  // lines 1..48894 of the file, as CLIP reads it
 
-std::string readMaybeGzip(const std::filesystem::path& file) {
-  std::vector<unsigned char> raw = readFileBytes<unsigned char>(file);
+// The bytes, gunzipped when they start with the gzip magic; `source` names them in errors.
+std::string maybeGunzip(std::span<const unsigned char> raw, const std::string& source) {
   if (raw.size() < 2 || raw[0] != 0x1f || raw[1] != 0x8b) return std::string(raw.begin(), raw.end());
   z_stream z{};
-  if (inflateInit2(&z, 16 + MAX_WBITS) != Z_OK) throw InputError(file, "cannot start gzip");
+  if (inflateInit2(&z, 16 + MAX_WBITS) != Z_OK) throw InputError(source, "cannot start gzip");
   std::string out;
-  z.next_in = raw.data();
+  z.next_in = const_cast<unsigned char*>(raw.data());
   z.avail_in = static_cast<uInt>(raw.size());
   char buffer[1 << 16];
   int rc = Z_OK;
@@ -30,16 +30,21 @@ std::string readMaybeGzip(const std::filesystem::path& file) {
     rc = inflate(&z, Z_NO_FLUSH);
     if (rc != Z_OK && rc != Z_STREAM_END) {
       inflateEnd(&z);
-      throw InputError(file, "truncated or corrupt gzip data");
+      throw InputError(source, "truncated or corrupt gzip data");
     }
     out.append(buffer, sizeof(buffer) - z.avail_out);
     if (rc == Z_OK && z.avail_in == 0 && z.avail_out != 0) {
       inflateEnd(&z);
-      throw InputError(file, "truncated gzip data");
+      throw InputError(source, "truncated gzip data");
     }
   }
   inflateEnd(&z);
   return out;
+}
+
+std::string readMaybeGzip(const std::filesystem::path& file) {
+  const std::vector<unsigned char> raw = readFileBytes<unsigned char>(file);
+  return maybeGunzip(raw, file.string());
 }
 
 void appendUtf8(std::string& out, char32_t c) {
@@ -286,7 +291,15 @@ std::vector<std::u32string> splitWords(const std::u32string& s) {
 
 }  // namespace
 
-ClipTokenizer::ClipTokenizer(const std::filesystem::path& vocabulary) {
+ClipTokenizer::ClipTokenizer(const std::filesystem::path& vocabulary)
+    : ClipTokenizer(readMaybeGzip(vocabulary), vocabulary.string()) {}
+
+ClipTokenizer ClipTokenizer::builtin() {
+  static const std::string text = maybeGunzip(builtinClipVocabulary(), "the built-in CLIP vocabulary");
+  return ClipTokenizer(text, "the built-in CLIP vocabulary");
+}
+
+ClipTokenizer::ClipTokenizer(const std::string& text, const std::string& vocabulary) {
   // bytes_to_unicode: printable bytes map to themselves, the others to 256 + n.
   std::vector<int> bytes;
   for (int b = '!'; b <= '~'; ++b) bytes.push_back(b);
@@ -307,7 +320,6 @@ ClipTokenizer::ClipTokenizer(const std::filesystem::path& vocabulary) {
   for (std::size_t k = 0; k < bytes.size(); ++k) tokens_.push_back(byte_to_unicode_[bytes[k]]);
   for (std::size_t k = 0; k < bytes.size(); ++k) tokens_.push_back(byte_to_unicode_[bytes[k]] + "</w>");
 
-  const std::string text = readMaybeGzip(vocabulary);
   std::size_t pos = text.find('\n');
   if (pos == std::string::npos) throw InputError(vocabulary, "not a CLIP BPE vocabulary (one line)");
   ++pos;  // the first line is a version header

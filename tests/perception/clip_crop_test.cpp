@@ -112,6 +112,11 @@ TEST(ClipModelInfo, ReadsClipJsonAndNamesMissingPieces) {
   EXPECT_EQ(info.embed_dim, 512);
   EXPECT_EQ(info.context_length, 77);
   EXPECT_EQ(info.image_model, d / "image.pt");
+  EXPECT_EQ(info.vocabulary, d / "vocab.txt.gz");
+  // Without "vocabulary" the tokenizer uses the one compiled in.
+  writeText(d / "clip.json", R"({"image_model": "image.pt", "text_model": "text.pt",
+    "image_size": 224, "embed_dim": 512})");
+  EXPECT_TRUE(loadClipModelInfo(d).vocabulary.empty());
 
   auto expectError = [&](const std::string& json, const std::string& needle) {
     writeText(d / "clip.json", json);
@@ -127,6 +132,8 @@ TEST(ClipModelInfo, ReadsClipJsonAndNamesMissingPieces) {
     "embed_dim": 512})", "image_size");
   expectError(R"({"image_model": "nope.pt", "text_model": "text.pt", "vocabulary": "vocab.txt.gz",
     "image_size": 224, "embed_dim": 512})", "nope.pt not found");
+  expectError(R"({"image_model": "image.pt", "text_model": "text.pt", "vocabulary": "gone.txt.gz",
+    "image_size": 224, "embed_dim": 512})", "gone.txt.gz not found");
   expectError(R"({"image_model": "image.pt", "text_model": "text.pt", "vocabulary": "vocab.txt.gz",
     "image_size": 224, "embed_dim": 512, "mean": [0.5, 0.5]})", "3 values");
   expectError(R"({"image_model": "image.pt", "text_model": "text.pt", "vocabulary": "vocab.txt.gz",

@@ -15,6 +15,21 @@ const ClipTokenizer& tokenizer() {
   return t;
 }
 
+// The vocabulary compiled into the program needs no data folder and is CLIP's.
+TEST(ClipTokenizer, BuiltInVocabularyIsClips) {
+  const ClipTokenizer t = ClipTokenizer::builtin();
+  EXPECT_EQ(t.vocabularySize(), 49408u);
+  EXPECT_EQ(t.startToken(), 49406);
+  EXPECT_EQ(t.endToken(), 49407);
+  EXPECT_EQ(t.encode("a photo of a cat"), (Ids{320, 1125, 539, 320, 2368}));
+  EXPECT_EQ(t.encode("Hello, World!"), (Ids{3306, 267, 1002, 256}));
+  EXPECT_EQ(builtinClipVocabulary().size(), 1356917u);  // third_party/clip, byte for byte
+  OG_REQUIRE_DATA("clip/bpe_simple_vocab_16e6.txt.gz");
+  const std::string shared = testing::readFileBytes(testing::dataDir() / "clip/bpe_simple_vocab_16e6.txt.gz");
+  const auto built_in = builtinClipVocabulary();
+  EXPECT_EQ(shared, std::string(built_in.begin(), built_in.end()));
+}
+
 TEST(ClipTokenizer, VocabularyHasClipsSizeAndSpecialTokens) {
   OG_REQUIRE_DATA("clip/bpe_simple_vocab_16e6.txt.gz");
   EXPECT_EQ(tokenizer().vocabularySize(), 49408u);

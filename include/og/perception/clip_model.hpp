@@ -20,7 +20,7 @@ struct ClipModelInfo {
   std::string name;                          ///< e.g. "ViT-B-32/openai"
   std::filesystem::path image_model;         ///< TorchScript: float (B,3,S,S) → (B,D)
   std::filesystem::path text_model;          ///< TorchScript: int64 (B,L) tokens → (B,D)
-  std::filesystem::path vocabulary;          ///< CLIP BPE merges (bpe_simple_vocab_16e6.txt.gz)
+  std::filesystem::path vocabulary;  ///< CLIP BPE merges (bpe_simple_vocab_16e6.txt.gz); empty: built in
   int image_size = 224;                      ///< S
   std::array<float, 3> mean{0.48145466f, 0.4578275f, 0.40821073f};  ///< per RGB channel, 0..1
   std::array<float, 3> std{0.26862954f, 0.26130258f, 0.27577711f};

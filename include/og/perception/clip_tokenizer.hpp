@@ -2,6 +2,7 @@
 // The CLIP byte-pair-encoding tokenizer (OpenAI CLIP / open_clip), exact for the vocabulary file.
 #include <cstdint>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -18,6 +19,9 @@ class ClipTokenizer {
  public:
   /// Loads the merges from a .txt.gz (or plain .txt) file. InputError when missing or malformed.
   explicit ClipTokenizer(const std::filesystem::path& vocabulary);
+  /// The vocabulary compiled into the program (third_party/clip, OpenAI CLIP, MIT): for CLIP
+  /// model folders whose clip.json names none.
+  static ClipTokenizer builtin();
 
   /// Token ids of the text, without start/end tokens.
   std::vector<std::int32_t> encode(const std::string& text) const;
@@ -32,6 +36,7 @@ class ClipTokenizer {
   std::size_t vocabularySize() const noexcept { return tokens_.size(); }
 
  private:
+  ClipTokenizer(const std::string& text, const std::string& vocabulary);  // text: the merges file
   std::vector<std::string> bpe(const std::string& word) const;
 
   std::unordered_map<std::string, std::int32_t> ids_;
@@ -40,5 +45,8 @@ class ClipTokenizer {
   std::string byte_to_unicode_[256];
   std::int32_t start_ = 0, end_ = 0;
 };
+
+/// bpe_simple_vocab_16e6.txt.gz as compiled into the program (gzip bytes).
+std::span<const unsigned char> builtinClipVocabulary();
 
 }  // namespace og
