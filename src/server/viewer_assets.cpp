@@ -4,6 +4,7 @@
 #include <sstream>
 #include <string_view>
 
+#include "og/core/embedded_file.hpp"
 #include "og/core/error.hpp"
 
 // OG_VIEWER_DIR (CMake): the build folder's copy of web/dist, empty files when the viewer was
@@ -12,35 +13,19 @@
 #error "OG_VIEWER_DIR must name the folder of the viewer files to compile in"
 #endif
 
-#define OG_INCBIN(name, file)                    \
-  ".global " name "_begin\n"                     \
-  ".hidden " name "_begin\n"                     \
-  ".global " name "_end\n"                       \
-  ".hidden " name "_end\n"                       \
-  ".balign 16\n" name "_begin:\n"                \
-  ".incbin \"" OG_VIEWER_DIR "/" file "\"\n" name \
-  "_end:\n"                                      \
-  ".byte 0\n"
-
-__asm__(".pushsection .rodata\n" OG_INCBIN("og_viewer_index_html", "index.html")
-            OG_INCBIN("og_viewer_viewer_js", "viewer.js") ".popsection\n");
-
-extern "C" {
-extern const char og_viewer_index_html_begin[], og_viewer_index_html_end[];
-extern const char og_viewer_viewer_js_begin[], og_viewer_viewer_js_end[];
-}
+OG_EMBED_FILE(og_viewer_index_html, OG_VIEWER_DIR "/index.html");
+OG_EMBED_FILE(og_viewer_viewer_js, OG_VIEWER_DIR "/viewer.js");
 
 namespace og {
 
 namespace fs = std::filesystem;
 
 std::optional<ViewerFiles> embeddedViewer() {
-  const std::string_view index(og_viewer_index_html_begin,
-                               static_cast<std::size_t>(og_viewer_index_html_end - og_viewer_index_html_begin));
-  const std::string_view js(og_viewer_viewer_js_begin,
-                            static_cast<std::size_t>(og_viewer_viewer_js_end - og_viewer_viewer_js_begin));
+  const auto index = og_embedded(og_viewer_index_html);
+  const auto js = og_embedded(og_viewer_viewer_js);
   if (index.empty() || js.empty()) return std::nullopt;
-  return ViewerFiles{std::string(index), std::string(js), "the program"};
+  return ViewerFiles{std::string(index.begin(), index.end()), std::string(js.begin(), js.end()),
+                     "the program"};
 }
 
 namespace {
