@@ -3,10 +3,17 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <stdexcept>
 
+#include "og/core/error.hpp"
+#include "og/core/ordered_pipeline.hpp"
+#include "og/core/progress.hpp"
 #include "og/mapping/dbscan.hpp"
+#include "og/mapping/lifting.hpp"
+#include "og/mapping/mapping.hpp"
+#include "stage_seconds.hpp"
 
 namespace og {
 namespace {
@@ -248,6 +255,383 @@ std::vector<std::vector<std::vector<float>>> aggregateViewFeatures(
       out[t][i] = weightedSum(f, score, paper ? 1.0 : temperatures[t]);
   }
   return out;
+}
+
+// ---------------------------------------------------------------- the IFA pass over a scan
+// aggregateInstances (declared in mapping.hpp): views, their features, aggregation, the map.
+
+namespace {
+
+using mapping_detail::Clock;
+using mapping_detail::since;
+using mapping_detail::ThreadSeconds;
+
+// The stored features of an instance's detections in one frame.
+struct StoredView {
+  std::vector<float> visual, caption_feature;
+  std::string caption;
+};
+
+StoredView storedView(const Instance& inst, std::uint32_t frame,
+                      const std::vector<DetectionRecord>& detections) {
+  StoredView v;
+  std::size_t nv = 0, nc = 0;
+  for (std::uint32_t d : inst.detections) {
+    const DetectionRecord& r = detections[d];
+    if (r.frame != frame) continue;
+    if (!r.feature.empty()) {
+      if (v.visual.empty()) v.visual.assign(r.feature.size(), 0.0f);
+      for (std::size_t k = 0; k < r.feature.size(); ++k) v.visual[k] += r.feature[k];
+      ++nv;
+    }
+    if (!r.caption_feature.empty()) {
+      if (v.caption_feature.empty()) v.caption_feature.assign(r.caption_feature.size(), 0.0f);
+      for (std::size_t k = 0; k < r.caption_feature.size(); ++k)
+        v.caption_feature[k] += r.caption_feature[k];
+      ++nc;
+    }
+    if (v.caption.empty()) v.caption = r.caption;
+  }
+  if (nv > 1) normalize(v.visual);
+  if (nc > 1) normalize(v.caption_feature);
+  return v;
+}
+
+std::vector<float> meanOf(const std::vector<std::vector<float>>& rows) {
+  std::vector<double> acc;
+  std::size_t n = 0;
+  for (const auto& r : rows) {
+    if (r.empty()) continue;
+    if (acc.empty()) acc.assign(r.size(), 0.0);
+    if (r.size() != acc.size()) throw InputError("IFA: caption features differ in dimension");
+    for (std::size_t k = 0; k < r.size(); ++k) acc[k] += r[k];
+    ++n;
+  }
+  std::vector<float> out(acc.size());
+  for (std::size_t k = 0; k < acc.size(); ++k) out[k] = static_cast<float>(acc[k] / n);
+  return out;
+}
+
+// Step 1: every instance's views (the frames that see it, with its visible pixels' hull),
+// ranked and cut to ifa.view_fraction. Frames are read (depth only) and projected ahead in
+// parallel, views collected in order; frames the lifting pass stored need no reading.
+std::vector<std::vector<InstanceView>> instanceViews(const MergedScan& merged,
+                                                     const FrameSequence& frames,
+                                                     const PointCloud& scene,
+                                                     const MappingConfig& config,
+                                                     Progress* progress, MappingReport& rep) {
+  const std::vector<Instance>& inst = merged.instances;
+  std::vector<std::vector<InstanceView>> views(inst.size());
+  std::map<std::uint32_t, std::vector<std::uint32_t>> by_frame;
+  for (std::size_t i = 0; i < inst.size(); ++i)
+    for (std::uint32_t f : inst[i].frames) by_frame[f].push_back(static_cast<std::uint32_t>(i));
+  if (progress) progress->begin("ifa views", by_frame.size());
+  const std::vector<std::pair<std::uint32_t, std::vector<std::uint32_t>>> todo(by_frame.begin(),
+                                                                              by_frame.end());
+  struct FrameViews {
+    Frame frame;
+    std::vector<InstanceView> found;  // one per instance of the frame (visible 0 = none)
+  };
+  PipelineOptions po;
+  po.parallel_read = frames.concurrentReads();
+  ThreadSeconds load_seconds, view_seconds;
+  orderedPipeline<FrameViews>(
+      todo.size(), po,
+      [&](std::size_t k) {
+        const auto t0 = Clock::now();
+        FrameViews fv;
+        if (merged.visibility.has(todo[k].first)) return fv;  // seen in the lifting pass
+        fv.frame = frames.frame(todo[k].first, FrameParts::depthOnly());
+        load_seconds.add(t0);
+        return fv;
+      },
+      [&](std::size_t k, FrameViews& fv) {
+        const auto t0 = Clock::now();
+        const Frame& frame = fv.frame;
+        const auto& ids = todo[k].second;
+        fv.found.resize(ids.size());
+        const bool stored = merged.visibility.has(todo[k].first);
+        if (stored || (frame.pose.isFinite() && !frame.depth.empty()))
+          for (std::size_t q = 0; q < ids.size(); ++q) {
+            const FrameVisibility vis =
+                stored ? merged.visibility.restrict(todo[k].first, inst[ids[q]].vertices)
+                       : projectVisible(scene.positions, inst[ids[q]].vertices, frame.pose,
+                                        frame.K, frame.depth, config.lift.depth_tolerance);
+            if (vis.size() == 0) continue;
+            std::vector<Eigen::Vector2i> px;
+            px.reserve(vis.size());
+            const auto w = static_cast<std::uint32_t>(vis.width);
+            for (std::uint32_t p : vis.pixels)
+              px.emplace_back(static_cast<int>(p % w), static_cast<int>(p / w));
+            fv.found[q] = {todo[k].first, static_cast<std::uint32_t>(vis.size()),
+                           convexHull(std::move(px))};
+          }
+        fv.frame = {};
+        view_seconds.add(t0);
+      },
+      [&](std::size_t k, FrameViews& fv) {
+        const auto& ids = todo[k].second;
+        for (std::size_t q = 0; q < ids.size(); ++q)
+          if (fv.found[q].visible > 0) views[ids[q]].push_back(std::move(fv.found[q]));
+        if (progress) progress->advance();
+      });
+  rep.seconds.ifa_load += load_seconds.total();
+  rep.seconds.ifa_views += view_seconds.total();
+  for (const auto& [f, ids] : todo) rep.visibility_frames += merged.visibility.has(f) ? 1 : 0;
+  rep.visibility_bytes = merged.visibility.bytes();
+  if (progress) progress->finish();
+  for (auto& v : views) v = selectViews(std::move(v), config.ifa.view_fraction);
+  return views;
+}
+
+// Per-view features of every instance, in view order.
+struct ViewFeatures {
+  std::vector<std::vector<std::vector<float>>> visual, caption;  // [instance][view]
+  std::vector<std::vector<std::string>> captions;
+  std::vector<std::vector<std::uint8_t>> extracted;  // from the image region (else stored)
+
+  explicit ViewFeatures(const std::vector<std::vector<InstanceView>>& views)
+      : visual(views.size()), caption(views.size()), captions(views.size()), extracted(views.size()) {
+    for (std::size_t i = 0; i < views.size(); ++i) {
+      visual[i].resize(views[i].size());
+      caption[i].resize(views[i].size());
+      captions[i].resize(views[i].size());
+      extracted[i].assign(views[i].size(), 0);
+    }
+  }
+};
+
+// Step 2: features extracted again from each view's region of its frame (the view's hull drawn
+// as a mask), one batched call per frame; a source that is not thread-safe gets one pipeline
+// thread, so its calls come in order.
+void extractViewFeatures(ViewFeatures& out, const std::vector<std::vector<InstanceView>>& views,
+                         const FrameSequence& frames, PerceptionSource& perception,
+                         Progress* progress, MappingReport& rep) {
+  std::map<std::uint32_t, std::vector<std::pair<std::uint32_t, std::uint32_t>>> by_frame;
+  for (std::size_t i = 0; i < views.size(); ++i)
+    for (std::size_t s = 0; s < views[i].size(); ++s)
+      by_frame[views[i][s].frame].push_back(
+          {static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(s)});
+  if (progress) progress->begin("ifa features", by_frame.size());
+  using Slots = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
+  const std::vector<std::pair<std::uint32_t, Slots>> todo(by_frame.begin(), by_frame.end());
+  struct FrameMasks {
+    Frame frame;
+    std::vector<MaskImage> masks;
+    std::vector<std::optional<RegionFeatures>> features;
+  };
+  const FrameParts parts = perception.needsColor() ? FrameParts::all() : FrameParts::depthOnly();
+  PipelineOptions po;
+  po.parallel_read = frames.concurrentReads();
+  if (!perception.concurrentDetect()) po.threads = 1;  // the model keeps its own threads
+  ThreadSeconds load_seconds, feature_seconds;
+  orderedPipeline<FrameMasks>(
+      todo.size(), po,
+      [&](std::size_t k) {
+        const auto t0 = Clock::now();
+        FrameMasks fm;
+        fm.frame = frames.frame(todo[k].first, parts);
+        load_seconds.add(t0);
+        return fm;
+      },
+      [&](std::size_t k, FrameMasks& fm) {
+        const auto t0 = Clock::now();
+        const int W = fm.frame.depth.empty() ? fm.frame.K.width : fm.frame.depth.width();
+        const int H = fm.frame.depth.empty() ? fm.frame.K.height : fm.frame.depth.height();
+        for (const auto& [i, s] : todo[k].second)
+          fm.masks.push_back(fillConvexPolygon(views[i][s].hull, W, H));
+        fm.features = perception.extractBatch(fm.frame, fm.masks);
+        feature_seconds.add(t0);
+      },
+      [&](std::size_t k, FrameMasks& fm) {
+        const Slots& slots = todo[k].second;
+        if (fm.features.size() != slots.size())
+          throw std::logic_error("extractBatch returned " + std::to_string(fm.features.size()) +
+                                 " results for " + std::to_string(slots.size()) + " masks");
+        for (std::size_t q = 0; q < slots.size(); ++q) {
+          const auto [i, s] = slots[q];
+          auto& rf = fm.features[q];
+          if (!rf || rf->visual.empty()) continue;
+          normalize(rf->visual);
+          normalize(rf->caption_feature);
+          out.visual[i][s] = std::move(rf->visual);
+          out.caption[i][s] = std::move(rf->caption_feature);
+          out.captions[i][s] = std::move(rf->caption);
+          out.extracted[i][s] = 1;
+          ++rep.views_extracted;
+        }
+        if (progress) progress->advance();
+      });
+  rep.seconds.ifa_load += load_seconds.total();
+  rep.seconds.ifa_features += feature_seconds.total();
+  if (progress) progress->finish();
+}
+
+// Step 3: the instances that keep at least one view (all of them with IFA off), their views
+// not extracted again filled with the stored features of their detections in that frame.
+std::vector<std::size_t> completeViews(ViewFeatures& vf,
+                                       const std::vector<std::vector<InstanceView>>& views,
+                                       const MergedScan& merged, const IfaConfig& ic,
+                                       MappingReport& rep) {
+  std::vector<std::size_t> kept;
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    if (ic.enabled && views[i].empty()) {
+      ++rep.instances_without_views;
+      continue;
+    }
+    kept.push_back(i);
+    for (std::size_t s = 0; s < views[i].size(); ++s) {
+      if (vf.extracted[i][s]) continue;
+      StoredView sv = storedView(merged.instances[i], views[i][s].frame, merged.detections);
+      vf.visual[i][s] = std::move(sv.visual);
+      vf.caption[i][s] = std::move(sv.caption_feature);
+      vf.captions[i][s] = std::move(sv.caption);
+      ++rep.views_stored;
+    }
+    rep.views += views[i].size();
+  }
+  return kept;
+}
+
+// One visual and one caption feature per kept instance (and the instance-class feature at
+// ifa.instance_temperature when on).
+struct AggregatedFeatures {
+  std::vector<std::vector<float>> visual, caption, instance_visual;
+};
+
+// Step 4: IFA over each kept instance's views, or, with IFA off, CGSM's feature sums and the
+// mean caption feature of the detections.
+AggregatedFeatures aggregateKept(const std::vector<std::size_t>& kept, const ViewFeatures& vf,
+                                 const MergedScan& merged, const IfaConfig& ic) {
+  AggregatedFeatures out;
+  out.visual.resize(kept.size());
+  out.caption.resize(kept.size());
+  if (!ic.enabled) {
+    for (std::size_t k = 0; k < kept.size(); ++k) {
+      const Instance& in = merged.instances[kept[k]];
+      out.visual[k] = in.feature_sum;
+      normalize(out.visual[k]);
+      std::vector<std::vector<float>> cr;
+      for (std::uint32_t d : in.detections) cr.push_back(merged.detections[d].caption_feature);
+      out.caption[k] = meanOf(cr);
+    }
+    return out;
+  }
+  const bool second_temperature = ic.variant != "paper" && ic.instance_temperature > 0;
+  std::vector<FeatureMatrix> vm(kept.size()), cm(kept.size());
+  bool have_visual = true, have_caption = true;
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    const std::size_t i = kept[k];
+    std::vector<std::vector<float>> vr, cr;
+    for (const auto& r : vf.visual[i])
+      if (!r.empty()) vr.push_back(r);
+    for (const auto& r : vf.caption[i])
+      if (!r.empty()) cr.push_back(r);
+    have_visual = have_visual && !vr.empty();
+    have_caption = have_caption && !cr.empty();
+    try {
+      vm[k] = FeatureMatrix::fromRows(vr);
+      cm[k] = FeatureMatrix::fromRows(cr);
+    } catch (const std::invalid_argument&) {
+      throw InputError("IFA: view features of one instance differ in dimension");
+    }
+  }
+  std::size_t vdim = 0;
+  for (const auto& m : vm)
+    if (!m.empty()) vdim = m.dim();
+  for (const auto& m : vm)
+    if (!m.empty() && m.dim() != vdim)
+      throw InputError("IFA: view features differ in dimension between instances");
+  if (have_visual && !kept.empty() && second_temperature) {
+    const double temperatures[] = {ic.temperature, ic.instance_temperature};
+    auto both = aggregateViewFeatures(vm, ic, temperatures);
+    out.visual = std::move(both[0]);
+    out.instance_visual = std::move(both[1]);
+  } else if (have_visual && !kept.empty()) {
+    out.visual = aggregateViewFeatures(vm, ic);
+  } else {
+    out.visual = meanViewFeatures(vm);
+  }
+  if (ic.variant == "paper" && have_caption && !kept.empty()) {
+    out.caption = aggregateViewFeatures(cm, ic);
+    for (std::size_t k = 0; k < kept.size(); ++k) {
+      if (out.visual[k].size() != out.caption[k].size()) continue;
+      for (std::size_t d = 0; d < out.visual[k].size(); ++d)
+        out.visual[k][d] = 0.5f * (out.visual[k][d] + out.caption[k][d]);
+    }
+  } else {
+    for (std::size_t k = 0; k < kept.size(); ++k) out.caption[k] = meanOf(vf.caption[kept[k]]);
+  }
+  return out;
+}
+
+// Step 5: the map's instances: vertices and counts from CGSM, features from step 4, views and
+// the first caption of a view (with IFA off: every frame and the first detection caption).
+void assembleInstances(InstanceMap& map, MergedScan& merged, const std::vector<std::size_t>& kept,
+                       const std::vector<std::vector<InstanceView>>& views,
+                       const ViewFeatures& vf, AggregatedFeatures features, const IfaConfig& ic) {
+  map.instances.reserve(kept.size());
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    Instance& in = merged.instances[kept[k]];
+    MapInstance m;
+    m.vertices = std::move(in.vertices);
+    m.detection_counts = std::move(in.counts);
+    m.feature = std::move(features.visual[k]);
+    if (!features.instance_visual.empty()) m.instance_feature = std::move(features.instance_visual[k]);
+    m.caption_feature = std::move(features.caption[k]);
+    m.merge_feature = in.feature_sum;
+    normalize(m.merge_feature);
+    m.frames = in.frames;
+    m.detection_sizes = in.detection_sizes;
+    m.merge_count = in.merge_count;
+    m.centred_count = in.centred_count;
+    if (ic.enabled) {
+      for (const auto& v : views[kept[k]]) m.views.push_back(v.frame);
+      for (const auto& c : vf.captions[kept[k]])
+        if (!c.empty()) {
+          m.caption = c;
+          break;
+        }
+    } else {
+      m.views = in.frames;
+      for (std::uint32_t d : in.detections)
+        if (!merged.detections[d].caption.empty()) {
+          m.caption = merged.detections[d].caption;
+          break;
+        }
+    }
+    map.instances.push_back(std::move(m));
+  }
+}
+
+}  // namespace
+
+InstanceMap aggregateInstances(MergedScan merged, const FrameSequence& frames,
+                               const PointCloud& scene, PerceptionSource& perception,
+                               const MappingConfig& config, Progress* progress,
+                               MappingReport* report) {
+  config.validate();
+  MappingReport local;
+  MappingReport& rep = report ? *report : local;
+  const auto t_start = Clock::now();
+  const IfaConfig& ic = config.ifa;
+  InstanceMap map;
+  map.vertex_count = merged.vertex_count;
+  map.frame_ids = merged.frame_ids;
+
+  const std::vector<std::vector<InstanceView>> views =
+      ic.enabled ? instanceViews(merged, frames, scene, config, progress, rep)
+                 : std::vector<std::vector<InstanceView>>(merged.instances.size());
+  ViewFeatures vf(views);
+  if (ic.enabled && ic.reextract && perception.canExtract())
+    extractViewFeatures(vf, views, frames, perception, progress, rep);
+  const auto t = Clock::now();
+  const std::vector<std::size_t> kept = completeViews(vf, views, merged, ic, rep);
+  assembleInstances(map, merged, kept, views, vf, aggregateKept(kept, vf, merged, ic), ic);
+  rep.instances = map.instances.size();
+  rep.seconds.ifa_features += since(t);
+  rep.seconds.total += since(t_start);
+  return map;
 }
 
 }  // namespace og
