@@ -204,21 +204,23 @@ TEST(Cgsm, LightMergeAppendsUnmatchedInMaskOrder) {
 
 // ---------------------------------------------------------------- bridge guard
 
-// Two touching objects [0, 200) and [200, 300) with features at cos `between`, then one mask
-// over both (an under-segmented detection with the larger object's feature).
+// Two instances from a first frame, `first` at cos 1 and `second` at cos `between` (vertex id
+// ranges), then one mask with the first's feature.
 struct BridgeCase {
   LightMergeStats stats;
   std::vector<Instance> instances;
 };
 
-BridgeCase bridge(bool guard, double between, VertexSet mask, std::span<const VertexId> visible) {
+BridgeCase bridgeCase(bool guard, std::pair<VertexId, VertexId> first,
+                      std::pair<VertexId, VertexId> second, double between, VertexSet mask,
+                      std::span<const VertexId> visible) {
   CgsmConfig c;
   c.bridge_guard = guard;
   Fixture f(c);
   const auto all = allVertices();
   std::vector<Instance> a;
-  a.push_back(seg(0, 200, 1.0));
-  a.push_back(seg(200, 300, between));
+  a.push_back(seg(first.first, first.second, 1.0));
+  a.push_back(seg(second.first, second.second, between));
   f.cgsm.lightMerge(std::move(a), all);
   std::vector<Instance> b;
   b.push_back(makeSegment(std::move(mask), feat(1.0), 1, false, 1));
@@ -226,6 +228,11 @@ BridgeCase bridge(bool guard, double between, VertexSet mask, std::span<const Ve
   out.stats = f.cgsm.lightMerge(std::move(b), visible);
   out.instances = f.cgsm.instances();
   return out;
+}
+
+// Two touching objects [0, 200) and [200, 300), then a mask (an under-segmented detection).
+BridgeCase bridge(bool guard, double between, VertexSet mask, std::span<const VertexId> visible) {
+  return bridgeCase(guard, {0, 200}, {200, 300}, between, std::move(mask), visible);
 }
 
 TEST(Cgsm, BridgeGuardOffCarriesTheOtherObjectIn) {
@@ -252,21 +259,12 @@ TEST(Cgsm, BridgeGuardCarvesTheOtherObjectOut) {
 // A mask over two dissimilar objects that matches neither (IoU 100/300 each) is dropped; off,
 // it would become a third instance holding both.
 TEST(Cgsm, BridgeGuardDropsAMaskThatMatchesNeither) {
+  const auto all = allVertices();
   for (const bool guard : {true, false}) {
-    CgsmConfig c;
-    c.bridge_guard = guard;
-    Fixture f(c);
-    const auto all = allVertices();
-    std::vector<Instance> a;
-    a.push_back(seg(0, 100, 1.0));
-    a.push_back(seg(100, 200, 0.85));
-    f.cgsm.lightMerge(std::move(a), all);
-    std::vector<Instance> b;
-    b.push_back(makeSegment(range(0, 300), feat(1.0), 1, false, 1));
-    const auto st = f.cgsm.lightMerge(std::move(b), all);
-    EXPECT_EQ(st.bridging, guard ? 1u : 0u);
-    EXPECT_EQ(st.created, guard ? 0u : 1u);
-    EXPECT_EQ(f.cgsm.instances().size(), guard ? 2u : 3u);
+    const BridgeCase r = bridgeCase(guard, {0, 100}, {100, 200}, 0.85, range(0, 300), all);
+    EXPECT_EQ(r.stats.bridging, guard ? 1u : 0u);
+    EXPECT_EQ(r.stats.created, guard ? 0u : 1u);
+    EXPECT_EQ(r.instances.size(), guard ? 2u : 3u);
   }
 }
 
@@ -299,19 +297,9 @@ TEST(Cgsm, BridgeGuardCoverageThresholds) {
 
 // Nested instances (a fragment inside a larger one) are not two objects.
 TEST(Cgsm, BridgeGuardIgnoresNestedInstances) {
-  CgsmConfig c;
-  c.bridge_guard = true;
-  Fixture f(c);
-  const auto all = allVertices();
-  std::vector<Instance> a;
-  a.push_back(seg(0, 200, 1.0));
-  a.push_back(seg(50, 150, 0.85));
-  f.cgsm.lightMerge(std::move(a), all);
-  std::vector<Instance> b;
-  b.push_back(makeSegment(range(0, 200), feat(1.0), 1, false, 1));
-  const auto st = f.cgsm.lightMerge(std::move(b), all);
-  EXPECT_EQ(st.bridging, 0u);
-  EXPECT_EQ(st.merged, 1u);
+  const BridgeCase r = bridgeCase(true, {0, 200}, {50, 150}, 0.85, range(0, 200), allVertices());
+  EXPECT_EQ(r.stats.bridging, 0u);
+  EXPECT_EQ(r.stats.merged, 1u);
 }
 
 TEST(Cgsm, BridgeGuardIsInTheImprovedPresetOnly) {
