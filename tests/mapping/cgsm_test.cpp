@@ -235,11 +235,17 @@ BridgeCase bridge(bool guard, double between, VertexSet mask, std::span<const Ve
   return bridgeCase(guard, {0, 200}, {200, 300}, between, std::move(mask), visible);
 }
 
-TEST(Cgsm, BridgeGuardOffCarriesTheOtherObjectIn) {
+// Without the guard the mask (IoU 200/300 with the first) carries the second object into the
+// first; with it, a mask over two alike pieces (cos 0.95 > bridge_cosine 0.9) still joins them:
+// it is the evidence that they are one object.
+TEST(Cgsm, BridgeGuardOffOrAlikePiecesMergeTheWholeMask) {
   const auto all = allVertices();
-  const BridgeCase r = bridge(false, 0.85, range(0, 300), all);  // IoU 200/300 with the first
-  EXPECT_EQ(r.stats.merged, 1u);
-  EXPECT_EQ(r.instances[0].vertices, range(0, 300));
+  for (const auto& [guard, between] : {std::pair{false, 0.85}, std::pair{true, 0.95}}) {
+    const BridgeCase r = bridge(guard, between, range(0, 300), all);
+    EXPECT_EQ(r.stats.bridging, 0u);
+    EXPECT_EQ(r.stats.merged, 1u);
+    EXPECT_EQ(r.instances[0].vertices, range(0, 300));
+  }
 }
 
 // The mask matches the first object (IoU 200/300) and is merged into it without the second's
@@ -266,15 +272,6 @@ TEST(Cgsm, BridgeGuardDropsAMaskThatMatchesNeither) {
     EXPECT_EQ(r.stats.created, guard ? 0u : 1u);
     EXPECT_EQ(r.instances.size(), guard ? 2u : 3u);
   }
-}
-
-// Two pieces of one object (cos above bridge_cosine 0.9): the mask joining them is evidence.
-TEST(Cgsm, BridgeGuardKeepsAMaskOverTwoAlikePieces) {
-  const auto all = allVertices();
-  const BridgeCase r = bridge(true, 0.95, range(0, 300), all);
-  EXPECT_EQ(r.stats.bridging, 0u);
-  EXPECT_EQ(r.stats.merged, 1u);
-  EXPECT_EQ(r.instances[0].vertices, range(0, 300));
 }
 
 // Coverage is of the visible part (≥ bridge_cover 0.5) and at least bridge_min_vertices (25).
