@@ -20,12 +20,7 @@ struct ExportHtmlOptions {
 int runExportHtml(const ExportHtmlOptions& o, const GlobalOptions& global) {
   fs::path dir = requestedWebDir(o.static_dir);
   std::optional<ViewerFiles> viewer = dir.empty() ? embeddedViewer() : std::nullopt;
-  if (!viewer) {
-    if (dir.empty()) dir = sourceWebDir();
-    if (!fs::exists(dir / "viewer.js") || !fs::exists(dir / "index.html"))
-      throw InputError(dir, "viewer not built: run scripts/build-web (no index.html / viewer.js here)");
-    viewer = readViewerFiles(dir);
-  }
+  if (!viewer) viewer = readViewerFiles(dir.empty() ? sourceWebDir() : dir);
   SceneOptions options;
   options.cloud = o.cloud;
   options.enable_query = false;

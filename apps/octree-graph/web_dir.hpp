@@ -31,7 +31,7 @@ inline fs::path requestedWebDir(const std::string& option) {
 /// What --static's help says the default is.
 inline std::string webDirDefaultText() {
   return "$OG_WEB_DIR, else the viewer compiled into the program" +
-         std::string(embeddedViewer() ? "" : " (none in this build), else " + sourceWebDir().string());
+         std::string(hasEmbeddedViewer() ? "" : " (none in this build), else " + sourceWebDir().string());
 }
 
 }  // namespace og::cli

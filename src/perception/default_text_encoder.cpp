@@ -16,11 +16,20 @@ TextEncoderKind parseTextEncoderKind(const std::string& text) {
   throw InputError("unknown text encoder '" + text + "' (expected auto, table or hash)");
 }
 
+namespace {
+
+// Auto: the CLIP table when the data folder has it, else the hash encoder.
+TextEncoderKind resolveKind(TextEncoderKind kind, const std::filesystem::path& data_dir) {
+  if (kind != TextEncoderKind::Auto) return kind;
+  return TableTextEncoder::haveClipScanNet200(data_dir) ? TextEncoderKind::ClipTable
+                                                        : TextEncoderKind::Hash;
+}
+
+}  // namespace
+
 std::unique_ptr<TextEncoder> makeTextEncoder(TextEncoderKind kind,
                                              const std::filesystem::path& data_dir) {
-  if (kind == TextEncoderKind::Auto)
-    kind = TableTextEncoder::haveClipScanNet200(data_dir) ? TextEncoderKind::ClipTable
-                                                          : TextEncoderKind::Hash;
+  kind = resolveKind(kind, data_dir);
   if (kind == TextEncoderKind::Hash) return std::make_unique<HashTextEncoder>();
   if (!TableTextEncoder::haveClipScanNet200(data_dir))
     throw InputError(data_dir, "no CLIP table (clip/scannet200_text_features_vitb.npy and "
@@ -32,7 +41,7 @@ std::unique_ptr<TextEncoder> makeTextEncoder(TextEncoderKind kind,
 
 std::string textEncoderReason(TextEncoderKind kind, const std::filesystem::path& data_dir) {
   if (kind != TextEncoderKind::Auto) return "asked for";
-  if (TableTextEncoder::haveClipScanNet200(data_dir))
+  if (resolveKind(kind, data_dir) == TextEncoderKind::ClipTable)
     return "the CLIP table under " + data_dir.string();
   return "no CLIP table under " + data_dir.string() +
          " (clip/scannet200_text_features_vitb.npy): the hash encoder, which matches words only "

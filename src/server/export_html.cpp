@@ -2,8 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <fstream>
-#include <sstream>
 
 #include "og/core/error.hpp"
 #include "og/io/atomic_output.hpp"

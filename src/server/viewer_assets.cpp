@@ -1,11 +1,9 @@
 #include "og/server/viewer_assets.hpp"
 
-#include <fstream>
-#include <sstream>
-#include <string_view>
 
 #include "og/core/embedded_file.hpp"
 #include "og/core/error.hpp"
+#include "og/io/file_bytes.hpp"
 
 // OG_VIEWER_DIR (CMake): the build folder's copy of web/dist, empty files when the viewer was
 // not built (cmake/CopyViewer.cmake). The assembler includes them byte for byte.
@@ -20,10 +18,14 @@ namespace og {
 
 namespace fs = std::filesystem;
 
+bool hasEmbeddedViewer() {
+  return !og_embedded(og_viewer_index_html).empty() && !og_embedded(og_viewer_viewer_js).empty();
+}
+
 std::optional<ViewerFiles> embeddedViewer() {
+  if (!hasEmbeddedViewer()) return std::nullopt;
   const auto index = og_embedded(og_viewer_index_html);
   const auto js = og_embedded(og_viewer_viewer_js);
-  if (index.empty() || js.empty()) return std::nullopt;
   return ViewerFiles{std::string(index.begin(), index.end()), std::string(js.begin(), js.end()),
                      "the program"};
 }
@@ -31,11 +33,10 @@ std::optional<ViewerFiles> embeddedViewer() {
 namespace {
 
 std::string readViewerFile(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file, "viewer not built: run scripts/build-web (or give --static DIR)");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec))
+    throw InputError(file, "viewer not built: run scripts/build-web (or give --static DIR)");
+  return readTextFile(file);
 }
 
 }  // namespace

@@ -18,6 +18,8 @@ struct ViewerFiles {
 /// The viewer compiled into the program: web/dist as scripts/build-web left it when the program
 /// was built; nullopt when it was built without the viewer.
 std::optional<ViewerFiles> embeddedViewer();
+/// Whether the program carries a viewer (without copying it).
+bool hasEmbeddedViewer();
 
 /// index.html and viewer.js of `folder`. Throws InputError "viewer not built: run
 /// scripts/build-web" naming the missing file.
