@@ -28,7 +28,7 @@ cat >"$work/consumer/CMakeLists.txt" <<'CMAKE'
 cmake_minimum_required(VERSION 3.22)
 project(og_consumer LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
-find_package(octree_graph 0.1 REQUIRED)
+find_package(octree_graph 0.2 REQUIRED)
 add_executable(example main.cpp)
 target_link_libraries(example PRIVATE octree_graph::octree_graph)
 CMAKE
