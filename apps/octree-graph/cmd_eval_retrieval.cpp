@@ -45,7 +45,7 @@ RetrievalConfig retrievalConfig(const EvalRetrievalArgs& a) {
 }
 
 std::vector<double> tallyRow(const RetrievalTally& t) {
-  return {t.acc010(), t.acc025(), t.bound025(), t.coverage(), double(t.queries)};
+  return {t.acc010(), t.acc025(), t.bound025(), t.anchoredBound025(), t.coverage(), double(t.queries)};
 }
 
 /// Every scene of a folder of build outputs: queries generated per scene, accuracy pooled over
@@ -54,7 +54,7 @@ int runRetrievalDataset(const EvalRetrievalArgs& a) {
   const QueryGeneratorConfig gen = generatorConfig(a);
   const RetrievalConfig config = retrievalConfig(a);
   DatasetTable table;
-  table.columns = {"Acc@0.1", "Acc@0.25", "bound@.25", "coverage", "queries"};
+  table.columns = {"Acc@0.1", "Acc@0.25", "bound@.25", "anchored@.25", "coverage", "queries"};
   table.aggregation = "pooled over every scene's queries";
   RetrievalTally total;
   nlohmann::json scenes = nlohmann::json::array();
@@ -117,7 +117,8 @@ int runEvalRetrieval(const EvalRetrievalArgs& a) {
   std::cout << formatRetrievalTable(ev);
   std::cout << fmt::format(
       "\nbound: the accuracy of always answering with the node that overlaps the target most "
-      "(what the graph allows).\nparsed as generated: {}/{}. Paper (Sr3D+, 526 queries, 8 "
+      "(what the graph allows);\nanchored: the same, also missing where the engine cannot locate an "
+      "anchor (none of the candidates for its noun lies on it).\nparsed as generated: {}/{}. Paper (Sr3D+, 526 queries, 8 "
       "ScanNet scenes): Acc@0.1 0.26, Acc@0.25 0.23.\n",
       ev.overall.plan_matches, ev.overall.queries);
   if (a.list) {

@@ -331,6 +331,23 @@ RetrievalEvaluation evaluateRetrieval(const Retriever& retriever, const GroundTr
   std::map<std::uint32_t, const GroundTruthObject*> by_id;
   for (const auto& o : scene.objects) by_id[o.id] = &o;
 
+  // Whether the engine locates an anchor: its candidate set for the anchor's noun holds a node
+  // on the anchor (cached per anchor; many queries share one).
+  std::map<std::uint32_t, bool> anchor_found;
+  auto locates = [&](std::uint32_t id, std::size_t k) {
+    if (auto it = anchor_found.find(id); it != anchor_found.end()) return it->second;
+    const auto anchor = by_id.find(id);
+    if (anchor == by_id.end())
+      throw InputError(scene.source, fmt::format("query {}: anchor id {} is not an object", k, id));
+    bool found = false;
+    try {
+      for (const RankedNode& n : retriever.execute(targetPlan(anchor->second->label)).ranked)
+        found = found || (n.candidate && boxIoU(n.bbox, anchor->second->bbox) >= kAnchorFoundIoU);
+    } catch (const InputError&) {  // a noun the encoder cannot encode: not located
+    }
+    return anchor_found[id] = found;
+  };
+
   RetrievalEvaluation ev;
   std::map<QueryRelation, RetrievalTally> tallies;
   for (std::size_t k = 0; k < queries.size(); ++k) {
@@ -342,6 +359,7 @@ RetrievalEvaluation evaluateRetrieval(const Retriever& retriever, const GroundTr
       throw InputError(scene.source, fmt::format("query {}: target id {} is not an object", k, q.target_id));
     for (const GraphNode& n : retriever.graph().nodes)
       r.best_iou = std::max(r.best_iou, boxIoU(n.bbox, target->second->bbox));
+    for (const std::uint32_t a : q.anchor_ids) r.anchors_found = locates(a, k) && r.anchors_found;
     const ParseResult parsed = parser.parse(q.utterance);
     if (!parsed.ok()) {
       r.failure = "not understood: " + parsed.failure().reason;
@@ -370,6 +388,8 @@ RetrievalEvaluation evaluateRetrieval(const Retriever& retriever, const GroundTr
       t->hits_025 += r.iou >= 0.25f;
       t->oracle_010 += r.best_iou >= 0.1f;
       t->oracle_025 += r.best_iou >= 0.25f;
+      t->anchor_missing_010 += !r.anchors_found && r.best_iou >= 0.1f && r.iou < 0.1f;
+      t->anchor_missing_025 += !r.anchors_found && r.best_iou >= 0.25f && r.iou < 0.25f;
     }
     ev.results.push_back(std::move(r));
   }
@@ -384,7 +404,11 @@ nlohmann::json tallyJson(const RetrievalTally& t) {
   return {{"queries", t.queries},       {"parsed", t.parsed},   {"plan_matches", t.plan_matches},
           {"coverage", t.coverage()},   {"acc_010", t.acc010()}, {"acc_025", t.acc025()},
           {"hits_010", t.hits_010},     {"hits_025", t.hits_025},
-          {"bound_010", t.bound010()},  {"bound_025", t.bound025()}};
+          {"bound_010", t.bound010()},  {"bound_025", t.bound025()},
+          {"anchored_bound_010", t.anchoredBound010()},
+          {"anchored_bound_025", t.anchoredBound025()},
+          {"anchor_missing_010", t.anchor_missing_010},
+          {"anchor_missing_025", t.anchor_missing_025}};
 }
 }  // namespace
 
@@ -404,7 +428,8 @@ nlohmann::json toJson(const RetrievalEvaluation& ev, const std::vector<Benchmark
                      {"parsed", r.parsed},
                      {"plan_matches", r.plan_matches},
                      {"iou", r.iou},
-                     {"best_iou", r.best_iou}};
+                     {"best_iou", r.best_iou},
+                     {"anchors_found", r.anchors_found}};
     e["answer_id"] = r.answer_id ? nlohmann::json(*r.answer_id) : nlohmann::json(nullptr);
     if (!r.failure.empty()) e["failure"] = r.failure;
     j["queries"].push_back(std::move(e));
@@ -413,12 +438,13 @@ nlohmann::json toJson(const RetrievalEvaluation& ev, const std::vector<Benchmark
 }
 
 std::string formatRetrievalTable(const RetrievalEvaluation& ev) {
-  std::string s = fmt::format("{:<10} {:>7} {:>8} {:>8} {:>9}   {:>16}\n", "relation", "queries",
-                              "parsed", "Acc@0.1", "Acc@0.25", "bound 0.1 / 0.25");
+  std::string s = fmt::format("{:<10} {:>7} {:>8} {:>8} {:>9}   {:>16}   {:>16}\n", "relation",
+                              "queries", "parsed", "Acc@0.1", "Acc@0.25", "bound 0.1 / 0.25",
+                              "anchored 0.1 / 0.25");
   auto row = [&](const std::string& name, const RetrievalTally& t) {
-    s += fmt::format("{:<10} {:>7} {:>7.0f}% {:>8.3f} {:>9.3f}   {:>7.3f} / {:.3f}\n", name,
-                     t.queries, 100 * t.coverage(), t.acc010(), t.acc025(), t.bound010(),
-                     t.bound025());
+    s += fmt::format("{:<10} {:>7} {:>7.0f}% {:>8.3f} {:>9.3f}   {:>7.3f} / {:.3f}   {:>10.3f} / {:.3f}\n",
+                     name, t.queries, 100 * t.coverage(), t.acc010(), t.acc025(), t.bound010(),
+                     t.bound025(), t.anchoredBound010(), t.anchoredBound025());
   };
   for (const auto& [name, t] : ev.per_relation) row(name, t);
   row("overall", ev.overall);

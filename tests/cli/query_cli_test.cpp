@@ -127,7 +127,8 @@ TEST_F(QueryCli, EvalRetrieval) {
   const std::string report = (dir_ / "report.json").string();
   const auto r = runCli({"eval", "retrieval", ogx(), "--gt", scan(), "--json", report});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_THAT(r.out, HasSubstr("relation   queries   parsed  Acc@0.1  Acc@0.25   bound 0.1 / 0.25\n"));
+  EXPECT_THAT(r.out, HasSubstr("relation   queries   parsed  Acc@0.1  Acc@0.25   bound 0.1 / 0.25   "
+                               "anchored 0.1 / 0.25\n"));
   EXPECT_THAT(r.out, HasSubstr("overall"));
   const json j = json::parse(testing::readFileBytes(report));
   EXPECT_EQ(j["kind"], "retrieval");
@@ -135,6 +136,8 @@ TEST_F(QueryCli, EvalRetrieval) {
   EXPECT_GT(j["overall"]["queries"].get<int>(), 10);
   EXPECT_EQ(j["overall"]["acc_025"], 1.0);
   EXPECT_EQ(j["overall"]["coverage"], 1.0);
+  EXPECT_EQ(j["overall"]["anchored_bound_025"], 1.0);
+  EXPECT_EQ(j["queries"][0]["anchors_found"], true);
   EXPECT_EQ(j["queries"].size(), j["overall"]["queries"]);
 
   const auto capped = runCli({"eval", "retrieval", "--gt-graph", "--gt", scan(), "--encoder", "hash",

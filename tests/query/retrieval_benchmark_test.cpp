@@ -138,7 +138,10 @@ TEST(RetrievalEval, UpperBoundOnTheStudy) {
   EXPECT_EQ(j["queries"].size(), queries.size());
   EXPECT_EQ(j["per_relation"].size(), ev.per_relation.size());
   const std::string table = formatRetrievalTable(ev);
-  EXPECT_THAT(table, HasSubstr("relation   queries   parsed  Acc@0.1  Acc@0.25   bound 0.1 / 0.25\n"));
+  EXPECT_THAT(table, HasSubstr("relation   queries   parsed  Acc@0.1  Acc@0.25   bound 0.1 / 0.25   "
+                               "anchored 0.1 / 0.25\n"));
+  EXPECT_DOUBLE_EQ(ev.overall.anchoredBound025(), 1.0);
+  for (const auto& r : ev.results) EXPECT_TRUE(r.anchors_found);
   EXPECT_THAT(table, HasSubstr("overall"));
 }
 
@@ -169,6 +172,47 @@ TEST(RetrievalEval, UnparsedAndWrongAnswersCount) {
   EXPECT_DOUBLE_EQ(ev.overall.bound025(), 1.0);
   queries[1].target_id = 999;
   EXPECT_THROW(evaluateRetrieval(retriever, scene, queries), InputError);
+}
+
+// A door the map calls "window": queries anchored on the door miss, the target bound still
+// counts them, and the anchored bound says the map, not the engine, lost them.
+TEST(RetrievalEval, AnchorsTheEngineCannotLocateAreTheMapsMisses) {
+  HashTextEncoder enc;
+  auto objects = studyObjects();
+  for (auto& o : objects)
+    if (o.label == "door") o.label = "window";
+  const OctreeGraph graph = buildOctreeGraph(labelledInputs(objects, enc));
+  const Retriever retriever(graph, enc);
+  const GroundTruthScene scene = groundTruthOf(studyObjects());
+  QueryGeneratorConfig config;
+  config.max_per_relation = 0;
+  const auto queries = generateQueries(scene, config);
+  const RetrievalEvaluation ev = evaluateRetrieval(retriever, scene, queries);
+  std::size_t door_anchored = 0, door_misses = 0, engine_misses = 0;
+  for (const auto& r : ev.results) {
+    const BenchmarkQuery& q = queries[r.query];
+    bool on_door = false;
+    for (auto a : q.anchor_ids) on_door = on_door || objectById(scene, a).label == "door";
+    SCOPED_TRACE(q.utterance);
+    EXPECT_EQ(r.anchors_found, !on_door);
+    EXPECT_FLOAT_EQ(r.best_iou, 1.0f);  // every target has its own node
+    door_anchored += on_door;
+    door_misses += on_door && r.iou < 0.25f;
+    engine_misses += !on_door && r.iou < 0.25f;
+  }
+  ASSERT_GT(door_anchored, 0u);
+  EXPECT_GT(door_misses, 0u);
+  EXPECT_EQ(engine_misses, 0u);
+  EXPECT_EQ(ev.overall.anchor_missing_025, door_misses);
+  EXPECT_DOUBLE_EQ(ev.overall.bound025(), 1.0);
+  EXPECT_DOUBLE_EQ(ev.overall.anchoredBound025(),
+                   1.0 - double(door_misses) / double(queries.size()));
+  // Hits and engine misses stay inside the anchored bound.
+  EXPECT_LE(ev.overall.acc025(), ev.overall.anchoredBound025());
+  RetrievalTally pooled = ev.overall;
+  pooled += ev.overall;
+  EXPECT_EQ(pooled.anchor_missing_025, 2 * door_misses);
+  EXPECT_DOUBLE_EQ(pooled.anchoredBound025(), ev.overall.anchoredBound025());
 }
 
 TEST(RetrievalEval, BoxIoU) {

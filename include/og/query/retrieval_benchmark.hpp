@@ -134,18 +134,37 @@ struct QueryEvaluation {
   /// The highest IoU of any node's bbox with the target's: what a perfect choice among the
   /// graph's nodes would score (the oracle bound of the graph).
   float best_iou = 0;
+  /// Every anchor is in the engine's candidate set for its noun through a node whose box
+  /// overlaps it by at least kAnchorFoundIoU: the relation can be evaluated on the graph. When
+  /// false the anchor is not in the map, or carries another label there.
+  bool anchors_found = true;
 };
+
+/// The IoU at which a node locates an anchor (a relation needs its position, not its extent).
+inline constexpr float kAnchorFoundIoU = 0.1f;
 
 /// Counts over a set of queries.
 struct RetrievalTally {
   std::size_t queries = 0, parsed = 0, plan_matches = 0, hits_010 = 0, hits_025 = 0;
   std::size_t oracle_010 = 0, oracle_025 = 0;  ///< queries some node of the graph would answer
+  /// Misses whose target some node covers but one of whose anchors the engine cannot locate
+  /// (QueryEvaluation::anchors_found false): the map's share of the gap to the bound.
+  std::size_t anchor_missing_010 = 0, anchor_missing_025 = 0;
   double coverage() const { return queries ? double(parsed) / double(queries) : 0.0; }
   double acc010() const { return queries ? double(hits_010) / double(queries) : 0.0; }
   double acc025() const { return queries ? double(hits_025) / double(queries) : 0.0; }
   /// The oracle bound: the accuracy of always picking the node that overlaps the target most.
   double bound010() const { return queries ? double(oracle_010) / double(queries) : 0.0; }
   double bound025() const { return queries ? double(oracle_025) / double(queries) : 0.0; }
+  /// The bound when the anchors count as well: the accuracy of an engine that misses only
+  /// where no node covers the target or an anchor is not located. Between the accuracy and
+  /// the bound; the gap to the accuracy is the engine's choice among candidates.
+  double anchoredBound010() const {
+    return queries ? double(oracle_010 - anchor_missing_010) / double(queries) : 0.0;
+  }
+  double anchoredBound025() const {
+    return queries ? double(oracle_025 - anchor_missing_025) / double(queries) : 0.0;
+  }
   /// Adds another tally's counts (pooling scenes: accuracies over all their queries).
   RetrievalTally& operator+=(const RetrievalTally& o) {
     queries += o.queries;
@@ -155,6 +174,8 @@ struct RetrievalTally {
     hits_025 += o.hits_025;
     oracle_010 += o.oracle_010;
     oracle_025 += o.oracle_025;
+    anchor_missing_010 += o.anchor_missing_010;
+    anchor_missing_025 += o.anchor_missing_025;
     return *this;
   }
 };
