@@ -28,7 +28,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string where = file.string();
   return og::fuzz::expectInputError([&] {
     const nlohmann::json j = og::loadJsonFile(file);
-    switch (data[0] % 9) {
+    switch (data[0] % 10) {
       case 0: {
         const og::MappingConfig c = og::mappingConfigFromJson(j, where);
         og::fuzz::use(og::loadConfig<og::MappingConfig>(og::toJson(c), where + " (rewritten)"));
@@ -42,6 +42,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       case 6: roundTrip<og::GraphConfig>(j, where); break;
       case 7: roundTrip<og::FloorLayerConfig>(j, where); break;
       case 8: og::fuzz::use(og::groundTruthSpaceFromJson(j, where)); break;
+      case 9: og::fuzz::use(og::freeVolumeFromJson(j, where)); break;
     }
   });
 }

@@ -25,7 +25,7 @@ namespace og::cli {
 namespace {
 
 struct EvalPlanningArgs {
-  std::string scene, gt, cloud, config_file, json, csv;
+  std::string scene, gt, cloud, config_file, json, csv, agent;
   std::optional<int> pairs;
   std::optional<std::uint64_t> seed;
   std::optional<double> resolution, radius, dense_voxel;
@@ -59,6 +59,7 @@ PlanningProtocolConfig protocolConfig(const EvalPlanningArgs& a) {
   if (a.resolution) cfg.planner.resolution = *a.resolution;
   if (a.radius) cfg.planner.agent_radius = *a.radius;
   if (a.dense_voxel) cfg.dense_voxel = *a.dense_voxel;
+  if (!a.agent.empty()) cfg.planner.agent = a.agent;
   try {
     cfg.validate();
   } catch (const ConfigError& e) {
@@ -193,13 +194,16 @@ std::function<int()> setupEvalPlanning(CLI::App& app) {
   app.add_option("--resolution", a->resolution, "Octree-Graph grid cell size in metres (default 0.05)");
   app.add_option("--dense-voxel", a->dense_voxel, "Point-cloud grid cell size in metres (default 0.02)");
   app.add_option("--radius", a->radius, "Agent radius in metres (default 0.25)");
+  app.add_option("--agent", a->agent,
+                 "ground (pairs on the free floor, default) or drone (pairs in the free volume, 3D paths)")
+      ->check(CLI::IsMember({"ground", "drone"}));
   app.add_option("--config", a->config_file, "JSON file with og::PlanningProtocolConfig fields (pairs, seed, planner, ...)");
   app.add_option("--json", a->json, "Write the results as JSON to this file");
   app.add_option("--csv", a->csv, "With a folder of build outputs: the per-scene rows and the dataset row as CSV");
   app.footer(
-      "Pairs are drawn in ground-truth free floor with the agent's clearance; a plan succeeds at s when the path "
-      "ends within s = 1.0 / 0.5 / 0.25 m of the goal and crosses no ground-truth obstacle cell. Reports SR per "
-      "threshold, mean time per plan and nodes expanded for A* and JPS, and storage. See docs/planning.md.");
+      "Pairs are drawn in ground-truth free floor (a drone: free volume, gt/free_volume.json) with the agent's "
+      "clearance; a plan succeeds at s when the path ends within s = 1.0 / 0.5 / 0.25 m of the goal and crosses "
+      "no ground-truth obstacle cell. Reports SR per threshold, mean time per plan and nodes expanded for A* and JPS, and storage. See docs/planning.md.");
   return [a] { return runEvalPlanning(*a); };
 }
 

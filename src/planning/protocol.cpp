@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "og/core/error.hpp"
@@ -54,6 +55,20 @@ struct Rng {
 
 double horizontal(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return (a - b).head<2>().norm(); }
 
+/// Where a polyline first enters a blocked ground-truth cell (sampled at a quarter cell), for
+/// the failure message.
+std::optional<Eigen::Vector3d> firstBlockedPoint(const OccupancyGrid& grid, const std::vector<Eigen::Vector3d>& path) {
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    const Eigen::Vector3d a = path[i], b = i + 1 < path.size() ? path[i + 1] : path[i];
+    const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / (0.25 * grid.resolution))));
+    for (int k = 0; k <= steps; ++k) {
+      const Eigen::Vector3d p = a + (b - a) * (static_cast<double>(k) / steps);
+      if (!grid.free(grid.cellOf(p))) return p;
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 GroundTruthSpace groundTruthSpaceFromJson(const nlohmann::json& j, const std::string& where) {
@@ -83,12 +98,58 @@ GroundTruthSpace groundTruthSpaceFromJson(const nlohmann::json& j, const std::st
   return gt;
 }
 
+OccupancyGrid freeVolumeFromJson(const nlohmann::json& j, const std::string& where) {
+  if (!j.is_object()) throw InputError(where, "free volume must be a JSON object");
+  const auto& origin = key(j, "origin", where);
+  if (!origin.is_array() || origin.size() != 3 || !origin[0].is_number() || !origin[1].is_number() ||
+      !origin[2].is_number())
+    throw InputError(where, "free-volume 'origin' must be [x, y, z]");
+  const double res = number(j, "resolution", where);
+  if (!(res > 0.001 && res <= 10.0)) throw InputError(where, "free-volume 'resolution' must be in (0.001, 10]");
+  const auto& size = key(j, "size", where);
+  if (!size.is_array() || size.size() != 3)
+    throw InputError(where, "free-volume 'size' must be [nx, ny, nz]");
+  Eigen::Vector3i n;
+  for (int k = 0; k < 3; ++k) {
+    const auto& v = size[static_cast<std::size_t>(k)];
+    if (!v.is_number_integer() || v.get<long long>() < 1 || v.get<long long>() > 100'000)
+      throw InputError(where, "free-volume 'size' entries must be integers in [1, 100000]");
+    n[k] = static_cast<int>(v.get<long long>());
+  }
+  const std::size_t total = static_cast<std::size_t>(n.x()) * static_cast<std::size_t>(n.y()) *
+                            static_cast<std::size_t>(n.z());
+  if (total > 200'000'000) throw InputError(where, fmt::format("free volume of {} voxels is too large", total));
+  const auto& runs = key(j, "runs", where);
+  if (!runs.is_array()) throw InputError(where, "free-volume 'runs' must be an array");
+  OccupancyGrid grid = OccupancyGrid::make({origin[0].get<double>(), origin[1].get<double>(), origin[2].get<double>()},
+                                           res, n, false);
+  std::size_t at = 0;
+  std::uint8_t blocked = 1;
+  for (const auto& r : runs) {
+    if (!r.is_number_integer() || r.get<long long>() < 0 || static_cast<std::uint64_t>(r.get<long long>()) > total - at)
+      throw InputError(where, fmt::format("free-volume runs must be counts adding up to {} voxels", total));
+    const auto length = static_cast<std::size_t>(r.get<long long>());
+    std::fill_n(grid.blocked.begin() + static_cast<std::ptrdiff_t>(at), length, blocked);
+    at += length;
+    blocked = blocked ? 0 : 1;
+  }
+  if (at != total)
+    throw InputError(where, fmt::format("free-volume runs cover {} of {} voxels", at, total));
+  return grid;
+}
+
 GroundTruthSpace loadGroundTruthSpace(const fs::path& scan_dir) {
   const fs::path file = scan_dir / "gt" / "free_space.json";
   if (!fs::exists(file))
     throw InputError(file, "no ground-truth free space (the scan folder must come from `octree-graph synth` "
                            "or `render-cloud`)");
-  return groundTruthSpaceFromJson(loadJsonFile(file), file.string());
+  GroundTruthSpace gt = groundTruthSpaceFromJson(loadJsonFile(file), file.string());
+  const fs::path volume = scan_dir / "gt" / "free_volume.json";
+  if (fs::exists(volume)) {
+    gt.volume = freeVolumeFromJson(loadJsonFile(volume), volume.string());
+    gt.volume_source = volume;
+  }
+  return gt;
 }
 
 OctreeGraph groundTruthGraph(const fs::path& scan_dir, const GraphConfig& config) {
@@ -140,20 +201,23 @@ void PlanningProtocolConfig::validate() const {
 }
 
 std::vector<PlanningPair> samplePlanningPairs(const GroundTruthSpace& gt, const PlanningProtocolConfig& config) {
-  const OccupancyGrid& grid = gt.floor;
+  const bool drone = config.planner.agentKind() == AgentKind::Drone;
+  if (drone && !gt.hasVolume())
+    throw InputError(gt.source, "the scan has no ground-truth free volume (gt/free_volume.json) for a drone; "
+                                "make it again with this version of `octree-graph synth` or `render-cloud`");
+  const OccupancyGrid& grid = drone ? gt.volume : gt.floor;
+  const std::string& where = drone ? gt.volume_source.string() : gt.source.string();
   // Clearance with the outside of the grid counted as blocked (a ring of blocked cells).
-  OccupancyGrid padded = OccupancyGrid::make(grid.origin - Eigen::Vector3d(grid.resolution, grid.resolution, 0),
-                                             grid.resolution, grid.size + Eigen::Vector3i(2, 2, 0), true,
-                                             grid.plane_z);
+  const Eigen::Vector3i pad = grid.planar ? Eigen::Vector3i(1, 1, 0) : Eigen::Vector3i(1, 1, 1);
+  OccupancyGrid padded = OccupancyGrid::make(grid.origin - grid.resolution * pad.cast<double>(), grid.resolution,
+                                             grid.size + 2 * pad, grid.planar, grid.plane_z);
   std::fill(padded.blocked.begin(), padded.blocked.end(), std::uint8_t{1});
-  for (std::size_t i = 0; i < grid.cellCount(); ++i)
-    padded.blocked[padded.index(grid.cell(i) + Eigen::Vector3i(1, 1, 0))] = grid.blocked[i];
+  for (std::size_t i = 0; i < grid.cellCount(); ++i) padded.blocked[padded.index(grid.cell(i) + pad)] = grid.blocked[i];
   const std::vector<float> clear = clearanceMap(padded);
   const double need = config.sampleClearance() - 1e-6;
   OccupancyGrid eligible = grid;
   for (std::size_t i = 0; i < grid.cellCount(); ++i)
-    eligible.blocked[i] =
-        (grid.blocked[i] || clear[padded.index(grid.cell(i) + Eigen::Vector3i(1, 1, 0))] < need) ? 1 : 0;
+    eligible.blocked[i] = (grid.blocked[i] || clear[padded.index(grid.cell(i) + pad)] < need) ? 1 : 0;
   const GridComponents parts = freeComponents(eligible);
   std::vector<std::size_t> sizes(static_cast<std::size_t>(parts.count), 0);
   for (auto l : parts.label)
@@ -163,7 +227,10 @@ std::vector<PlanningPair> samplePlanningPairs(const GroundTruthSpace& gt, const 
   for (std::size_t i = 0; i < parts.label.size(); ++i)
     if (parts.label[i] == largest && parts.count > 0) cells.push_back(i);
   if (cells.size() < 2)
-    throw InputError(gt.source, fmt::format("fewer than two free cells have a clearance of {} m", config.sampleClearance()));
+    throw InputError(where, fmt::format("fewer than two free cells have a clearance of {} m", config.sampleClearance()));
+  auto apart = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return drone ? (a - b).norm() : horizontal(a, b);
+  };
   Rng rng{config.seed};
   std::vector<PlanningPair> pairs;
   for (int k = 0; k < config.pairs; ++k) {
@@ -171,20 +238,24 @@ std::vector<PlanningPair> samplePlanningPairs(const GroundTruthSpace& gt, const 
     for (int attempt = 0; attempt < 10000 && !found; ++attempt) {
       const Eigen::Vector3d a = grid.centre(grid.cell(cells[rng.below(cells.size())]));
       const Eigen::Vector3d b = grid.centre(grid.cell(cells[rng.below(cells.size())]));
-      if (horizontal(a, b) >= config.min_pair_distance && horizontal(a, b) > 0) {
+      if (apart(a, b) >= config.min_pair_distance && apart(a, b) > 0) {
         pairs.push_back({a, b});
         found = true;
       }
     }
     if (!found)
-      throw InputError(gt.source, fmt::format("no two free cells are min_pair_distance = {} m apart",
-                                              config.min_pair_distance));
+      throw InputError(where, fmt::format("no two free cells are min_pair_distance = {} m apart",
+                                          config.min_pair_distance));
   }
   return pairs;
 }
 
 bool collisionFreeOnGroundTruth(const GroundTruthSpace& gt, const std::vector<Eigen::Vector3d>& path) {
   return !path.empty() && pathFree(gt.floor, path);
+}
+
+bool collisionFreeInGroundTruthVolume(const GroundTruthSpace& gt, const std::vector<Eigen::Vector3d>& path) {
+  return gt.hasVolume() && !path.empty() && pathFree(gt.volume, path);
 }
 
 PlanningEvaluation evaluatePlanning(const OctreeGraph& graph, const GroundTruthSpace& gt,
@@ -195,8 +266,7 @@ PlanningEvaluation evaluatePlanning(const OctreeGraph& graph, const GroundTruthS
   } catch (const ConfigError& e) {
     throw InputError(e.what());
   }
-  if (config.planner.agentKind() != AgentKind::Ground)
-    throw InputError("the planning protocol needs a ground agent: its ground truth is a floor grid");
+  const bool drone = config.planner.agentKind() == AgentKind::Drone;
   PlanningEvaluation out;
   out.config = config;
   const std::vector<PlanningPair> pairs = samplePlanningPairs(gt, config);
@@ -240,13 +310,18 @@ PlanningEvaluation evaluatePlanning(const OctreeGraph& graph, const GroundTruthS
         }
         ++score.planned;
         length += r.length;
-        const bool free = collisionFreeOnGroundTruth(gt, r.waypoints);
+        const bool free = drone ? collisionFreeInGroundTruthVolume(gt, r.waypoints)
+                                : collisionFreeOnGroundTruth(gt, r.waypoints);
         if (!free) {
-          if (reasons.size() < 8) reasons.insert("the path crosses a ground-truth obstacle");
+          const auto at = firstBlockedPoint(drone ? gt.volume : gt.floor, r.waypoints);
+          if (reasons.size() < 8)
+            reasons.insert(at ? fmt::format("the path crosses a ground-truth obstacle at ({:.2f}, {:.2f}, {:.2f})",
+                                            at->x(), at->y(), at->z())
+                              : std::string("the path crosses a ground-truth obstacle"));
           continue;
         }
         ++score.collision_free;
-        const double miss = horizontal(r.waypoints.back(), pair.goal);
+        const double miss = drone ? (r.waypoints.back() - pair.goal).norm() : horizontal(r.waypoints.back(), pair.goal);
         for (std::size_t t = 0; t < config.thresholds.size(); ++t)
           if (miss <= config.thresholds[t] + 1e-9) score.success_rate[t] += 1.0;
       }
@@ -293,8 +368,9 @@ nlohmann::json PlanningEvaluation::toJson() const {
 }
 
 std::string PlanningEvaluation::text() const {
-  std::string out = fmt::format("planning protocol: {} start/goal pairs in ground-truth free space, agent radius {} m\n",
-                                pairs, config.planner.agent_radius);
+  std::string out = fmt::format("planning protocol: {} start/goal pairs in ground-truth free {}, {} agent radius {} m\n",
+                                pairs, config.planner.agentKind() == AgentKind::Drone ? "volume" : "floor",
+                                config.planner.agent, config.planner.agent_radius);
   for (const auto& r : representations)
     out += fmt::format("  {:<13} storage {:>12} B   grid {} cells at {} m ({} B), built in {:.3f} s\n", r.name,
                        r.storage_bytes, r.grid_cells, r.resolution, r.grid_bytes, r.build_seconds);

@@ -239,6 +239,174 @@ std::pair<std::vector<int>, int> freeComponents(const FloorGrid& g, const std::v
   return {std::move(label), next};
 }
 
+std::size_t FreeVolume::freeCount() const {
+  return static_cast<std::size_t>(std::count(cells.begin(), cells.end(), std::uint8_t{1}));
+}
+
+namespace {
+
+FreeVolume emptyVolume(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double resolution) {
+  FreeVolume v;
+  v.resolution = resolution;
+  for (int k = 0; k < 3; ++k) {
+    v.origin[k] = std::floor(lo[k] / resolution) * resolution;
+    v.size[k] = std::max(1, static_cast<int>(std::ceil((hi[k] - v.origin[k]) / resolution - 1e-9)));
+  }
+  v.cells.assign(static_cast<std::size_t>(v.size.x()) * static_cast<std::size_t>(v.size.y()) *
+                     static_cast<std::size_t>(v.size.z()),
+                 0);
+  return v;
+}
+
+/// Voxel index ranges [first, last] per axis that a box overlaps with positive volume.
+bool overlapped(const FreeVolume& v, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, Eigen::Vector3i& first,
+                Eigen::Vector3i& last) {
+  for (int k = 0; k < 3; ++k) {
+    first[k] = std::max(0, static_cast<int>(std::floor((lo[k] - v.origin[k]) / v.resolution)));
+    last[k] = std::min(v.size[k] - 1, static_cast<int>(std::ceil((hi[k] - v.origin[k]) / v.resolution)) - 1);
+    if (first[k] > last[k]) return false;
+  }
+  return true;
+}
+
+template <class F>
+void forVoxels(const FreeVolume& v, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, F&& f) {
+  Eigen::Vector3i a, b;
+  if (!overlapped(v, lo, hi, a, b)) return;
+  for (int z = a.z(); z <= b.z(); ++z)
+    for (int y = a.y(); y <= b.y(); ++y)
+      for (int x = a.x(); x <= b.x(); ++x) f(v.index(x, y, z));
+}
+
+}  // namespace
+
+FreeVolume sceneFreeVolume(const Scene& scene, const FreeSpaceConfig& config) {
+  if (scene.rooms.empty()) return emptyVolume({0, 0, 0}, {1, 1, 1}, config.volume_resolution);
+  Eigen::Vector3d lo(1e9, 1e9, 0.0), hi(-1e9, -1e9, 0.0);
+  for (const auto& r : scene.rooms) {
+    lo.head<2>() = lo.head<2>().cwiseMin(r.min.cast<double>());
+    hi.head<2>() = hi.head<2>().cwiseMax(r.max.cast<double>());
+    hi.z() = std::max(hi.z(), static_cast<double>(r.height));
+  }
+  FreeVolume v = emptyVolume(lo - Eigen::Vector3d(0.2, 0.2, 0), hi + Eigen::Vector3d(0.2, 0.2, 0), config.volume_resolution);
+  const double res = v.resolution;
+  // Interiors: voxels whose centre lies inside a room (or an opening between rooms) below its ceiling.
+  auto fill = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b, double top) {
+    for (int z = 0; z < v.size.z(); ++z)
+      for (int y = 0; y < v.size.y(); ++y)
+        for (int x = 0; x < v.size.x(); ++x) {
+          const Eigen::Vector3d c = v.origin + res * Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5);
+          if (c.x() >= a.x() && c.x() <= b.x() && c.y() >= a.y() && c.y() <= b.y() && c.z() >= 0 && c.z() <= top)
+            v.cells[v.index(x, y, z)] = 1;
+        }
+  };
+  for (const auto& r : scene.rooms) fill(r.min.cast<double>(), r.max.cast<double>(), r.height);
+  for (const auto& d : scene.doorways)
+    if (d.room_b >= 0) fill(d.min.cast<double>(), d.max.cast<double>(), hi.z());
+  // Every part blocks what it overlaps: furniture, walls, lintels over doorways, ceilings.
+  for (const auto& o : scene.objects)
+    for (const auto& p : o.parts)
+      forVoxels(v, p.box.min().cast<double>(), p.box.max().cast<double>(), [&](std::size_t i) { v.cells[i] = 0; });
+  return v;
+}
+
+FreeVolume cloudFreeVolume(const LabelledCloud& cloud, double floor_z, const FreeSpaceConfig& config) {
+  constexpr std::uint32_t kFloor = 3, kCeiling = 41;
+  const auto& pos = cloud.cloud.positions;
+  if (pos.empty()) return emptyVolume({0, 0, 0}, {1, 1, 1}, config.volume_resolution);
+  std::vector<float> ceiling_z, all_z;
+  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+  for (std::size_t i = 0; i < pos.size(); ++i) {
+    if (!pos[i].allFinite()) continue;
+    all_z.push_back(pos[i].z());
+    if (i < cloud.class_id.size() && cloud.class_id[i] == kCeiling) ceiling_z.push_back(pos[i].z());
+    lo = lo.cwiseMin(pos[i].head<2>().cast<double>());
+    hi = hi.cwiseMax(pos[i].head<2>().cast<double>());
+  }
+  auto quantile = [](std::vector<float>& z, double q) {
+    const auto k = static_cast<std::ptrdiff_t>(q * static_cast<double>(z.size() - 1));
+    std::nth_element(z.begin(), z.begin() + k, z.end());
+    return static_cast<double>(z[static_cast<std::size_t>(k)]);
+  };
+  const double top = !ceiling_z.empty() ? quantile(ceiling_z, 0.5) : quantile(all_z, 0.99);
+  const double bottom = floor_z + config.min_height;
+  if (top <= bottom + config.volume_resolution) return emptyVolume({0, 0, 0}, {1, 1, 1}, config.volume_resolution);
+  FreeVolume v = emptyVolume({lo.x() - 0.1, lo.y() - 0.1, bottom}, {hi.x() + 0.1, hi.y() + 0.1, top},
+                             config.volume_resolution);
+  v.origin.z() = bottom;  // the first layer starts min_height above the floor
+  v.size.z() = std::max(1, static_cast<int>(std::floor((top - bottom) / v.resolution)));
+  v.cells.assign(static_cast<std::size_t>(v.size.x()) * static_cast<std::size_t>(v.size.y()) *
+                     static_cast<std::size_t>(v.size.z()),
+                 0);
+  const int nx = v.size.x(), ny = v.size.y();
+  auto column = [&](const Eigen::Vector3f& p) {
+    return std::pair<int, int>{static_cast<int>(std::floor((p.x() - v.origin.x()) / v.resolution)),
+                               static_cast<int>(std::floor((p.y() - v.origin.y()) / v.resolution))};
+  };
+  // The room's footprint: every column except those reached from the grid's edge through
+  // columns holding no point at all (outside the walls, through openings). Columns under
+  // furniture hold its points, so the space over a bed is inside although no floor is seen.
+  const std::size_t columns = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
+  std::vector<std::uint8_t> occupied(columns, 0), outside(columns, 0);
+  for (std::size_t i = 0; i < pos.size(); ++i) {
+    if (!pos[i].allFinite()) continue;
+    const auto [x, y] = column(pos[i]);
+    if (x >= 0 && y >= 0 && x < nx && y < ny)
+      occupied[static_cast<std::size_t>(y) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(x)] = 1;
+  }
+  std::deque<std::pair<int, int>> queue;
+  auto reach = [&](int x, int y) {
+    if (x < 0 || y < 0 || x >= nx || y >= ny) return;
+    const std::size_t k = static_cast<std::size_t>(y) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(x);
+    if (occupied[k] || outside[k]) return;
+    outside[k] = 1;
+    queue.push_back({x, y});
+  };
+  for (int x = 0; x < nx; ++x) reach(x, 0), reach(x, ny - 1);
+  for (int y = 0; y < ny; ++y) reach(0, y), reach(nx - 1, y);
+  while (!queue.empty()) {
+    const auto [x, y] = queue.front();
+    queue.pop_front();
+    reach(x - 1, y), reach(x + 1, y), reach(x, y - 1), reach(x, y + 1);
+  }
+  for (int z = 0; z < v.size.z(); ++z)
+    for (int y = 0; y < ny; ++y)
+      for (int x = 0; x < nx; ++x)
+        v.cells[v.index(x, y, z)] =
+            outside[static_cast<std::size_t>(y) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(x)] ? 0 : 1;
+  for (std::size_t i = 0; i < pos.size(); ++i) {
+    if (!pos[i].allFinite()) continue;
+    const std::uint32_t c = i < cloud.class_id.size() ? cloud.class_id[i] : 0;
+    if (c == kFloor || c == kCeiling) continue;
+    const auto [x, y] = column(pos[i]);
+    const int z = static_cast<int>(std::floor((pos[i].z() - v.origin.z()) / v.resolution));
+    if (v.inside(x, y, z)) v.cells[v.index(x, y, z)] = 0;
+  }
+  return v;
+}
+
+nlohmann::json toJson(const FreeVolume& v) {
+  nlohmann::json j;
+  j["origin"] = {v.origin.x(), v.origin.y(), v.origin.z()};
+  j["resolution"] = v.resolution;
+  j["size"] = {v.size.x(), v.size.y(), v.size.z()};
+  j["layout"] = "index = (iz * ny + iy) * nx + ix; runs alternate 0 (occupied or outside) and 1 (free), starting with 0";
+  std::vector<std::size_t> runs;
+  std::uint8_t current = 0;
+  std::size_t length = 0;
+  for (const std::uint8_t c : v.cells) {
+    if ((c != 0) != (current != 0)) {
+      runs.push_back(length);
+      current = c != 0;
+      length = 0;
+    }
+    ++length;
+  }
+  runs.push_back(length);
+  j["runs"] = runs;
+  return j;
+}
+
 nlohmann::json toJson(const FloorGrid& g) {
   nlohmann::json j;
   j["origin"] = {g.origin.x(), g.origin.y()};

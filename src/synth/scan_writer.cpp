@@ -107,6 +107,7 @@ void writeScanGroundTruth(const fs::path& scan, const ScanGroundTruth& gt, const
     objects["rooms"].push_back({{"id", r.id}, {"type", r.type}, {"min", vec(r.bounds.min())}, {"max", vec(r.bounds.max())}});
   writeText(scan / "gt" / "objects.json", objects.dump(1));
   writeText(scan / "gt" / "free_space.json", toJson(gt.free_space).dump());
+  if (!gt.free_volume.cells.empty()) writeText(scan / "gt" / "free_volume.json", toJson(gt.free_volume).dump());
 }
 
 void writeScanIntrinsics(const fs::path& scan, const Intrinsics& K) {

@@ -184,6 +184,7 @@ ScanSummary writeSynthScan(const SynthScanConfig& config, const fs::path& folder
   ScanGroundTruth gt;
   gt.scene = scene_name;
   gt.free_space = sceneFreeSpace(scene, config.free_space);
+  gt.free_volume = sceneFreeVolume(scene, config.free_space);
   const Intrinsics K = config.camera.intrinsics();
   writeScanIntrinsics(folder, K);
   if (config.write_mesh) {
@@ -242,6 +243,7 @@ ScanSummary writeCloudScan(const LabelledCloud& input, const CloudScanConfig& co
   gt.scene = scene_name;
   gt.free_space = cloudFreeSpace(input, config.free_space);
   if (gt.free_space.freeCount() == 0) throw InputError("no free floor found in the cloud (is class 3 = floor labelled?)");
+  gt.free_volume = cloudFreeVolume(input, gt.free_space.floor_z, config.free_space);
   const Intrinsics K = config.camera.intrinsics();
   writeScanIntrinsics(folder, K);
   summary.stage_seconds["ground truth"] = since(t);

@@ -357,6 +357,26 @@ TEST_F(BuildEndToEnd, PlansOnTheGraphItBuilt) {
   EXPECT_EQ(j["scores"].size(), 2u);
 }
 
+// The drone on the graph build made, scored in the scan's free volume (3D ground truth).
+// Measured 40 pairs: SR@1 / 0.5 / 0.25 = 1.00 / 1.00 / 0.95 for A* and JPS.
+TEST_F(BuildEndToEnd, DronePlansOnTheGraphItBuilt) {
+  const fs::path out = dir() / "planning_drone";
+  build(out, {});
+  const fs::path json = out / "drone.json";
+  const auto r = runCli({"eval", "planning", (out / "scene.ogx").string(), "--gt", scan().string(), "--agent",
+                         "drone", "--pairs", "40", "--no-cloud", "--json", json.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = readJson(json);
+  ASSERT_EQ(j["scores"].size(), 2u);
+  for (const auto& score : j["scores"]) {
+    std::printf("[ measured ] built graph, drone, %s: SR@1 / 0.5 / 0.25 = %.2f / %.2f / %.2f\n",
+                score["algorithm"].get<std::string>().c_str(), score["success_rate"][0].get<double>(),
+                score["success_rate"][1].get<double>(), score["success_rate"][2].get<double>());
+    EXPECT_GE(score["success_rate"][0].get<double>(), 0.95);
+    EXPECT_GE(score["success_rate"][2].get<double>(), 0.9);
+  }
+}
+
 TEST_F(BuildEndToEnd, InstanceMapFileRoundTrips) {
   const fs::path out = dir() / "outputs_roundtrip";
   const fs::path names = dir() / "names.txt";

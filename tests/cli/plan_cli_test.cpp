@@ -202,5 +202,34 @@ TEST(EvalPlanningCli, SuccessRatesOnASyntheticScan) {
   EXPECT_TRUE(contains(zero.err, "pairs")) << zero.err;
 }
 
+// The drone protocol: pairs in synth's free volume, 3D paths on the graph's volumetric grid.
+TEST(EvalPlanningCli, DroneInTheFreeVolume) {
+  REQUIRE_SCENE();
+  ASSERT_TRUE(fs::exists(scene().scan / "gt" / "free_volume.json"));
+  const fs::path json = scene().dir / "drone.json";
+  const auto r = runCli({"eval", "planning", scene().ogx.string(), "--gt", scene().scan.string(), "--agent", "drone",
+                         "--pairs", "12", "--no-cloud", "--json", json.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_TRUE(contains(r.out, "ground-truth free volume, drone agent")) << r.out;
+  const auto j = nlohmann::json::parse(testing::readFileBytes(json));
+  EXPECT_EQ(j["config"]["planner"]["agent"], "drone");
+  ASSERT_EQ(j["scores"].size(), 2u);
+  for (const auto& s : j["scores"]) {
+    SCOPED_TRACE(s.dump());
+    for (int t = 0; t < 3; ++t) EXPECT_GE(s["success_rate"][t].get<double>(), 0.9);
+  }
+  // A scan without a free volume (made before it existed) says what is missing.
+  const fs::path old_scan = scene().dir / "old_scan";
+  fs::create_directories(old_scan / "gt");
+  fs::copy_file(scene().scan / "gt" / "free_space.json", old_scan / "gt" / "free_space.json",
+                fs::copy_options::overwrite_existing);
+  const auto old = runCli({"eval", "planning", scene().ogx.string(), "--gt", old_scan.string(), "--agent", "drone",
+                           "--no-cloud"});
+  EXPECT_EQ(old.exit_code, 2);
+  EXPECT_TRUE(contains(old.err, "gt/free_volume.json")) << old.err;
+  const auto bad = runCli({"eval", "planning", scene().ogx.string(), "--gt", scene().scan.string(), "--agent", "bird"});
+  EXPECT_EQ(bad.exit_code, 2);
+}
+
 }  // namespace
 }  // namespace og

@@ -34,6 +34,63 @@ nlohmann::json roomFreeSpace() {
   return {{"origin", {0.0, 0.0}}, {"resolution", 0.05}, {"width", w}, {"height", h}, {"floor_z", 0.0}, {"cells", cells}};
 }
 
+/// The drone's ground truth of plantest::roomInputs(): the room 4 x 3 x 2.5 m at 0.1 m minus
+/// the box, run-length encoded as `synth` writes it.
+nlohmann::json roomFreeVolume() {
+  const int nx = 40, ny = 30, nz = 25;
+  std::vector<int> runs;
+  int current = 0, length = 0;
+  for (int z = 0; z < nz; ++z)
+    for (int y = 0; y < ny; ++y)
+      for (int x = 0; x < nx; ++x) {
+        const double cx = 0.1 * (x + 0.5), cy = 0.1 * (y + 0.5), cz = 0.1 * (z + 0.5);
+        const int free = (cx > 1.5 && cx < 2.5 && cy > 1.0 && cy < 2.0 && cz < 0.8) ? 0 : 1;
+        if (free != current) runs.push_back(length), current = free, length = 0;
+        ++length;
+      }
+  runs.push_back(length);
+  return {{"origin", {0.0, 0.0, 0.0}}, {"resolution", 0.1}, {"size", {nx, ny, nz}}, {"runs", runs}};
+}
+
+TEST(GroundTruthSpace, ReadsTheFreeVolume) {
+  const nlohmann::json j = {{"origin", {1.0, -2.0, 0.5}}, {"resolution", 0.5}, {"size", {2, 2, 3}},
+                            {"runs", {0, 3, 2, 7}}};
+  const OccupancyGrid v = freeVolumeFromJson(j, "fv.json");
+  EXPECT_FALSE(v.planar);
+  EXPECT_EQ(v.size, Eigen::Vector3i(2, 2, 3));
+  EXPECT_EQ(v.freeCount(), 10u);
+  EXPECT_TRUE(v.free({0, 0, 0}));
+  EXPECT_FALSE(v.free({1, 1, 0}));  // cells 3 and 4 are the blocked run
+  EXPECT_FALSE(v.free({0, 0, 1}));
+  EXPECT_TRUE(v.free(v.cellOf({1.9, -1.1, 1.9})));  // cell (1, 1, 2), the last
+
+  auto bad = j;
+  bad["runs"] = {0, 3, 2};
+  EXPECT_TRUE(contains(errorOf([&] { freeVolumeFromJson(bad, "fv.json"); }), "fv.json: free-volume runs cover 5 of 12 voxels"));
+  bad["runs"] = {0, 3, 20};
+  EXPECT_TRUE(contains(errorOf([&] { freeVolumeFromJson(bad, "fv.json"); }), "adding up to 12 voxels"));
+  bad["runs"] = {0, -3};
+  EXPECT_TRUE(contains(errorOf([&] { freeVolumeFromJson(bad, "fv.json"); }), "adding up to 12 voxels"));
+  bad = j;
+  bad["size"] = {2, 2};
+  EXPECT_TRUE(contains(errorOf([&] { freeVolumeFromJson(bad, "fv.json"); }), "'size' must be [nx, ny, nz]"));
+  bad = j;
+  bad.erase("origin");
+  EXPECT_TRUE(contains(errorOf([&] { freeVolumeFromJson(bad, "fv.json"); }), "has no 'origin'"));
+
+  // Read beside the floor grid when the scan has one; a malformed one names its file.
+  testing::TempDir dir;
+  std::filesystem::create_directories(dir / "gt");
+  testing::writeFileBytes(dir / "gt" / "free_space.json", roomFreeSpace().dump());
+  EXPECT_FALSE(loadGroundTruthSpace(dir.path()).hasVolume());
+  testing::writeFileBytes(dir / "gt" / "free_volume.json", "{\"origin\": [0, 0, 0], ");
+  EXPECT_TRUE(contains(errorOf([&] { loadGroundTruthSpace(dir.path()); }), "free_volume.json"));
+  testing::writeFileBytes(dir / "gt" / "free_volume.json", roomFreeVolume().dump());
+  const GroundTruthSpace gt = loadGroundTruthSpace(dir.path());
+  ASSERT_TRUE(gt.hasVolume());
+  EXPECT_EQ(gt.volume.cellCount(), 40u * 30u * 25u);
+}
+
 TEST(GroundTruthSpace, ReadsTheFreeSpaceGrid) {
   const nlohmann::json j = {{"origin", {1.0, -2.0}}, {"resolution", 0.5}, {"width", 3}, {"height", 2},
                             {"floor_z", 0.25},      {"cells", {1, 1, 0, 1, 1, 1}}};
@@ -139,10 +196,53 @@ TEST(PlanningProtocol, RoomSceneOnGraphAndPointCloud) {
   EXPECT_TRUE(contains(ev.text(), "SR@0.25"));
 
   cfg.planner.agent = "drone";
-  EXPECT_TRUE(contains(errorOf([&] { evaluatePlanning(graph, gt, cloud, cfg); }), "ground agent"));
+  EXPECT_TRUE(contains(errorOf([&] { evaluatePlanning(graph, gt, cloud, cfg); }), "no ground-truth free volume"));
   cfg.planner.agent = "ground";
   cfg.pairs = 0;
   EXPECT_TRUE(contains(errorOf([&] { evaluatePlanning(graph, gt, cloud, cfg); }), "pairs"));
+}
+
+// The drone protocol: pairs in the free volume with 3D clearance, 3D paths checked voxel by
+// voxel, the end within s of the goal in 3D.
+TEST(PlanningProtocol, DroneInTheRoomsFreeVolume) {
+  const auto inputs = plantest::roomInputs();
+  const OctreeGraph graph = buildOctreeGraph(inputs);
+  GroundTruthSpace gt = groundTruthSpaceFromJson(roomFreeSpace(), "room");
+  gt.volume = freeVolumeFromJson(roomFreeVolume(), "room volume");
+  PlanningProtocolConfig cfg;
+  cfg.pairs = 20;
+  cfg.planner.agent = "drone";
+  cfg.planner.resolution = 0.1;
+  const auto pairs = samplePlanningPairs(gt, cfg);
+  ASSERT_EQ(pairs.size(), 20u);
+  bool any_high = false;
+  for (const auto& p : pairs) {
+    EXPECT_GE((p.start - p.goal).norm(), 1.0);
+    for (const auto& q : {p.start, p.goal}) {
+      EXPECT_TRUE(gt.volume.free(gt.volume.cellOf(q)));
+      // 0.25 m from the floor, the ceiling and the walls (voxel centres).
+      EXPECT_GE(std::min({q.x(), q.y(), q.z(), 4.0 - q.x(), 3.0 - q.y(), 2.5 - q.z()}), 0.25 - 0.05 - 1e-9);
+      any_high = any_high || q.z() > 1.0;
+    }
+  }
+  EXPECT_TRUE(any_high);  // pairs fill the volume, not one layer
+  // A straight flight over the box is free, through it is not.
+  EXPECT_TRUE(collisionFreeInGroundTruthVolume(gt, {{1.0, 1.5, 1.2}, {3.0, 1.5, 1.2}}));
+  EXPECT_FALSE(collisionFreeInGroundTruthVolume(gt, {{1.0, 1.5, 0.4}, {3.0, 1.5, 0.4}}));
+  EXPECT_FALSE(collisionFreeInGroundTruthVolume(gt, {{1.0, 1.5, 1.2}, {1.0, 1.5, 3.0}}));  // through the ceiling
+
+  const PlanningEvaluation ev = evaluatePlanning(graph, gt, {}, cfg);
+  ASSERT_EQ(ev.scores.size(), 2u);
+  for (const PlanningScore& s : ev.scores) {
+    SCOPED_TRACE(s.algorithm);
+    EXPECT_EQ(s.planned, 20u);
+    EXPECT_EQ(s.collision_free, 20u);
+    for (double r : s.success_rate) EXPECT_DOUBLE_EQ(r, 1.0);
+  }
+  EXPECT_TRUE(contains(ev.text(), "ground-truth free volume, drone agent"));
+  // Without a volume the drone has no ground truth.
+  gt.volume = OccupancyGrid{};
+  EXPECT_TRUE(contains(errorOf([&] { samplePlanningPairs(gt, cfg); }), "gt/free_volume.json"));
 }
 
 }  // namespace

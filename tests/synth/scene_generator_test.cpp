@@ -1,10 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <map>
 #include <set>
 
 #include "og/synth/classes.hpp"
 #include "og/synth/free_space.hpp"
+#include "og/synth/labelled_cloud.hpp"
 #include "og/synth/scene_generator.hpp"
 
 namespace og {
@@ -180,6 +182,107 @@ TEST(FreeSpace, ObstaclesAreNotFreeAndClearanceIsEuclidean) {
   EXPECT_FLOAT_EQ(cl[one.index(2, 3)], 0.0f);
   EXPECT_NEAR(cl[one.index(5, 7 - 1)], std::sqrt(9.0 + 9.0) * 0.1, 1e-5);
   EXPECT_NEAR(cl[one.index(10, 3)], 0.8, 1e-5);
+}
+
+// The drone's ground truth: inside the rooms, nothing any part overlaps, walls and ceilings
+// included, and the openings between rooms pass under their lintels.
+TEST(FreeVolume, RoomsMinusEveryPart) {
+  const Scene s = make("medium", 4);
+  const FreeVolume v = sceneFreeVolume(s);
+  ASSERT_GT(v.freeCount(), 0u);
+  EXPECT_DOUBLE_EQ(v.resolution, 0.1);
+  auto voxelOf = [&](const Eigen::Vector3d& p) {
+    return Eigen::Vector3i(static_cast<int>(std::floor((p.x() - v.origin.x()) / v.resolution)),
+                           static_cast<int>(std::floor((p.y() - v.origin.y()) / v.resolution)),
+                           static_cast<int>(std::floor((p.z() - v.origin.z()) / v.resolution)));
+  };
+  auto freeAt = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3i c = voxelOf(p);
+    return v.inside(c.x(), c.y(), c.z()) && v.cells[v.index(c.x(), c.y(), c.z())] != 0;
+  };
+  for (const auto& o : s.objects)
+    for (const auto& part : o.parts) {
+      const Eigen::Vector3d c = part.box.center().cast<double>();
+      EXPECT_FALSE(freeAt(c)) << o.label << " " << o.id;
+    }
+  // Every free voxel lies inside a room or an opening between two, below the highest ceiling.
+  double top = 0;
+  for (const auto& r : s.rooms) top = std::max(top, static_cast<double>(r.height));
+  std::size_t checked = 0;
+  for (int z = 0; z < v.size.z(); ++z)
+    for (int y = 0; y < v.size.y(); ++y)
+      for (int x = 0; x < v.size.x(); ++x) {
+        if (!v.cells[v.index(x, y, z)]) continue;
+        const Eigen::Vector3d c = v.origin + v.resolution * Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5);
+        bool inside = false;
+        for (const auto& r : s.rooms)
+          inside = inside || (c.x() >= r.min.x() && c.x() <= r.max.x() && c.y() >= r.min.y() && c.y() <= r.max.y() &&
+                              c.z() <= r.height);
+        for (const auto& d : s.doorways)
+          inside = inside || (d.room_b >= 0 && c.x() >= d.min.x() && c.x() <= d.max.x() && c.y() >= d.min.y() &&
+                              c.y() <= d.max.y());
+        EXPECT_TRUE(inside && c.z() > 0 && c.z() < top) << c.transpose();
+        ++checked;
+      }
+  EXPECT_EQ(checked, v.freeCount());
+  // A doorway between rooms is free at 1 m and closed at 2.3 m (the lintel).
+  bool opening = false;
+  for (const auto& d : s.doorways) {
+    if (d.room_b < 0) continue;
+    const Eigen::Vector2d c = 0.5 * (d.min + d.max).cast<double>();
+    EXPECT_TRUE(freeAt({c.x(), c.y(), 1.0}));
+    EXPECT_FALSE(freeAt({c.x(), c.y(), 2.3}));
+    opening = true;
+  }
+  EXPECT_TRUE(opening);
+  // Run-length JSON: runs add up to the voxel count and start with blocked voxels.
+  const nlohmann::json j = toJson(v);
+  std::size_t total = 0, free_voxels = 0;
+  for (std::size_t k = 0; k < j["runs"].size(); ++k) {
+    total += j["runs"][k].get<std::size_t>();
+    if (k % 2 == 1) free_voxels += j["runs"][k].get<std::size_t>();
+  }
+  EXPECT_EQ(total, v.cells.size());
+  EXPECT_EQ(free_voxels, v.freeCount());
+  EXPECT_EQ(j["size"][2], v.size.z());
+}
+
+// From a labelled cloud: over the floor points, between the floor and the ceiling, minus every
+// voxel that holds another point.
+TEST(FreeVolume, FromALabelledCloud) {
+  LabelledCloud cloud;
+  auto add = [&](float x, float y, float z, std::uint32_t cls) {
+    cloud.cloud.positions.emplace_back(x, y, z);
+    cloud.instance.push_back(1);
+    cloud.class_id.push_back(cls);
+  };
+  for (float x = 0.01f; x < 2.0f; x += 0.02f)
+    for (float y = 0.01f; y < 2.0f; y += 0.02f) {
+      const bool bed = x < 0.6f && y < 0.6f;  // a bed in the corner: its top seen, no floor under it
+      add(x, y, bed ? 0.5f : 0.0f, bed ? 39u : 3u);
+      add(x, y, 2.5f, 41);  // ceiling
+    }
+  add(1.05f, 1.05f, 1.1f, 5);  // one chair point in the middle
+  FreeSpaceConfig config;
+  const FreeVolume v = cloudFreeVolume(cloud, 0.0, config);
+  EXPECT_NEAR(v.origin.z(), config.min_height, 1e-12);
+  EXPECT_EQ(v.size.z(), 24);  // (2.5 - 0.05) / 0.1 whole layers
+  auto at = [&](double x, double y, double z) {
+    const int ix = static_cast<int>(std::floor((x - v.origin.x()) / v.resolution));
+    const int iy = static_cast<int>(std::floor((y - v.origin.y()) / v.resolution));
+    const int iz = static_cast<int>(std::floor((z - v.origin.z()) / v.resolution));
+    return v.inside(ix, iy, iz) && v.cells[v.index(ix, iy, iz)] != 0;
+  };
+  EXPECT_TRUE(at(0.5, 0.5, 1.0));
+  EXPECT_TRUE(at(1.5, 1.5, 2.3));
+  EXPECT_FALSE(at(1.05, 1.05, 1.1));  // the chair point's voxel
+  EXPECT_TRUE(at(1.25, 1.05, 1.1));
+  EXPECT_FALSE(at(3.0, 1.0, 1.0));  // beyond the floor (and the grid)
+  EXPECT_FALSE(at(0.3, 0.3, 0.5));  // the bed's top
+  EXPECT_TRUE(at(0.3, 0.3, 1.5));   // over the bed: inside the room though no floor is seen there
+  const std::size_t columns = static_cast<std::size_t>(v.size.x()) * static_cast<std::size_t>(v.size.y());
+  EXPECT_LE(v.freeCount(), columns * static_cast<std::size_t>(v.size.z()) - 1);
+  EXPECT_EQ(cloudFreeVolume(LabelledCloud{}, 0.0, config).freeCount(), 0u);
 }
 
 TEST(SceneGenerator, RejectsUnknownPreset) {

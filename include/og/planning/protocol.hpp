@@ -18,17 +18,26 @@
 namespace og {
 
 /// Ground truth of a scan folder (docs/synth.md): `gt/free_space.json` as a planar grid whose
-/// blocked cells are those not marked free floor.
+/// blocked cells are those not marked free floor, and `gt/free_volume.json` (when the scan has
+/// one) as a 3D grid whose blocked voxels are those not free: the drone's ground truth.
 struct GroundTruthSpace {
   std::filesystem::path source;
   OccupancyGrid floor;
+  std::filesystem::path volume_source;
+  OccupancyGrid volume;  ///< empty (no cells) when the scan has no free volume
+
+  bool hasVolume() const noexcept { return volume.cellCount() > 0; }
 };
 
-/// Reads SCAN/gt/free_space.json. Throws InputError naming the file when it is missing or
-/// malformed (missing keys, cell count ≠ width·height, values other than 0/1, bad resolution).
+/// Reads SCAN/gt/free_space.json and, when present, SCAN/gt/free_volume.json. Throws InputError
+/// naming the file when one is missing or malformed (missing keys, cell count ≠ width·height,
+/// values other than 0/1, runs not adding up to the voxel count, bad resolution).
 GroundTruthSpace loadGroundTruthSpace(const std::filesystem::path& scan_dir);
 /// The same from a free-space JSON object; `where` names it in errors.
 GroundTruthSpace groundTruthSpaceFromJson(const nlohmann::json& j, const std::string& where);
+/// A free volume (`{"origin": [x,y,z], "resolution", "size": [nx,ny,nz], "runs": […]}`, runs of
+/// blocked and free voxels alternating, blocked first) as a 3D grid; `where` names it in errors.
+OccupancyGrid freeVolumeFromJson(const nlohmann::json& j, const std::string& where);
 
 /// The Octree-Graph of a scan's ground-truth instances (an oracle map): one node per annotated
 /// instance with its scene-cloud vertices, labelled with its most frequent class. Opens the scan
@@ -66,13 +75,17 @@ struct PlanningPair {
   Eigen::Vector3d start, goal;
 };
 
-/// Pairs uniformly over the eligible ground-truth cells (cell centres), seeded (same pairs on
-/// every platform). Throws InputError when fewer than two cells are eligible.
+/// Pairs uniformly over the eligible ground-truth cells (cell centres) of the agent's ground
+/// truth (the floor grid, or the free volume for a drone), seeded (same pairs on every
+/// platform). Distances are horizontal for the ground agent, 3D for the drone. Throws
+/// InputError when fewer than two cells are eligible or a drone's scan has no free volume.
 std::vector<PlanningPair> samplePlanningPairs(const GroundTruthSpace& gt,
                                               const PlanningProtocolConfig& config);
 
 /// True when the polyline (projected on the floor) passes only through ground-truth free cells.
 bool collisionFreeOnGroundTruth(const GroundTruthSpace& gt, const std::vector<Eigen::Vector3d>& path);
+/// True when the polyline passes only through free voxels of the ground-truth volume.
+bool collisionFreeInGroundTruthVolume(const GroundTruthSpace& gt, const std::vector<Eigen::Vector3d>& path);
 
 /// Results of one algorithm on one representation.
 struct PlanningScore {
@@ -107,9 +120,9 @@ struct PlanningEvaluation {
   std::string text() const;
 };
 
-/// Runs the protocol (ground agent) with A* and JPS on the Octree-Graph grid and, when `cloud`
-/// is non-empty, on the dense point-cloud grid. Throws InputError for a drone agent (the ground truth
-/// is a floor grid) or too few free cells.
+/// Runs the protocol with A* and JPS on the Octree-Graph grid and, when `cloud` is non-empty, on
+/// the dense point-cloud grid: a ground agent on the floor grid, a drone in the free volume.
+/// Throws InputError for a drone when the scan has no free volume, or too few free cells.
 PlanningEvaluation evaluatePlanning(const OctreeGraph& graph, const GroundTruthSpace& gt,
                                     std::span<const Eigen::Vector3f> cloud,
                                     const PlanningProtocolConfig& config);

@@ -39,6 +39,7 @@ struct ScanGroundTruth {
   std::vector<ScanObjectInfo> objects;
   std::vector<ScanRoomInfo> rooms;
   FloorGrid free_space;
+  FreeVolume free_volume;  ///< for a flying agent; not written when empty
   nlohmann::json source;  ///< how the scan was made (stored in gt/objects.json)
 };
 
@@ -47,7 +48,8 @@ struct ScanGroundTruth {
 std::vector<ScanObjectInfo> objectsFromCloud(const LabelledCloud& cloud);
 
 /// Writes <scene>_vh_clean_2.ply (binary, x y z red green blue), the segs/aggregation JSON pair,
-/// scannetv2-labels.combined.tsv, gt/objects.json and gt/free_space.json into `scan`.
+/// scannetv2-labels.combined.tsv, gt/objects.json, gt/free_space.json and gt/free_volume.json into
+/// `scan`.
 void writeScanGroundTruth(const std::filesystem::path& scan, const ScanGroundTruth& gt,
                           const LabelledCloud& cloud);
 
