@@ -69,6 +69,7 @@ struct Settings {
   MappingConfig mapping;
   GraphConfig graph;
   FloorLayerConfig floor_layer;   ///< the config's "floor_layer" section
+  VolumeLayerConfig volume_layer;  ///< the config's "volume_layer" section
   RgbdSegmenterConfig segmenter;  ///< the config's "segmenter" section (--perception builtin)
 };
 
@@ -82,10 +83,9 @@ Settings loadSettings(const BuildRequest& r) {
   nlohmann::json segmenter = j.contains("segmenter") ? j["segmenter"] : nlohmann::json::object();
   nlohmann::json floor_layer =
       j.contains("floor_layer") ? j["floor_layer"] : nlohmann::json::object();
-  j.erase("mapping");
-  j.erase("graph");
-  j.erase("segmenter");
-  j.erase("floor_layer");
+  nlohmann::json volume_layer =
+      j.contains("volume_layer") ? j["volume_layer"] : nlohmann::json::object();
+  for (const char* section : {"mapping", "graph", "segmenter", "floor_layer", "volume_layer"}) j.erase(section);
   s.build = loadConfig<BuildSettings>(j, where);
   if (!mapping.is_object()) throw InputError(where, "'mapping' must be an object");
   // `build` merges with `improved` unless told otherwise; the library's default stays the
@@ -98,6 +98,7 @@ Settings loadSettings(const BuildRequest& r) {
   s.graph = loadConfig<GraphConfig>(graph, where + ": graph");
   s.segmenter = loadConfig<RgbdSegmenterConfig>(segmenter, where + ": segmenter");
   s.floor_layer = loadConfig<FloorLayerConfig>(floor_layer, where + ": floor_layer");
+  s.volume_layer = loadConfig<VolumeLayerConfig>(volume_layer, where + ": volume_layer");
   if (r.stride) s.build.stride = *r.stride;
   if (!r.vocabulary.empty()) s.build.vocabulary = r.vocabulary;
   if (!r.encoder.empty()) s.build.encoder = r.encoder;
@@ -386,6 +387,8 @@ BuildResult runBuild(const BuildRequest& r) {
       }
       g.floor_layer = buildFloorLayer(scene.positions, cameras, s.floor_layer);
     }
+    // … and where it saw surfaces, for flying agents.
+    if (s.volume_layer.enabled) g.volume_layer = buildVolumeLayer(scene.positions, s.volume_layer);
     return g;
   });
   const std::string scene_name = sceneNameOf(fs::absolute(r.dataset));
@@ -477,12 +480,15 @@ BuildResult runBuild(const BuildRequest& r) {
                                         {"traversed", graph.floor_layer->count(FloorCell::Traversed)},
                                         {"unknown", graph.floor_layer->count(FloorCell::Unknown)}}
                        : nlohmann::json()},
+                  {"volume_layer_voxels", graph.volume_layer ? nlohmann::json(graph.volume_layer->count())
+                                                             : nlohmann::json()},
                   {"graph_edges", graph.edges.size()}}},
       {"storage_bytes", {{"ogx", storage.total()}, {"octrees", storage.octrees}}},
       {"config", {{"build", toJson(s.build)},
                   {"mapping", toJson(s.mapping)},
                   {"graph", toJson(s.graph)},
                   {"floor_layer", toJson(s.floor_layer)},
+                  {"volume_layer", toJson(s.volume_layer)},
                   {"segmenter",
                    r.perception == "builtin" ? toJson(s.segmenter) : nlohmann::json()}}},
       {"outputs", {"instances.npz", "vertex_labels.npy", "vertex_instances.npy",

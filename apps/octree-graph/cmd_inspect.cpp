@@ -64,16 +64,19 @@ int runInspect(const InspectOptions& o) {
   }
   std::cout << fmt::format(
       "\nstorage  total {} B: header {}, metadata {}, nodes {}, text {}, octrees {}, visual "
-      "features {}, caption features {}, edges {}, floor layer {}\n",
+      "features {}, caption features {}, edges {}, floor layer {}, volume layer {}\n",
       storage.total(), storage.header, storage.metadata, storage.node_records, storage.text,
       storage.octrees, storage.visual_features, storage.caption_features, storage.edges,
-      storage.floor_layer);
+      storage.floor_layer, storage.volume_layer);
   if (const auto& f = graph.floor_layer)
     std::cout << fmt::format(
         "floor layer  {} x {} cells at {} m, floor at z = {:.3f} m: {} observed floor, {} "
         "traversed, {} occupied, {} unknown\n",
         f->width, f->height, f->resolution, f->floor_z, f->count(FloorCell::Observed),
         f->count(FloorCell::Traversed), f->count(FloorCell::Occupied), f->count(FloorCell::Unknown));
+  if (const auto& v = graph.volume_layer)
+    std::cout << fmt::format("volume layer  {} x {} x {} voxels at {} m: {} occupied\n", v->size.x(), v->size.y(),
+                             v->size.z(), v->resolution, v->count());
   return 0;
 }
 

@@ -192,6 +192,58 @@ FloorLayer readFloorLayer(Reader& r, std::uint32_t bytes, const std::filesystem:
   return layer;
 }
 
+/// The volume layer section (version 3): u32 byte count (0 = none), then f64 origin x, y, z,
+/// resolution, u32 nx, ny, nz, and the voxels as bits, least significant first, padded to a byte.
+void writeVolumeLayer(Writer& w, const std::optional<VolumeLayer>& layer) {
+  if (!layer) {
+    w.u32(0);
+    return;
+  }
+  if (layer->occupied.size() != static_cast<std::size_t>(layer->size.cast<std::int64_t>().prod()) ||
+      layer->size.minCoeff() < 1)
+    throw std::invalid_argument("ogx: the volume layer's voxels do not match its size");
+  Writer body;
+  body.f64(layer->origin.x());
+  body.f64(layer->origin.y());
+  body.f64(layer->origin.z());
+  body.f64(layer->resolution);
+  for (int k = 0; k < 3; ++k) body.length(static_cast<std::size_t>(layer->size[k]), "volume layer size");
+  std::vector<std::uint8_t> bits((layer->occupied.size() + 7) / 8, 0);
+  for (std::size_t i = 0; i < layer->occupied.size(); ++i)
+    if (layer->occupied[i]) bits[i / 8] = static_cast<std::uint8_t>(bits[i / 8] | (1u << (i % 8)));
+  body.bytes(bits.data(), bits.size());
+  w.length(body.size(), "volume layer");
+  w.bytes(body.out.data(), body.size());
+}
+
+VolumeLayer readVolumeLayer(Reader& r, std::uint32_t bytes, const std::filesystem::path& name) {
+  const std::size_t end = r.pos() + bytes;
+  VolumeLayer layer;
+  for (int k = 0; k < 3; ++k) layer.origin[k] = r.f64("volume layer");
+  layer.resolution = r.f64("volume layer");
+  std::uint64_t voxels = 1;
+  for (int k = 0; k < 3; ++k) {
+    const std::uint32_t n = r.u32("volume layer");
+    if (n == 0 || n > 100'000)
+      throw InputError(name, "corrupt: volume layer dimension " + std::to_string(n));
+    layer.size[k] = static_cast<int>(n);
+    voxels *= n;
+  }
+  if (!layer.origin.allFinite() || !(layer.resolution > 0 && std::isfinite(layer.resolution)))
+    throw InputError(name, "corrupt: the volume layer's origin or resolution is not finite");
+  const std::uint64_t packed = (voxels + 7) / 8;
+  if (voxels > 100'000'000u || r.pos() + packed != end)
+    throw InputError(name, "corrupt: volume layer of " + std::to_string(layer.size.x()) + " x " +
+                               std::to_string(layer.size.y()) + " x " + std::to_string(layer.size.z()) +
+                               " voxels does not fit its " + std::to_string(bytes) + " bytes");
+  const std::uint8_t* bits = r.take(static_cast<std::size_t>(packed), "volume layer");
+  layer.occupied.resize(static_cast<std::size_t>(voxels));
+  for (std::size_t i = 0; i < layer.occupied.size(); ++i) layer.occupied[i] = (bits[i / 8] >> (i % 8)) & 1u;
+  if (voxels % 8 != 0 && (bits[packed - 1] >> (voxels % 8)) != 0)
+    throw InputError(name, "corrupt: the volume layer's padding bits are set");
+  return layer;
+}
+
 std::vector<std::uint8_t> write(const OctreeGraph& g, const OgxOptions& options,
                                 OgxStorage* storage) {
   checkWritable(g);
@@ -253,6 +305,9 @@ std::vector<std::uint8_t> write(const OctreeGraph& g, const OgxOptions& options,
   mark = w.size();
   writeFloorLayer(w, g.floor_layer);
   s.floor_layer = w.size() - mark;
+  mark = w.size();
+  writeVolumeLayer(w, g.volume_layer);
+  s.volume_layer = w.size() - mark;
 
   // Header.
   Writer h;
@@ -289,6 +344,7 @@ nlohmann::json OgxStorage::toJson() const {
           {"caption_features", caption_features},
           {"edges", edges},
           {"floor_layer", floor_layer},
+          {"volume_layer", volume_layer},
           {"total", total()}};
 }
 
@@ -419,6 +475,13 @@ OctreeGraph parseOgx(std::span<const std::uint8_t> bytes, const std::filesystem:
       throw InputError(name, "corrupt: the floor layer declares " + std::to_string(layer_bytes) +
                                  " bytes but " + std::to_string(r.left()) + " are left");
     if (layer_bytes > 0) g.floor_layer = readFloorLayer(r, layer_bytes, name);
+  }
+  if (version >= 3) {
+    const std::uint32_t layer_bytes = r.u32("volume layer");
+    if (layer_bytes > r.left())
+      throw InputError(name, "corrupt: the volume layer declares " + std::to_string(layer_bytes) +
+                                 " bytes but " + std::to_string(r.left()) + " are left");
+    if (layer_bytes > 0) g.volume_layer = readVolumeLayer(r, layer_bytes, name);
   }
   if (r.left() != 0)
     throw InputError(name, "corrupt: " + std::to_string(r.left()) +

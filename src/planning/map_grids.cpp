@@ -216,12 +216,29 @@ MapGrid graphGrid(const OctreeGraph& graph, const PlannerConfig& config) {
     hi.head<2>() = hi.head<2>().cwiseMax(
         layer->origin + Eigen::Vector2d(layer->width, layer->height) * layer->resolution + m.head<2>());
   }
+  const VolumeLayer* volume =
+      !ground && config.use_volume_layer && graph.volume_layer && !graph.volume_layer->empty()
+          ? &*graph.volume_layer
+          : nullptr;
+  if (volume) {  // the space the scan saw, beyond the nodes
+    lo = lo.cwiseMin(volume->origin - m);
+    hi = hi.cwiseMax(volume->origin + volume->size.cast<double>() * volume->resolution + m);
+  }
   out.obstacles = gridOver(lo, hi, config.resolution, ground, out.floor_z, config.max_cells);
   OccupancyGrid& obstacles = out.obstacles;
 
   if (!ground) {
     for (const GraphNode& node : graph.nodes)
       for (const Box3f& leaf : node.octree.leafBoxes()) markBox(obstacles, leaf, obstacles.blocked);
+    if (volume)
+      for (int z = 0; z < volume->size.z(); ++z)
+        for (int y = 0; y < volume->size.y(); ++y)
+          for (int x = 0; x < volume->size.x(); ++x) {
+            if (!volume->at(x, y, z)) continue;
+            const Eigen::Vector3d a = volume->origin + volume->resolution * Eigen::Vector3d(x, y, z);
+            markBox(obstacles, Box3f(a.cast<float>(), (a + Eigen::Vector3d::Constant(volume->resolution)).cast<float>()),
+                    obstacles.blocked);
+          }
     finish(out, nullptr, std::nullopt, config.agent_radius);
     out.build_seconds = secondsSince(t0);
     return out;

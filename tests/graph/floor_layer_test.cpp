@@ -1,5 +1,6 @@
 // The floor layer: what a scan saw at floor level, its estimate of the floor height, and its
-// place in the .ogx file (format version 2; version 1 files still read).
+// place in the .ogx file (format version 2; version 1 files still read); the volume layer
+// beside it (version 3).
 #include "og/graph/floor_layer.hpp"
 
 #include <gtest/gtest.h>
@@ -90,7 +91,8 @@ std::uint32_t u32At(const std::vector<std::uint8_t>& b, std::size_t at) {
 TEST(FloorLayer, OgxRoundTripsItRunLengthEncoded) {
   const OctreeGraph g = graphWithLayer();
   const auto bytes = serializeOgx(g);
-  EXPECT_EQ(u32At(bytes, 8), 2u);
+  EXPECT_EQ(u32At(bytes, 8), kOgxVersion);
+  EXPECT_EQ(kOgxVersion, 3u);
   const OctreeGraph back = parseOgx(bytes, "layer.ogx");
   ASSERT_TRUE(back.floor_layer);
   EXPECT_EQ(*back.floor_layer, *g.floor_layer);
@@ -105,11 +107,11 @@ TEST(FloorLayer, OgxRoundTripsItRunLengthEncoded) {
   EXPECT_EQ(ogxStorage(none).floor_layer, 4u);
 }
 
-/// The bytes of a version 1 file: the version 2 file of a graph without a layer, less its
-/// empty floor-layer section, with the header's version, payload size and checksum redone.
-std::vector<std::uint8_t> asVersion1(std::vector<std::uint8_t> b) {
-  b.resize(b.size() - 4);
-  const std::uint32_t version = 1;
+/// The bytes of an older file: the current file of a graph without layers, less its empty
+/// volume-layer section (version 2) and floor-layer section (version 1), with the header's
+/// version, payload size and checksum redone.
+std::vector<std::uint8_t> asVersion(std::vector<std::uint8_t> b, std::uint32_t version) {
+  b.resize(b.size() - 4 * (kOgxVersion - version));
   std::memcpy(b.data() + 8, &version, 4);
   const std::uint64_t payload = b.size() - kOgxHeaderBytes;
   std::memcpy(b.data() + 60, &payload, 8);
@@ -119,13 +121,68 @@ std::vector<std::uint8_t> asVersion1(std::vector<std::uint8_t> b) {
   return b;
 }
 
-TEST(FloorLayer, Version1FilesStillRead) {
+TEST(FloorLayer, Version1And2FilesStillRead) {
   OctreeGraph g = graphWithLayer();
   g.floor_layer.reset();
-  const OctreeGraph v1 = parseOgx(asVersion1(serializeOgx(g)), "old.ogx");
-  EXPECT_FALSE(v1.floor_layer);
-  ASSERT_EQ(v1.nodes.size(), 1u);
-  EXPECT_EQ(v1.nodes[0].octree, g.nodes[0].octree);
+  for (std::uint32_t version : {1u, 2u}) {
+    SCOPED_TRACE(version);
+    const OctreeGraph old = parseOgx(asVersion(serializeOgx(g), version), "old.ogx");
+    EXPECT_FALSE(old.floor_layer);
+    EXPECT_FALSE(old.volume_layer);
+    ASSERT_EQ(old.nodes.size(), 1u);
+    EXPECT_EQ(old.nodes[0].octree, g.nodes[0].octree);
+  }
+}
+
+// The volume layer: voxels holding scene points, bit-packed in the file after the floor layer.
+TEST(VolumeLayer, VoxelsHoldingPointsRoundTrip) {
+  VolumeLayerConfig config;
+  const VolumeLayer layer = buildVolumeLayer(roomPoints(), config);
+  EXPECT_EQ(layer.resolution, 0.1);
+  EXPECT_TRUE(layer.origin.isApprox(Eigen::Vector3d(0, 0, -0.5), 1e-6)) << layer.origin.transpose();
+  // x 0–2 (21 voxels: 2.0 is in the last), y 0–1 (10: 0.9 and 1.0), z -0.5–1.1 (17).
+  EXPECT_EQ(layer.size, Eigen::Vector3i(21, 11, 17));
+  auto occupiedAt = [&](double x, double y, double z) {
+    const Eigen::Vector3i c = ((Eigen::Vector3d(x, y, z) - layer.origin) / layer.resolution).array().floor().cast<int>();
+    return layer.at(c.x(), c.y(), c.z());
+  };
+  EXPECT_TRUE(occupiedAt(0.55, 0.55, 0.35));   // the floor
+  EXPECT_FALSE(occupiedAt(0.55, 0.55, 0.65));  // above it
+  EXPECT_TRUE(occupiedAt(1.05, 0.45, 0.75));   // the box's side
+  EXPECT_FALSE(occupiedAt(1.15, 0.55, 0.75));  // inside the box: no points
+  EXPECT_TRUE(occupiedAt(0.25, 0.15, 1.05));   // the table top
+  EXPECT_GT(layer.count(), 100u);
+
+  OctreeGraph g = graphWithLayer();
+  g.volume_layer = layer;
+  const auto bytes = serializeOgx(g);
+  const OctreeGraph back = parseOgx(bytes, "v.ogx");
+  ASSERT_TRUE(back.volume_layer);
+  EXPECT_EQ(*back.volume_layer, layer);
+  ASSERT_TRUE(back.floor_layer);
+  const OgxStorage s = ogxStorage(g);
+  EXPECT_EQ(s.total(), bytes.size());
+  EXPECT_EQ(s.volume_layer, 4 + 4 * 8 + 3 * 4 + (layer.occupied.size() + 7) / 8);
+  EXPECT_THROW(buildVolumeLayer(std::vector<V3>{V3(NAN, 0, 0)}), InputError);
+  config.resolution = 0.001;
+  EXPECT_THROW(buildVolumeLayer(roomPoints(), config), ConfigError);
+}
+
+TEST(VolumeLayer, CorruptLayersAreNamedErrors) {
+  OctreeGraph g = graphWithLayer();
+  g.volume_layer = buildVolumeLayer(roomPoints());
+  auto bytes = serializeOgx(g);
+  // The first size entry: after the section length (4) and origin, resolution (4 × 8).
+  const std::size_t section = bytes.size() - ogxStorage(g).volume_layer;
+  const std::uint32_t huge = 200'000;
+  std::memcpy(bytes.data() + section + 4 + 32, &huge, 4);
+  const std::uint64_t payload = bytes.size() - kOgxHeaderBytes;
+  const auto crc = static_cast<std::uint32_t>(
+      crc32(0L, bytes.data() + kOgxHeaderBytes, static_cast<uInt>(payload)));
+  std::memcpy(bytes.data() + 68, &crc, 4);
+  const std::string error = testing::inputErrorOf([&] { parseOgx(bytes, "bad_volume.ogx"); });
+  EXPECT_NE(error.find("bad_volume.ogx"), std::string::npos) << error;
+  EXPECT_NE(error.find("volume layer dimension 200000"), std::string::npos) << error;
 }
 
 TEST(FloorLayer, CorruptLayersAreNamedErrors) {
@@ -133,7 +190,7 @@ TEST(FloorLayer, CorruptLayersAreNamedErrors) {
   auto bytes = serializeOgx(g);
   // The first run's state byte: after the section length (4), origin, resolution, floor (4 × 8),
   // width, height and run count (3 × 4) at the end of the edges.
-  const std::size_t section = bytes.size() - ogxStorage(g).floor_layer;
+  const std::size_t section = bytes.size() - ogxStorage(g).floor_layer - ogxStorage(g).volume_layer;
   const std::size_t state = section + 4 + 32 + 12;
   ASSERT_LE(bytes[state], 3u);
   bytes[state] = 7;

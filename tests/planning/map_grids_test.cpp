@@ -4,6 +4,7 @@
 
 #include "og/core/error.hpp"
 #include "og/graph/scene_occupancy.hpp"
+#include "og/graph/volume_layer.hpp"
 #include "og/planning/map_grids.hpp"
 #include "og/planning/planner.hpp"
 #include "planning_fixtures.hpp"
@@ -141,6 +142,36 @@ TEST(GraphGrid, PlansAroundTheBoxAndToANode) {
     EXPECT_TRUE(to.waypoints.back().isApprox(*goal));
     EXPECT_THROW(planToNode(planner, graph, {0.6, 0.4, 0}, 99), std::out_of_range);
   }
+}
+
+// A wall the merge dropped (in the scan's points, in no node): the volume layer still blocks it
+// for the drone, which flies over it; without the layer the drone flies straight through.
+TEST(GraphGrid, DroneAvoidsWhatOnlyTheVolumeLayerHolds) {
+  auto inputs = roomInputs();
+  inputs.pop_back();  // no box
+  inputs.push_back(boxNode("ceiling", {0, 0, 2.5f}, {4, 3, 2.5f}, 0.05f));
+  OctreeGraph graph = buildOctreeGraph(inputs);
+  std::vector<Eigen::Vector3f> scene;
+  for (const auto& in : inputs) scene.insert(scene.end(), in.points.begin(), in.points.end());
+  for (float y = 0.0f; y <= 3.0f; y += 0.05f)
+    for (float z = 0.0f; z <= 1.0f; z += 0.05f) scene.emplace_back(2.0f, y, z);  // the dropped wall
+  graph.volume_layer = buildVolumeLayer(scene);
+
+  PlannerConfig cfg;
+  cfg.agent = "drone";
+  cfg.resolution = 0.1;
+  cfg.agent_radius = 0.2;
+  GridPlanner drone = GridPlanner::fromGraph(graph, cfg);
+  const PlanResult r = drone.plan({0.5, 1.5, 0.6}, {3.5, 1.5, 0.6});
+  ASSERT_TRUE(r.success) << r.reason;
+  double top = 0;
+  for (const auto& w : r.waypoints) top = std::max(top, w.z());
+  EXPECT_GT(top, 1.0 + 0.2);
+  cfg.use_volume_layer = false;
+  GridPlanner blind = GridPlanner::fromGraph(graph, cfg);
+  const PlanResult straight = blind.plan({0.5, 1.5, 0.6}, {3.5, 1.5, 0.6});
+  ASSERT_TRUE(straight.success) << straight.reason;
+  EXPECT_NEAR(straight.length, 3.0, 1e-6);
 }
 
 TEST(GraphGrid, DroneFliesOverAWallTheGroundRobotCannotPass) {

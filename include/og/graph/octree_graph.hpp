@@ -10,6 +10,7 @@
 
 #include "og/core/config.hpp"
 #include "og/graph/floor_layer.hpp"
+#include "og/graph/volume_layer.hpp"
 #include "og/graph/relations.hpp"
 #include "og/octree/octree.hpp"
 
@@ -51,6 +52,9 @@ struct OctreeGraph {
   /// What the scan saw of its floor (ground planning); absent for graphs not built from a scan
   /// and for .ogx files of format version 1.
   std::optional<FloorLayer> floor_layer;
+  /// Voxels where the scan saw surfaces (flying agents); absent for graphs not built from a
+  /// scan and for .ogx files of format version 1 and 2.
+  std::optional<VolumeLayer> volume_layer;
 
   /// Union of the node boxes (empty box when there are no nodes).
   Box3f bounds() const;

@@ -13,8 +13,9 @@
 namespace og {
 
 /// Newest format version this build reads and the one it writes.
-/// 2 added the floor layer after the edges; version 1 files are still read.
-inline constexpr std::uint32_t kOgxVersion = 2;
+/// 2 added the floor layer after the edges, 3 the volume layer after it; version 1 and 2 files
+/// are still read.
+inline constexpr std::uint32_t kOgxVersion = 3;
 /// Size of the fixed header.
 inline constexpr std::size_t kOgxHeaderBytes = 72;
 
@@ -34,9 +35,10 @@ struct OgxStorage {
   std::size_t caption_features = 0;
   std::size_t edges = 0;
   std::size_t floor_layer = 0;       ///< length + run-length encoded floor layer
+  std::size_t volume_layer = 0;      ///< length + bit-packed volume layer
   std::size_t total() const {
     return header + metadata + node_records + text + octrees + visual_features +
-           caption_features + edges + floor_layer;
+           caption_features + edges + floor_layer + volume_layer;
   }
   nlohmann::json toJson() const;
 };

@@ -38,6 +38,9 @@ struct PlannerConfig {
   /// Ground: use the graph's floor layer (floor seen by the scan, ground the camera crossed) as
   /// floor support and its floor height, besides floor-labelled nodes.
   bool use_floor_layer = true;
+  /// Drone: the graph's volume layer (voxels where the scan saw surfaces) blocks as well as the
+  /// nodes' leaves, so what the merge dropped is still avoided.
+  bool use_volume_layer = true;
   /// Ground, with floor_support: cells neither known floor nor obstacle. "enclosed" (default):
   /// walkable when surrounded by known floor and obstacles (not connected to the map's edge
   /// through other such cells); "blocked": never; "free": always.
@@ -70,6 +73,7 @@ struct PlannerConfig {
     v("floor_z", floor_z);
     v("floor_support", floor_support);
     v("use_floor_layer", use_floor_layer);
+    v("use_volume_layer", use_volume_layer);
     v("unknown_floor", unknown_floor);
     v("prefer_known_floor", prefer_known_floor);
     v("floor_labels", floor_labels);
