@@ -16,6 +16,7 @@
 #include "og/io/atomic_output.hpp"
 #include "og/io/image_io.hpp"
 #include "og/planning/path_file.hpp"
+#include "og/query/ask.hpp"
 #include "og/query/graph_encoder.hpp"
 #include "og/query/retrieval.hpp"
 #include "og/planning/planner.hpp"
@@ -26,7 +27,7 @@ namespace og::cli {
 namespace {
 
 struct PlanArgs {
-  std::string scene, from, to, to_query, config_file, agent, algo, ply, grid_png,
+  std::string scene, from, to, to_query, config_file, agent, algo, ply, grid_png, llm_config,
       data = defaultDataDir();
   std::optional<std::uint32_t> to_node;
   std::optional<double> resolution, radius, snap;
@@ -80,12 +81,16 @@ std::optional<std::uint32_t> goalNodeIndex(const PlanArgs& a, const OctreeGraph&
     if (!a.json)
       std::cout << fmt::format("--to-query: text encoder {} ({})\n", encoder.encoder->name(), encoder.reason);
     const Retriever retriever(graph, *encoder.encoder);
-    const QueryOutcome outcome = retriever.query(a.to_query);
-    if (!outcome) throw InputError(fmt::format("--to-query \"{}\" not understood: {}", a.to_query,
-                                               outcome.failure().reason));
-    if (outcome.answer().empty())
+    // The same policy as `query`: the parser, then the LLM planner when one is configured.
+    const LlmPlanner llm(resolveLlmConfig(a.llm_config), retriever.vocabulary());
+    const AskResult asked = ask(retriever, a.to_query, &llm);
+    if (!asked.understood)
+      throw InputError(fmt::format("--to-query \"{}\" {}{}", a.to_query,
+                                   asked.reason.starts_with("not understood") ? "" : "not understood: ", asked.reason));
+    if (asked.answer.empty())
       throw InputError(fmt::format("--to-query \"{}\": no object answers it", a.to_query));
-    return outcome.answer().best().index;
+    if (!a.json && asked.source == PlanSource::Llm) std::cout << "--to-query: planned by the LLM planner\n";
+    return asked.answer.best().index;
   }
   if (!a.to_node) return std::nullopt;
   const auto index = graph.findNode(*a.to_node);
@@ -169,6 +174,9 @@ std::function<int()> setupPlan(CLI::App& app, const GlobalOptions&) {
   to->excludes(query);
   node->excludes(query);
   app.add_option("--data", a->data, "Shared data folder (the CLIP table for --to-query)");
+  app.add_option("--llm-config", a->llm_config,
+                 "JSON file with the LLM planner used for a --to-query the parser does not understand "
+                 "(docs/llm-planner.md; also OG_LLM_ENDPOINT / OG_LLM_MODEL / OG_LLM_API_KEY)");
   app.add_option("--agent", a->agent, "ground (floor plane, default) or drone (3D)")
       ->check(CLI::IsMember({"ground", "drone"}));
   app.add_option("--algo", a->algo, "astar (default) or jps (Jump Point Search)")->check(CLI::IsMember({"astar", "jps"}));

@@ -9,6 +9,7 @@
 #include "og/core/error.hpp"
 #include "og/graph/ogx.hpp"
 #include "og/query/graph_encoder.hpp"
+#include "og/query/ask.hpp"
 #include "og/query/llm_planner.hpp"
 #include "og/query/retrieval.hpp"
 
@@ -65,20 +66,12 @@ int runQuery(const QueryOptions& o) {
     answer = retriever.execute(plan);
   } else {
     // The deterministic parser first; what it does not understand goes to the LLM planner
-    // when one is configured (--llm-config or OG_LLM_* / OPENAI_* variables).
+    // when one is configured (--llm-config or OG_LLM_* / OPENAI_* variables). A noun the text
+    // encoder cannot encode is not understood either (exit 1, as the parser's).
     const LlmPlanner llm(resolveLlmConfig(o.llm_config), retriever.vocabulary());
-    const PlannedQuery planned = planQuery(o.utterance, retriever.parser(), &llm);
-    if (!planned.ok()) return notUnderstood(o, planned.reason());
-    // A noun the text encoder cannot encode is not understood either (exit 1, as the parser's).
-    TextFeatures features;
-    try {
-      features = retriever.encodeNouns(*planned.plan);
-    } catch (const InputError& e) {
-      return notUnderstood(o, e.what());
-    }
-    answer = retriever.execute(*planned.plan, features);
-    if (planned.source == PlanSource::Llm)
-      answer.notes.push_back("plan from the LLM planner (the parser: " + planned.parser_reason + ")");
+    AskResult asked = ask(retriever, o.utterance, &llm);
+    if (!asked.understood) return notUnderstood(o, asked.reason);
+    answer = std::move(asked.answer);
   }
 
   if (o.json) {

@@ -8,6 +8,7 @@
 #include "og/perception/default_text_encoder.hpp"
 #include "og/planning/path_file.hpp"
 #include "og/planning/planner.hpp"
+#include "og/query/ask.hpp"
 #include "og/query/graph_encoder.hpp"
 #include "og/query/query_plan.hpp"
 #include "og/query/retrieval.hpp"
@@ -18,21 +19,21 @@ void demoQueriesAndPath(const OctreeGraph& graph, const std::filesystem::path& o
                         const std::filesystem::path& data_dir, const Eigen::Vector3d& start) {
   const GraphEncoder encoder = textEncoderForGraph(graph, TextEncoderKind::Auto, data_dir);
   const Retriever retriever(graph, *encoder.encoder);
+  const LlmPlanner llm(resolveLlmConfig(), retriever.vocabulary());  // as `query`: OG_LLM_* when set
   std::cout << fmt::format("\n4. Text queries (octree-graph query {} \"…\"), text encoder {} ({}):\n",
                            ogx.string(), encoder.encoder->name(), encoder.reason);
   for (const char* text : {"the tv", "the lamp on the end table", "the bowl on the coffee table",
                            "the chair closest to the tv", "the picture above the couch",
                            "the second largest chair"}) {
     const auto t0 = std::chrono::steady_clock::now();
-    const QueryOutcome outcome = retriever.query(text);
+    const AskResult asked = ask(retriever, text, &llm);
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (!outcome) {
-      std::cout << fmt::format("   \"{}\"\n     not understood: {}\n", text,
-                               outcome.failure().reason);
+    if (!asked.understood) {
+      std::cout << fmt::format("   \"{}\"\n     {}\n", text, asked.reason);
       continue;
     }
-    const Answer& a = outcome.answer();
+    const Answer& a = asked.answer;
     if (a.empty()) {
       std::cout << fmt::format("   \"{}\"\n     no answer\n", text);
       continue;
@@ -47,12 +48,12 @@ void demoQueriesAndPath(const OctreeGraph& graph, const std::filesystem::path& o
 
   // 5. A path to a queried object.
   const char* goal_text = "the tv";
-  const QueryOutcome goal = retriever.query(goal_text);
-  if (!goal || goal.answer().empty()) {
+  const AskResult goal = ask(retriever, goal_text, &llm);
+  if (!goal.understood || goal.answer.empty()) {
     std::cout << fmt::format("\n5. Path planning skipped: \"{}\" has no answer\n", goal_text);
     return;
   }
-  const std::uint32_t node = goal.answer().best().index;
+  const std::uint32_t node = goal.answer.best().index;
   const PlannerConfig config;
   GridPlanner planner = GridPlanner::fromGraph(graph, config);
   std::cout << fmt::format(

@@ -17,6 +17,7 @@
 #include "og/io/ply.hpp"
 #include "og/planning/planner.hpp"
 #include "og/query/graph_encoder.hpp"
+#include "og/query/ask.hpp"
 #include "og/query/llm_planner.hpp"
 
 namespace og {
@@ -233,19 +234,17 @@ struct SceneService::Impl {
     return p;
   }
 
-  /// Parser, then the LLM planner; the answer of an understood utterance (422 otherwise).
+  /// Parser, then the LLM planner (og::ask); the answer of an understood utterance (422 otherwise).
   Answer answer(const std::string& text, std::string* source) const {
-    const PlannedQuery planned = planQuery(text, retriever->parser(), llm.get());
-    if (!planned.ok()) throw RequestError(422, notUnderstood(planned.reason()));
-    if (source) *source = std::string(planSourceName(planned.source));
+    AskResult asked;
     try {
-      Answer a = retriever->execute(*planned.plan);
-      if (planned.source == PlanSource::Llm)
-        a.notes.push_back("plan from the LLM planner (the parser: " + planned.parser_reason + ")");
-      return a;
+      asked = ask(*retriever, text, llm.get());
     } catch (const InputError& e) {
       throw RequestError(422, e.what());
     }
+    if (!asked.understood) throw RequestError(422, notUnderstood(asked.reason));
+    if (source) *source = std::string(planSourceName(asked.source));
+    return std::move(asked.answer);
   }
 };
 

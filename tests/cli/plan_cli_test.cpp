@@ -7,6 +7,7 @@
 #include <optional>
 #include <nlohmann/json.hpp>
 
+#include "../query/fake_llm_server.hpp"
 #include "og/graph/octree_graph.hpp"
 #include "og/planning/protocol.hpp"
 #include "testing.hpp"
@@ -200,6 +201,31 @@ TEST(EvalPlanningCli, SuccessRatesOnASyntheticScan) {
   const auto zero = runCli({"eval", "planning", scene().ogx.string(), "--gt", scene().scan.string(), "--pairs", "0"});
   EXPECT_EQ(zero.exit_code, 2);
   EXPECT_TRUE(contains(zero.err, "pairs")) << zero.err;
+}
+
+// --to-query answers with the same policy as `query`: the parser, then the LLM planner.
+TEST(PlanCli, ToAQueryWithTheLlmFallback) {
+  REQUIRE_SCENE();
+  const std::string ogx = scene().ogx.string();
+  const auto parsed = runCli({"plan", ogx, "--from", "1.0,1.0,0", "--to-query", "the door"});
+  ASSERT_EQ(parsed.exit_code, 0) << parsed.err;
+  EXPECT_TRUE(contains(parsed.out, "goal: next to node 7 (door)")) << parsed.out;
+
+  const char* odd = "the door with the handle";
+  const auto alone = runCli({"plan", ogx, "--from", "1.0,1.0,0", "--to-query", odd});
+  EXPECT_EQ(alone.exit_code, 2);
+  EXPECT_TRUE(contains(alone.err, "not understood: unsupported relation word 'with'")) << alone.err;
+  EXPECT_TRUE(contains(alone.err, "(no LLM configured)")) << alone.err;
+  EXPECT_FALSE(contains(alone.err, "not understood: not understood")) << alone.err;
+
+  llm_test::FakeLlmServer server(llm_test::always(R"({"target": "door"})"));
+  const fs::path config = scene().dir / "llm.json";
+  testing::writeFileBytes(config, nlohmann::json{{"endpoint", server.endpoint()}, {"model", "test-model"}}.dump());
+  const auto planned = runCli({"plan", ogx, "--from", "1.0,1.0,0", "--to-query", odd, "--llm-config", config.string()});
+  ASSERT_EQ(planned.exit_code, 0) << planned.err;
+  EXPECT_TRUE(contains(planned.out, "--to-query: planned by the LLM planner")) << planned.out;
+  EXPECT_TRUE(contains(planned.out, "goal: next to node 7 (door)")) << planned.out;
+  EXPECT_EQ(server.requests().size(), 1u);
 }
 
 // The drone protocol: pairs in synth's free volume, 3D paths on the graph's volumetric grid.

@@ -15,119 +15,19 @@
 #include <mutex>
 #include <thread>
 
+#include "fake_llm_server.hpp"
+
 namespace og {
 namespace {
 
 using nlohmann::json;
-
-struct Recorded {
-  std::string path;
-  json body;
-  std::string authorization;  // "" when absent
-  std::string content_type;
-};
-
-struct Answer {
-  int status = 200;
-  std::string body;
-};
-
-// A chat-completion response whose first choice says `content`.
-std::string completion(const std::string& content) {
-  return json{{"id", "chatcmpl-test"},
-              {"object", "chat.completion"},
-              {"model", "test-model"},
-              {"choices",
-               {{{"index", 0},
-                 {"message", {{"role", "assistant"}, {"content", content}}},
-                 {"finish_reason", "stop"}}}}}
-      .dump();
-}
-
-// Answers POST /v1/chat/completions with reply(request index, request body); records every
-// request. With hold, each request waits until the server is destroyed (for timeouts).
-class FakeLlmServer {
- public:
-  using Reply = std::function<Answer(int index, const json& body)>;
-
-  explicit FakeLlmServer(Reply reply, bool hold = false) : reply_(std::move(reply)), hold_(hold) {
-    server_.Post(
-        "/v1/chat/completions", [this](const httplib::Request& req, httplib::Response& res) {
-          int index = 0;
-          const json body = json::parse(req.body, nullptr, false);
-          {
-            std::lock_guard lock(mutex_);
-            requests_.push_back(
-                {req.path, body,
-                 req.has_header("Authorization") ? req.get_header_value("Authorization") : "",
-                 req.get_header_value("Content-Type")});
-            index = static_cast<int>(requests_.size()) - 1;
-          }
-          if (hold_) {
-            std::unique_lock lock(mutex_);
-            released_.wait_for(lock, std::chrono::seconds(10), [this] { return release_; });
-          }
-          const Answer answer = reply_(index, body);
-          res.status = answer.status;
-          res.set_content(answer.body, "application/json");
-        });
-    port_ = server_.bind_to_any_port("127.0.0.1");
-    thread_ = std::thread([this] { server_.listen_after_bind(); });
-  }
-
-  ~FakeLlmServer() {
-    {
-      std::lock_guard lock(mutex_);
-      release_ = true;
-    }
-    released_.notify_all();
-    for (int i = 0; i < 5000 && !server_.is_running(); ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    server_.stop();
-    thread_.join();
-  }
-  FakeLlmServer(const FakeLlmServer&) = delete;
-  FakeLlmServer& operator=(const FakeLlmServer&) = delete;
-
-  int port() const { return port_; }
-  std::string endpoint() const { return "http://127.0.0.1:" + std::to_string(port_) + "/v1"; }
-  std::vector<Recorded> requests() const {
-    std::lock_guard lock(mutex_);
-    return requests_;
-  }
-
- private:
-  Reply reply_;
-  bool hold_;
-  httplib::Server server_;
-  int port_ = -1;
-  std::thread thread_;
-  mutable std::mutex mutex_;
-  std::condition_variable released_;
-  bool release_ = false;
-  std::vector<Recorded> requests_;
-};
-
-// Replies with the same content to every request.
-FakeLlmServer::Reply always(const std::string& content) {
-  return [content](int, const json&) { return Answer{200, completion(content)}; };
-}
-
-// Replies with contents[i] to request i (the last one after that).
-FakeLlmServer::Reply inTurn(std::vector<std::string> contents) {
-  return [contents](int i, const json&) {
-    const auto k = std::min<std::size_t>(static_cast<std::size_t>(i), contents.size() - 1);
-    return Answer{200, completion(contents[k])};
-  };
-}
-
-LlmConfig configFor(const FakeLlmServer& server) {
-  LlmConfig config;
-  config.endpoint = server.endpoint();
-  config.model = "test-model";
-  config.timeout_seconds = 5;
-  return config;
-}
+using llm_test::always;
+using llm_test::completion;
+using llm_test::configFor;
+using llm_test::FakeLlmServer;
+using llm_test::HttpReply;
+using llm_test::inTurn;
+using llm_test::Recorded;
 
 // A 127.0.0.1 port that refuses connections: bound, not listening, held while alive.
 class RefusingPort {
@@ -210,7 +110,7 @@ TEST(LlmClient, OptionalFieldsFollowTheConfig) {
 
 TEST(LlmClient, Http500CarriesTheServersMessage) {
   FakeLlmServer server([](int, const json&) {
-    return Answer{500, R"({"error": {"message": "model crashed", "type": "server_error"}})"};
+    return HttpReply{500, R"({"error": {"message": "model crashed", "type": "server_error"}})"};
   });
   const ChatResult result = LlmClient(configFor(server)).chat({{"user", "hi"}});
   ASSERT_FALSE(result.ok());
@@ -222,7 +122,7 @@ TEST(LlmClient, Http500CarriesTheServersMessage) {
 
 TEST(LlmClient, Http401HintsAtTheKey) {
   FakeLlmServer server([](int, const json&) {
-    return Answer{401, R"({"error": {"message": "Incorrect API key provided"}})"};
+    return HttpReply{401, R"({"error": {"message": "Incorrect API key provided"}})"};
   });
   const ChatResult result = LlmClient(configFor(server)).chat({{"user", "hi"}});
   ASSERT_FALSE(result.ok());
@@ -283,7 +183,7 @@ TEST(LlmClient, SlowServerTimesOut) {
 
 TEST(LlmClient, NonCompletionAnswersAreBadResponses) {
   FakeLlmServer server([](int i, const json&) {
-    return i == 0 ? Answer{200, "<html>proxy login</html>"} : Answer{200, R"({"choices": []})"};
+    return i == 0 ? HttpReply{200, "<html>proxy login</html>"} : HttpReply{200, R"({"choices": []})"};
   });
   const LlmClient client(configFor(server));
   const ChatResult html = client.chat({{"user", "hi"}});
@@ -484,7 +384,7 @@ TEST(LlmPlanner, DeclineEndsTheRun) {
 }
 
 TEST(LlmPlanner, TransportFailuresEndTheRun) {
-  FakeLlmServer server([](int, const json&) { return Answer{503, "busy"}; });
+  FakeLlmServer server([](int, const json&) { return HttpReply{503, "busy"}; });
   const LlmPlanResult result = LlmPlanner(configFor(server)).plan("x");
   ASSERT_FALSE(result.ok());
   EXPECT_EQ(result.error->kind, LlmErrorKind::HttpStatus);
@@ -636,7 +536,7 @@ TEST(LlmPlanQuery, FailureReasons) {
   const LlmPlanner unconfigured{LlmConfig{}};
   EXPECT_EQ(planQuery(kOddUtterance, parser, &unconfigured).reason(), alone.reason());
 
-  FakeLlmServer server([](int, const json&) { return Answer{500, "boom"}; });
+  FakeLlmServer server([](int, const json&) { return HttpReply{500, "boom"}; });
   const LlmPlanner planner(configFor(server));
   const PlannedQuery failed = planQuery(kOddUtterance, parser, &planner);
   ASSERT_FALSE(failed.ok());
