@@ -7,6 +7,8 @@
 #include <limits>
 #include <queue>
 
+#include "og/core/hash.hpp"
+
 namespace og {
 
 namespace {
@@ -141,6 +143,8 @@ struct SearchAccess {
   }
   void close(std::uint32_t i) { w.closed_[i] = 1; }
   std::uint32_t parent(std::uint32_t i) const { return w.parent_[i]; }
+  std::array<std::vector<std::int32_t>, 6>& straight() { return w.straight_; }
+  std::uint64_t& straightKey() { return w.straight_key_; }
 };
 
 void SearchWorkspace::prepare(std::size_t cells) {
@@ -257,11 +261,54 @@ namespace {
 class Jumper {
  public:
   Jumper(const OccupancyGrid& grid, const Moves& moves, std::uint32_t goal)
-      : grid_(grid), moves_(moves), goal_(goal) {}
+      : grid_(grid), moves_(moves), goal_(goal), goal_cell_(grid.cell(goal)) {}
+
+  /// Table slot of a straight move: 2·axis + (positive).
+  static int slot(const Move& m) {
+    for (int a = 0; a < 3; ++a)
+      if (m.step[a]) return 2 * a + (m.step[a] > 0);
+    return -1;
+  }
+
+  /// Where straight scans end on this grid (SearchWorkspace::straight_): each line is swept
+  /// from its far end, so every cell takes its successor's entry. Built when the grid's
+  /// fingerprint differs from the workspace's.
+  void useStraightTables(SearchAccess& s) {
+    const std::uint64_t key = hashBytes(grid_.blocked.data(), grid_.blocked.size(),
+                                        hashBytes(grid_.size.data(), sizeof(int) * 3));
+    auto& tables = s.straight();
+    if (s.straightKey() != key || tables[0].size() != grid_.cellCount()) {
+      const auto n = static_cast<std::ptrdiff_t>(grid_.cellCount());
+      for (const Move& m : moves_.all()) {
+        if (m.parts != 1) continue;
+        std::vector<std::int32_t>& t = tables[static_cast<std::size_t>(slot(m))];
+        t.assign(grid_.cellCount(), 0);
+        const bool up = m.delta > 0;  // the successor has the larger index
+        for (std::ptrdiff_t k = 0; k < n; ++k) {
+          const std::ptrdiff_t i = up ? n - 1 - k : k;
+          if (grid_.blocked[static_cast<std::size_t>(i)]) continue;
+          const Eigen::Vector3i c = grid_.cell(static_cast<std::size_t>(i));
+          const Eigen::Vector3i next = c + m.step;
+          if (!grid_.free(next)) continue;  // 0: blocked at once
+          const auto ni = static_cast<std::size_t>(i + m.delta);
+          if (moves_.nearObstacle(c, static_cast<std::size_t>(i)) &&
+              hasForced(next, ni, c, static_cast<std::size_t>(i), m)) {
+            t[static_cast<std::size_t>(i)] = 1;
+          } else {
+            const std::int32_t after = t[ni];
+            t[static_cast<std::size_t>(i)] = after > 0 ? after + 1 : after - 1;
+          }
+        }
+      }
+      s.straightKey() = key;
+    }
+    straight_ = &tables;
+  }
 
   /// Scans from x along move m; the first jump point's index, or kNone.
   std::uint32_t jump(Eigen::Vector3i x, std::size_t xi, int mi) const {
     const Move& m = moves_[mi];
+    if (straight_ && m.parts == 1) return straightJump(x, xi, m);
     while (true) {
       if (!moves_.legal(x, xi, m)) return kNone;
       const Eigen::Vector3i p = x;
@@ -273,6 +320,23 @@ class Jumper {
       for (int k = 0; k < m.subs; ++k)
         if (jump(x, xi, m.sub[k]) != kNone) return static_cast<std::uint32_t>(xi);
     }
+  }
+
+  /// The straight scan from the tables: the goal when it lies on the ray before the scan
+  /// ends, else the forced cell, else kNone.
+  std::uint32_t straightJump(const Eigen::Vector3i& x, std::size_t xi, const Move& m) const {
+    const std::int32_t v = (*straight_)[static_cast<std::size_t>(slot(m))][xi];
+    const std::int32_t reach = v > 0 ? v : -v;
+    const Eigen::Vector3i d = goal_cell_ - x;
+    int along = 0;
+    bool on_ray = true;
+    for (int a = 0; a < 3; ++a) {
+      if (m.step[a]) along = d[a] * m.step[a];
+      else on_ray = on_ray && d[a] == 0;
+    }
+    if (on_ray && along >= 1 && along <= reach) return static_cast<std::uint32_t>(goal_);
+    if (v <= 0) return kNone;
+    return static_cast<std::uint32_t>(static_cast<std::ptrdiff_t>(xi) + v * m.delta);
   }
 
   /// A neighbour y of x that x reaches in one allowed move while x's predecessor p (a neighbour
@@ -317,6 +381,8 @@ class Jumper {
   const OccupancyGrid& grid_;
   const Moves& moves_;
   std::size_t goal_;
+  Eigen::Vector3i goal_cell_;
+  const std::array<std::vector<std::int32_t>, 6>* straight_ = nullptr;  // 3D grids only
 };
 
 }  // namespace
@@ -327,7 +393,10 @@ std::optional<GridPath> searchJps(const OccupancyGrid& grid, const Eigen::Vector
   workspace.prepare(grid.cellCount());
   SearchAccess s{workspace};
   const Moves moves(grid);
-  const Jumper jumper(grid, moves, static_cast<std::uint32_t>(grid.index(goal)));
+  Jumper jumper(grid, moves, static_cast<std::uint32_t>(grid.index(goal)));
+  // In 3D a diagonal scan runs a straight scan from every cell it passes: from the tables,
+  // each is one lookup (planar grids scan; their scans are short).
+  if (!grid.planar) jumper.useStraightTables(s);
   return bestFirst(grid, start, goal, s,
                    [&](const Eigen::Vector3i& c, std::uint32_t index, double g, auto&& relax) {
                      int incoming = -1;

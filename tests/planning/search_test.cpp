@@ -148,6 +148,32 @@ void randomTrials(bool planar, int trials, std::uint64_t seed) {
   EXPECT_GT(unsolved, 0);
 }
 
+// 3D JPS keeps its straight-scan tables in the workspace: a grid changed in place (same size,
+// same storage) must not be searched with the old grid's tables, and goals on a scanned ray
+// are found whatever the table says beyond them.
+TEST(Search, JpsTablesFollowTheGrid) {
+  OccupancyGrid g = OccupancyGrid::make(Eigen::Vector3d::Zero(), 1.0, {12, 12, 6}, false);
+  SearchWorkspace w, fresh;
+  const Eigen::Vector3i s(0, 5, 2), e(11, 5, 2);
+  const auto open = searchJps(g, s, e, w);
+  ASSERT_TRUE(open);
+  EXPECT_NEAR(open->cost, 11.0, 1e-9);
+  for (int y = 0; y < 12; ++y)  // a wall at x = 6 with one hole at (6, 1, 4)
+    for (int z = 0; z < 6; ++z) g.blocked[g.index({6, y, z})] = !(y == 1 && z == 4);
+  const auto walled = searchJps(g, s, e, w);
+  const auto truth = searchAStar(g, s, e, fresh);
+  ASSERT_TRUE(walled && truth);
+  EXPECT_NEAR(walled->cost, truth->cost, 1e-9);
+  EXPECT_GT(walled->cost, 11.5);
+  expectValidPath(g, *walled, s, e);
+  for (const Eigen::Vector3i& goal : {Eigen::Vector3i(3, 5, 2), Eigen::Vector3i(0, 5, 5), Eigen::Vector3i(5, 11, 2)}) {
+    const auto j = searchJps(g, s, goal, w);
+    const auto a = searchAStar(g, s, goal, fresh);
+    ASSERT_TRUE(j && a);
+    EXPECT_NEAR(j->cost, a->cost, 1e-9) << goal.transpose();
+  }
+}
+
 TEST(Search, RandomPlanarGridsJpsCostEqualsAStar) { randomTrials(true, 1500, 7); }
 TEST(Search, RandomVolumetricGridsJpsCostEqualsAStar) { randomTrials(false, 600, 11); }
 

@@ -2,6 +2,7 @@
 // Shortest paths between two cells of an occupancy grid: A* and Jump Point Search.
 #include <Eigen/Core>
 #include <cstddef>
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -36,6 +37,11 @@ class SearchWorkspace {
   std::vector<std::uint32_t> stamp_;
   std::vector<std::uint8_t> closed_;
   std::uint32_t generation_ = 0;
+  // Jump Point Search on 3D grids: per straight direction (±x, ±y, ±z) and cell, where a
+  // straight scan from the cell ends (v > 0: a forced cell v steps on; v ≤ 0: blocked after −v
+  // free steps), for the grid whose fingerprint is straight_key_ (built once per grid).
+  std::array<std::vector<std::int32_t>, 6> straight_;
+  std::uint64_t straight_key_ = 0;
 };
 
 /// A* with the octile heuristic (ties: larger g first), 8-connected on planar grids and
