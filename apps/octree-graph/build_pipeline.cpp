@@ -387,8 +387,17 @@ BuildResult runBuild(const BuildRequest& r) {
       }
       g.floor_layer = buildFloorLayer(scene.positions, cameras, s.floor_layer);
     }
-    // … and where it saw surfaces, for flying agents.
-    if (s.volume_layer.enabled) g.volume_layer = buildVolumeLayer(scene.positions, s.volume_layer);
+    // … and where it saw surfaces and, along its depth rays, free space, for flying agents.
+    if (s.volume_layer.enabled) {
+      VolumeLayer v = buildVolumeLayer(scene.positions, s.volume_layer);
+      for (std::size_t i = 0; s.volume_layer.carve && i < dataset->frameCount();
+           i += static_cast<std::size_t>(s.volume_layer.frame_step)) {
+        const Frame f = dataset->frame(i, FrameParts::depthOnly());
+        const Intrinsics K = f.K.width == f.depth.width() ? f.K : f.K.scaledTo(f.depth.width(), f.depth.height());
+        carveVolumeLayer(v, f.depth, K, f.pose, s.volume_layer.pixel_step, s.volume_layer.max_range);
+      }
+      g.volume_layer = std::move(v);
+    }
     return g;
   });
   const std::string scene_name = sceneNameOf(fs::absolute(r.dataset));
@@ -480,8 +489,10 @@ BuildResult runBuild(const BuildRequest& r) {
                                         {"traversed", graph.floor_layer->count(FloorCell::Traversed)},
                                         {"unknown", graph.floor_layer->count(FloorCell::Unknown)}}
                        : nlohmann::json()},
-                  {"volume_layer_voxels", graph.volume_layer ? nlohmann::json(graph.volume_layer->count())
-                                                             : nlohmann::json()},
+                  {"volume_layer_voxels",
+                   graph.volume_layer ? nlohmann::json{{"occupied", graph.volume_layer->count()},
+                                                       {"observed_free", graph.volume_layer->freeCount()}}
+                                      : nlohmann::json()},
                   {"graph_edges", graph.edges.size()}}},
       {"storage_bytes", {{"ogx", storage.total()}, {"octrees", storage.octrees}}},
       {"config", {{"build", toJson(s.build)},

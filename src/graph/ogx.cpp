@@ -193,7 +193,8 @@ FloorLayer readFloorLayer(Reader& r, std::uint32_t bytes, const std::filesystem:
 }
 
 /// The volume layer section (version 3): u32 byte count (0 = none), then f64 origin x, y, z,
-/// resolution, u32 nx, ny, nz, and the voxels as bits, least significant first, padded to a byte.
+/// resolution, u32 nx, ny, nz, u32 flags (bit 0: carved), the occupied voxels as bits (least
+/// significant first, padded to a byte) and, when carved, the observed-free voxels the same way.
 void writeVolumeLayer(Writer& w, const std::optional<VolumeLayer>& layer) {
   if (!layer) {
     w.u32(0);
@@ -208,10 +209,17 @@ void writeVolumeLayer(Writer& w, const std::optional<VolumeLayer>& layer) {
   body.f64(layer->origin.z());
   body.f64(layer->resolution);
   for (int k = 0; k < 3; ++k) body.length(static_cast<std::size_t>(layer->size[k]), "volume layer size");
-  std::vector<std::uint8_t> bits((layer->occupied.size() + 7) / 8, 0);
-  for (std::size_t i = 0; i < layer->occupied.size(); ++i)
-    if (layer->occupied[i]) bits[i / 8] = static_cast<std::uint8_t>(bits[i / 8] | (1u << (i % 8)));
-  body.bytes(bits.data(), bits.size());
+  if (layer->carved() && layer->observed_free.size() != layer->occupied.size())
+    throw std::invalid_argument("ogx: the volume layer's free voxels do not match its size");
+  body.u32(layer->carved() ? 1u : 0u);
+  auto pack = [&](const std::vector<std::uint8_t>& voxels) {
+    std::vector<std::uint8_t> bits((voxels.size() + 7) / 8, 0);
+    for (std::size_t i = 0; i < voxels.size(); ++i)
+      if (voxels[i]) bits[i / 8] = static_cast<std::uint8_t>(bits[i / 8] | (1u << (i % 8)));
+    body.bytes(bits.data(), bits.size());
+  };
+  pack(layer->occupied);
+  if (layer->carved()) pack(layer->observed_free);
   w.length(body.size(), "volume layer");
   w.bytes(body.out.data(), body.size());
 }
@@ -231,16 +239,28 @@ VolumeLayer readVolumeLayer(Reader& r, std::uint32_t bytes, const std::filesyste
   }
   if (!layer.origin.allFinite() || !(layer.resolution > 0 && std::isfinite(layer.resolution)))
     throw InputError(name, "corrupt: the volume layer's origin or resolution is not finite");
+  const std::uint32_t flags = r.u32("volume layer");
+  if (flags > 1u) throw InputError(name, "corrupt: the volume layer has unknown flags");
+  const bool carved = flags & 1u;
   const std::uint64_t packed = (voxels + 7) / 8;
-  if (voxels > 100'000'000u || r.pos() + packed != end)
+  if (voxels > 100'000'000u || r.pos() + packed * (carved ? 2 : 1) != end)
     throw InputError(name, "corrupt: volume layer of " + std::to_string(layer.size.x()) + " x " +
                                std::to_string(layer.size.y()) + " x " + std::to_string(layer.size.z()) +
                                " voxels does not fit its " + std::to_string(bytes) + " bytes");
-  const std::uint8_t* bits = r.take(static_cast<std::size_t>(packed), "volume layer");
-  layer.occupied.resize(static_cast<std::size_t>(voxels));
-  for (std::size_t i = 0; i < layer.occupied.size(); ++i) layer.occupied[i] = (bits[i / 8] >> (i % 8)) & 1u;
-  if (voxels % 8 != 0 && (bits[packed - 1] >> (voxels % 8)) != 0)
-    throw InputError(name, "corrupt: the volume layer's padding bits are set");
+  auto unpack = [&](std::vector<std::uint8_t>& out) {
+    const std::uint8_t* bits = r.take(static_cast<std::size_t>(packed), "volume layer");
+    out.resize(static_cast<std::size_t>(voxels));
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = (bits[i / 8] >> (i % 8)) & 1u;
+    if (voxels % 8 != 0 && (bits[packed - 1] >> (voxels % 8)) != 0)
+      throw InputError(name, "corrupt: the volume layer's padding bits are set");
+  };
+  unpack(layer.occupied);
+  if (carved) {
+    unpack(layer.observed_free);
+    for (std::size_t i = 0; i < layer.occupied.size(); ++i)
+      if (layer.occupied[i] && layer.observed_free[i])
+        throw InputError(name, "corrupt: a volume layer voxel is both occupied and free");
+  }
   return layer;
 }
 

@@ -230,7 +230,7 @@ MapGrid graphGrid(const OctreeGraph& graph, const PlannerConfig& config) {
   if (!ground) {
     for (const GraphNode& node : graph.nodes)
       for (const Box3f& leaf : node.octree.leafBoxes()) markBox(obstacles, leaf, obstacles.blocked);
-    if (volume)
+    if (volume) {
       for (int z = 0; z < volume->size.z(); ++z)
         for (int y = 0; y < volume->size.y(); ++y)
           for (int x = 0; x < volume->size.x(); ++x) {
@@ -239,6 +239,15 @@ MapGrid graphGrid(const OctreeGraph& graph, const PlannerConfig& config) {
             markBox(obstacles, Box3f(a.cast<float>(), (a + Eigen::Vector3d::Constant(volume->resolution)).cast<float>()),
                     obstacles.blocked);
           }
+      // Unobserved space: a cell whose centre no depth ray saw free (inside the layer or not).
+      if (volume->carved() && config.unknown_volume == "blocked")
+        for (std::size_t i = 0; i < obstacles.cellCount(); ++i) {
+          const Eigen::Vector3i v =
+              ((obstacles.centre(obstacles.cell(i)) - volume->origin) / volume->resolution).array().floor().cast<int>();
+          const bool inside = (v.array() >= 0).all() && (v.array() < volume->size.array()).all();
+          if (!inside || !volume->freeAt(v.x(), v.y(), v.z())) obstacles.blocked[i] = 1;
+        }
+    }
     finish(out, nullptr, std::nullopt, config.agent_radius);
     out.build_seconds = secondsSince(t0);
     return out;

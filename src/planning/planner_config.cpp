@@ -25,6 +25,8 @@ void PlannerConfig::validate() const {
   configCheck(max_cells >= 1, "planner.max_cells must be >= 1");
   configCheck(unknown_floor == "enclosed" || unknown_floor == "blocked" || unknown_floor == "free",
               "planner.unknown_floor must be \"enclosed\", \"blocked\" or \"free\"");
+  configCheck(unknown_volume == "blocked" || unknown_volume == "free",
+              "planner.unknown_volume must be \"blocked\" or \"free\"");
 }
 
 std::string algorithmName(SearchAlgorithm algorithm) {

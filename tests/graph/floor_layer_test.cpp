@@ -162,10 +162,50 @@ TEST(VolumeLayer, VoxelsHoldingPointsRoundTrip) {
   ASSERT_TRUE(back.floor_layer);
   const OgxStorage s = ogxStorage(g);
   EXPECT_EQ(s.total(), bytes.size());
-  EXPECT_EQ(s.volume_layer, 4 + 4 * 8 + 3 * 4 + (layer.occupied.size() + 7) / 8);
+  EXPECT_EQ(s.volume_layer, 4 + 4 * 8 + 4 * 4 + (layer.occupied.size() + 7) / 8);  // not carved
   EXPECT_THROW(buildVolumeLayer(std::vector<V3>{V3(NAN, 0, 0)}), InputError);
   config.resolution = 0.001;
   EXPECT_THROW(buildVolumeLayer(roomPoints(), config), ConfigError);
+}
+
+// Carving: a ray marks the voxels before its end point's as observed free, never an occupied
+// one, and is clipped to the layer; the carved layer round-trips through the file.
+TEST(VolumeLayer, DepthRaysCarveObservedFreeSpace) {
+  VolumeLayer layer;
+  layer.origin = Eigen::Vector3d(0, 0, 0);
+  layer.resolution = 0.1;
+  layer.size = Eigen::Vector3i(20, 10, 10);
+  layer.occupied.assign(2000, 0);
+  layer.occupied[layer.index(8, 5, 5)] = 1;  // one occupied voxel on the ray's way
+  // A camera at (-0.5, 0.55, 0.55) looking along +x (camera z = world x): pixel (1, 1) of a
+  // 3 x 3 image with f = 1, c = 1 is the optical axis.
+  Intrinsics K;
+  K.fx = K.fy = 1;
+  K.cx = K.cy = 1;
+  K.width = K.height = 3;
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m.topLeftCorner<3, 3>() << 0, 0, 1, -1, 0, 0, 0, -1, 0;  // camera x → −y, y → −z, z → +x
+  m.topRightCorner<3, 1>() = Eigen::Vector3d(-0.5, 0.55, 0.55);
+  DepthImage depth(3, 3, 0.0f);
+  depth(1, 1) = 1.65f;  // ends at x = 1.15: voxel 11
+  carveVolumeLayer(layer, depth, K, Pose::fromMatrix(m), 1);
+  ASSERT_TRUE(layer.carved());
+  for (int x = 0; x < 20; ++x) {
+    SCOPED_TRACE(x);
+    EXPECT_EQ(layer.freeAt(x, 5, 5), x <= 10 && x != 8);  // the end voxel 11 and beyond stay unknown
+  }
+  EXPECT_EQ(layer.freeCount(), 10u);
+  EXPECT_FALSE(layer.freeAt(5, 4, 5));
+  depth(1, 1) = 9.0f;  // beyond max_range: nothing more
+  carveVolumeLayer(layer, depth, K, Pose::fromMatrix(m), 1, 6.0);
+  EXPECT_EQ(layer.freeCount(), 10u);
+
+  OctreeGraph g = graphWithLayer();
+  g.volume_layer = layer;
+  const OctreeGraph back = parseOgx(serializeOgx(g), "carved.ogx");
+  ASSERT_TRUE(back.volume_layer);
+  EXPECT_EQ(*back.volume_layer, layer);
+  EXPECT_EQ(ogxStorage(g).volume_layer, 4 + 4 * 8 + 4 * 4 + 2 * 250u);
 }
 
 TEST(VolumeLayer, CorruptLayersAreNamedErrors) {

@@ -174,6 +174,46 @@ TEST(GraphGrid, DroneAvoidsWhatOnlyTheVolumeLayerHolds) {
   EXPECT_NEAR(straight.length, 3.0, 1e-6);
 }
 
+// With a carved volume layer and unknown_volume "blocked", the drone keeps to space the scan
+// saw free: a block of unobserved space across the room is flown over, where "free" (the
+// default) flies straight through it.
+TEST(GraphGrid, DroneKeepsToObservedFreeSpaceWhenAsked) {
+  auto inputs = roomInputs();
+  inputs.pop_back();  // no box
+  inputs.push_back(boxNode("ceiling", {0, 0, 2.5f}, {4, 3, 2.5f}, 0.05f));
+  OctreeGraph graph = buildOctreeGraph(inputs);
+  std::vector<Eigen::Vector3f> scene;
+  for (const auto& in : inputs) scene.insert(scene.end(), in.points.begin(), in.points.end());
+  VolumeLayer layer = buildVolumeLayer(scene);
+  layer.observed_free.assign(layer.occupied.size(), 0);
+  for (int z = 0; z < layer.size.z(); ++z)
+    for (int y = 0; y < layer.size.y(); ++y)
+      for (int x = 0; x < layer.size.x(); ++x) {
+        const Eigen::Vector3d c = layer.origin + layer.resolution * Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5);
+        const bool unseen = c.x() > 1.7 && c.x() < 2.3 && c.z() < 1.5;
+        layer.observed_free[layer.index(x, y, z)] = !unseen && !layer.at(x, y, z);
+      }
+  graph.volume_layer = layer;
+
+  PlannerConfig cfg;
+  cfg.agent = "drone";
+  cfg.resolution = 0.1;
+  cfg.agent_radius = 0.2;
+  const PlanResult free = GridPlanner::fromGraph(graph, cfg).plan({0.5, 1.5, 0.6}, {3.5, 1.5, 0.6});
+  ASSERT_TRUE(free.success) << free.reason;
+  EXPECT_NEAR(free.length, 3.0, 1e-6);
+  cfg.unknown_volume = "blocked";
+  GridPlanner safe = GridPlanner::fromGraph(graph, cfg);
+  const PlanResult over = safe.plan({0.5, 1.5, 0.6}, {3.5, 1.5, 0.6});
+  ASSERT_TRUE(over.success) << over.reason;
+  double top = 0;
+  for (const auto& w : over.waypoints) top = std::max(top, w.z());
+  EXPECT_GT(top, 1.5 + 0.2 - 0.05);
+  EXPECT_GT(over.length, 3.5);
+  cfg.unknown_volume = "maybe";
+  EXPECT_THROW(cfg.validate(), ConfigError);
+}
+
 TEST(GraphGrid, DroneFliesOverAWallTheGroundRobotCannotPass) {
   auto inputs = roomInputs();
   inputs.pop_back();  // no box

@@ -41,6 +41,10 @@ struct PlannerConfig {
   /// Drone: the graph's volume layer (voxels where the scan saw surfaces) blocks as well as the
   /// nodes' leaves, so what the merge dropped is still avoided.
   bool use_volume_layer = true;
+  /// Drone, with a carved volume layer: voxels no depth ray crossed and no point lies in.
+  /// "free" (default): the drone flies through any space not seen occupied, as the paper's
+  /// planner; "blocked": only through space the scan saw free (safe, but it reaches less).
+  std::string unknown_volume = "free";
   /// Ground, with floor_support: cells neither known floor nor obstacle. "enclosed" (default):
   /// walkable when surrounded by known floor and obstacles (not connected to the map's edge
   /// through other such cells); "blocked": never; "free": always.
@@ -74,6 +78,7 @@ struct PlannerConfig {
     v("floor_support", floor_support);
     v("use_floor_layer", use_floor_layer);
     v("use_volume_layer", use_volume_layer);
+    v("unknown_volume", unknown_volume);
     v("unknown_floor", unknown_floor);
     v("prefer_known_floor", prefer_known_floor);
     v("floor_labels", floor_labels);
