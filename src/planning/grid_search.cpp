@@ -14,6 +14,8 @@ namespace og {
 namespace {
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+/// The longest run a straight-scan table entry holds (SearchWorkspace::straight_).
+constexpr int kLongRun = 32767;
 
 /// One of the 8 (planar) or 26 moves with its index offsets.
 struct Move {
@@ -143,7 +145,7 @@ struct SearchAccess {
   }
   void close(std::uint32_t i) { w.closed_[i] = 1; }
   std::uint32_t parent(std::uint32_t i) const { return w.parent_[i]; }
-  std::array<std::vector<std::int32_t>, 6>& straight() { return w.straight_; }
+  std::array<std::vector<std::int16_t>, 6>& straight() { return w.straight_; }
   std::uint64_t& straightKey() { return w.straight_key_; }
 };
 
@@ -281,7 +283,7 @@ class Jumper {
       const auto n = static_cast<std::ptrdiff_t>(grid_.cellCount());
       for (const Move& m : moves_.all()) {
         if (m.parts != 1) continue;
-        std::vector<std::int32_t>& t = tables[static_cast<std::size_t>(slot(m))];
+        std::vector<std::int16_t>& t = tables[static_cast<std::size_t>(slot(m))];
         t.assign(grid_.cellCount(), 0);
         const bool up = m.delta > 0;  // the successor has the larger index
         for (std::ptrdiff_t k = 0; k < n; ++k) {
@@ -295,8 +297,10 @@ class Jumper {
               hasForced(next, ni, c, static_cast<std::size_t>(i), m)) {
             t[static_cast<std::size_t>(i)] = 1;
           } else {
-            const std::int32_t after = t[ni];
-            t[static_cast<std::size_t>(i)] = after > 0 ? after + 1 : after - 1;
+            // Runs longer than the type holds become "look again kLongRun steps on".
+            const int after = t[ni];
+            const int v = after == -kLongRun ? -kLongRun : (after > 0 ? after + 1 : after - 1);
+            t[static_cast<std::size_t>(i)] = static_cast<std::int16_t>(v > kLongRun || v <= -kLongRun ? -kLongRun : v);
           }
         }
       }
@@ -324,19 +328,27 @@ class Jumper {
 
   /// The straight scan from the tables: the goal when it lies on the ray before the scan
   /// ends, else the forced cell, else kNone.
-  std::uint32_t straightJump(const Eigen::Vector3i& x, std::size_t xi, const Move& m) const {
-    const std::int32_t v = (*straight_)[static_cast<std::size_t>(slot(m))][xi];
-    const std::int32_t reach = v > 0 ? v : -v;
-    const Eigen::Vector3i d = goal_cell_ - x;
-    int along = 0;
-    bool on_ray = true;
-    for (int a = 0; a < 3; ++a) {
-      if (m.step[a]) along = d[a] * m.step[a];
-      else on_ray = on_ray && d[a] == 0;
+  std::uint32_t straightJump(Eigen::Vector3i x, std::size_t xi, const Move& m) const {
+    const std::vector<std::int16_t>& table = (*straight_)[static_cast<std::size_t>(slot(m))];
+    while (true) {
+      const int v = table[xi];
+      const int reach = v > 0 ? v : -v;
+      const Eigen::Vector3i d = goal_cell_ - x;
+      int along = 0;
+      bool on_ray = true;
+      for (int a = 0; a < 3; ++a) {
+        if (m.step[a]) along = d[a] * m.step[a];
+        else on_ray = on_ray && d[a] == 0;
+      }
+      if (on_ray && along >= 1 && along <= reach) return static_cast<std::uint32_t>(goal_);
+      if (v == -kLongRun) {  // free all the way: look again from there
+        x += kLongRun * m.step;
+        xi = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(xi) + kLongRun * m.delta);
+        continue;
+      }
+      if (v <= 0) return kNone;
+      return static_cast<std::uint32_t>(static_cast<std::ptrdiff_t>(xi) + v * m.delta);
     }
-    if (on_ray && along >= 1 && along <= reach) return static_cast<std::uint32_t>(goal_);
-    if (v <= 0) return kNone;
-    return static_cast<std::uint32_t>(static_cast<std::ptrdiff_t>(xi) + v * m.delta);
   }
 
   /// A neighbour y of x that x reaches in one allowed move while x's predecessor p (a neighbour
@@ -382,7 +394,7 @@ class Jumper {
   const Moves& moves_;
   std::size_t goal_;
   Eigen::Vector3i goal_cell_;
-  const std::array<std::vector<std::int32_t>, 6>* straight_ = nullptr;  // 3D grids only
+  const std::array<std::vector<std::int16_t>, 6>* straight_ = nullptr;  // 3D grids only
 };
 
 }  // namespace

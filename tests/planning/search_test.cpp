@@ -174,6 +174,23 @@ TEST(Search, JpsTablesFollowTheGrid) {
   }
 }
 
+// Straight-scan table entries hold runs up to 32 767 cells and chain beyond: a 40 000-cell
+// line, with an obstacle 35 000 cells on whose forced neighbours end a scan.
+TEST(Search, JpsTablesChainLongRuns) {
+  OccupancyGrid g = OccupancyGrid::make(Eigen::Vector3d::Zero(), 1.0, {40000, 3, 3}, false);
+  SearchWorkspace w, fresh;
+  const Eigen::Vector3i s(0, 1, 1), e(39999, 1, 1);
+  const auto straight = searchJps(g, s, e, w);
+  ASSERT_TRUE(straight);
+  EXPECT_NEAR(straight->cost, 39999.0, 1e-6);
+  g.blocked[g.index({35000, 1, 1})] = 1;
+  const auto around = searchJps(g, s, e, w);
+  const auto truth = searchAStar(g, s, e, fresh);
+  ASSERT_TRUE(around && truth);
+  EXPECT_NEAR(around->cost, truth->cost, 1e-6);
+  expectValidPath(g, *around, s, e);
+}
+
 TEST(Search, RandomPlanarGridsJpsCostEqualsAStar) { randomTrials(true, 1500, 7); }
 TEST(Search, RandomVolumetricGridsJpsCostEqualsAStar) { randomTrials(false, 600, 11); }
 

@@ -39,8 +39,9 @@ class SearchWorkspace {
   std::uint32_t generation_ = 0;
   // Jump Point Search on 3D grids: per straight direction (±x, ±y, ±z) and cell, where a
   // straight scan from the cell ends (v > 0: a forced cell v steps on; v ≤ 0: blocked after −v
-  // free steps), for the grid whose fingerprint is straight_key_ (built once per grid).
-  std::array<std::vector<std::int32_t>, 6> straight_;
+  // free steps; −32767: 32767 free steps without either, look again from there), for the grid
+  // whose fingerprint is straight_key_ (built once per grid, 12 bytes per cell).
+  std::array<std::vector<std::int16_t>, 6> straight_;
   std::uint64_t straight_key_ = 0;
 };
 
