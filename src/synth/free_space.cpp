@@ -290,15 +290,20 @@ FreeVolume sceneFreeVolume(const Scene& scene, const FreeSpaceConfig& config) {
   }
   FreeVolume v = emptyVolume(lo - Eigen::Vector3d(0.2, 0.2, 0), hi + Eigen::Vector3d(0.2, 0.2, 0), config.volume_resolution);
   const double res = v.resolution;
-  // Interiors: voxels whose centre lies inside a room (or an opening between rooms) below its ceiling.
+  // Interiors: voxels whose centre lies inside a room (or an opening between rooms) below its
+  // ceiling: per axis, the indices whose centre origin + (i + ½)·res lies in [from, to].
+  auto centres = [&](double from, double to, double origin, int n, int& first, int& last) {
+    first = std::max(0, static_cast<int>(std::ceil((from - origin) / res - 0.5)));
+    last = std::min(n - 1, static_cast<int>(std::floor((to - origin) / res - 0.5)));
+  };
   auto fill = [&](const Eigen::Vector2d& a, const Eigen::Vector2d& b, double top) {
-    for (int z = 0; z < v.size.z(); ++z)
-      for (int y = 0; y < v.size.y(); ++y)
-        for (int x = 0; x < v.size.x(); ++x) {
-          const Eigen::Vector3d c = v.origin + res * Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5);
-          if (c.x() >= a.x() && c.x() <= b.x() && c.y() >= a.y() && c.y() <= b.y() && c.z() >= 0 && c.z() <= top)
-            v.cells[v.index(x, y, z)] = 1;
-        }
+    int x0, x1, y0, y1, z0, z1;
+    centres(a.x(), b.x(), v.origin.x(), v.size.x(), x0, x1);
+    centres(a.y(), b.y(), v.origin.y(), v.size.y(), y0, y1);
+    centres(0.0, top, v.origin.z(), v.size.z(), z0, z1);
+    for (int z = z0; z <= z1; ++z)
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) v.cells[v.index(x, y, z)] = 1;
   };
   for (const auto& r : scene.rooms) fill(r.min.cast<double>(), r.max.cast<double>(), r.height);
   for (const auto& d : scene.doorways)
@@ -331,13 +336,11 @@ FreeVolume cloudFreeVolume(const LabelledCloud& cloud, double floor_z, const Fre
   const double top = !ceiling_z.empty() ? quantile(ceiling_z, 0.5) : quantile(all_z, 0.99);
   const double bottom = floor_z + config.min_height;
   if (top <= bottom + config.volume_resolution) return emptyVolume({0, 0, 0}, {1, 1, 1}, config.volume_resolution);
-  FreeVolume v = emptyVolume({lo.x() - 0.1, lo.y() - 0.1, bottom}, {hi.x() + 0.1, hi.y() + 0.1, top},
+  // Whole layers from min_height above the floor up to the ceiling.
+  const double layers = std::max(1.0, std::floor((top - bottom) / config.volume_resolution));
+  FreeVolume v = emptyVolume({lo.x() - 0.1, lo.y() - 0.1, 0.0}, {hi.x() + 0.1, hi.y() + 0.1, layers * config.volume_resolution},
                              config.volume_resolution);
-  v.origin.z() = bottom;  // the first layer starts min_height above the floor
-  v.size.z() = std::max(1, static_cast<int>(std::floor((top - bottom) / v.resolution)));
-  v.cells.assign(static_cast<std::size_t>(v.size.x()) * static_cast<std::size_t>(v.size.y()) *
-                     static_cast<std::size_t>(v.size.z()),
-                 0);
+  v.origin.z() = bottom;
   const int nx = v.size.x(), ny = v.size.y();
   auto column = [&](const Eigen::Vector3f& p) {
     return std::pair<int, int>{static_cast<int>(std::floor((p.x() - v.origin.x()) / v.resolution)),

@@ -144,15 +144,25 @@ TEST(GraphGrid, PlansAroundTheBoxAndToANode) {
   }
 }
 
-// A wall the merge dropped (in the scan's points, in no node): the volume layer still blocks it
-// for the drone, which flies over it; without the layer the drone flies straight through.
-TEST(GraphGrid, DroneAvoidsWhatOnlyTheVolumeLayerHolds) {
+/// The empty room under a ceiling, as a graph, and its nodes' points (the scan's cloud).
+struct EmptyRoom {
+  OctreeGraph graph;
+  std::vector<Eigen::Vector3f> scene;
+};
+EmptyRoom emptyRoom() {
   auto inputs = roomInputs();
   inputs.pop_back();  // no box
   inputs.push_back(boxNode("ceiling", {0, 0, 2.5f}, {4, 3, 2.5f}, 0.05f));
-  OctreeGraph graph = buildOctreeGraph(inputs);
-  std::vector<Eigen::Vector3f> scene;
-  for (const auto& in : inputs) scene.insert(scene.end(), in.points.begin(), in.points.end());
+  EmptyRoom room;
+  for (const auto& in : inputs) room.scene.insert(room.scene.end(), in.points.begin(), in.points.end());
+  room.graph = buildOctreeGraph(inputs);
+  return room;
+}
+
+// A wall the merge dropped (in the scan's points, in no node): the volume layer still blocks it
+// for the drone, which flies over it; without the layer the drone flies straight through.
+TEST(GraphGrid, DroneAvoidsWhatOnlyTheVolumeLayerHolds) {
+  auto [graph, scene] = emptyRoom();
   for (float y = 0.0f; y <= 3.0f; y += 0.05f)
     for (float z = 0.0f; z <= 1.0f; z += 0.05f) scene.emplace_back(2.0f, y, z);  // the dropped wall
   graph.volume_layer = buildVolumeLayer(scene);
@@ -178,12 +188,7 @@ TEST(GraphGrid, DroneAvoidsWhatOnlyTheVolumeLayerHolds) {
 // saw free: a block of unobserved space across the room is flown over, where "free" (the
 // default) flies straight through it.
 TEST(GraphGrid, DroneKeepsToObservedFreeSpaceWhenAsked) {
-  auto inputs = roomInputs();
-  inputs.pop_back();  // no box
-  inputs.push_back(boxNode("ceiling", {0, 0, 2.5f}, {4, 3, 2.5f}, 0.05f));
-  OctreeGraph graph = buildOctreeGraph(inputs);
-  std::vector<Eigen::Vector3f> scene;
-  for (const auto& in : inputs) scene.insert(scene.end(), in.points.begin(), in.points.end());
+  auto [graph, scene] = emptyRoom();
   VolumeLayer layer = buildVolumeLayer(scene);
   layer.observed_free.assign(layer.occupied.size(), 0);
   for (int z = 0; z < layer.size.z(); ++z)
