@@ -78,3 +78,10 @@ og_suite_enabled(browser _browser_enabled)
 if(NOT OG_SANITIZE AND _browser_enabled)
   add_subdirectory(browser)
 endif()
+
+# The pipeline's tests build their scans with the synthetic-scene generator and compare the
+# library's outputs with the program's.
+if(TARGET test_pipeline)
+  target_link_libraries(test_pipeline PRIVATE og_synth)
+  add_dependencies(test_pipeline octree-graph)
+endif()

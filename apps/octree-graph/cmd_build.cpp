@@ -2,8 +2,8 @@
 #include <cstdlib>
 #include <iostream>
 
-#include "build_pipeline.hpp"
 #include "command.hpp"
+#include "og/pipeline/build_scene.hpp"
 
 namespace og::cli {
 namespace {
@@ -12,6 +12,7 @@ Registrar build_command{
     {"build", "Build 3D instances and the Octree-Graph from a scan and its 2D perception", 10,
      [](CLI::App& app, const GlobalOptions& global) {
        auto r = std::make_shared<BuildRequest>();
+       auto out = std::make_shared<std::filesystem::path>();
        auto data_dir = std::make_shared<std::string>(defaultDataDir());
        auto stride = std::make_shared<int>(0);
        app.add_option("dataset", r->dataset,
@@ -57,7 +58,7 @@ Registrar build_command{
                       "Default: the one recorded in the perception folder's oracle.json, else auto");
        app.add_option("--data", *data_dir, "Shared data folder (the CLIP text table)")
            ->capture_default_str();
-       app.add_option("--out", r->out,
+       app.add_option("--out", *out,
                       "Output folder (replaced whole on success, untouched on error)")
            ->required();
        app.footer(
@@ -67,12 +68,13 @@ Registrar build_command{
            "instance|semantic --pred` and `eval instance --class-agnostic --pred`), "
            "scene.ogx (the Octree-Graph) and report.json (per-stage time and peak memory, "
            "counts). See docs/mapping.md.");
-       return [r, data_dir, stride, &global] {
+       return [r, out, data_dir, stride, &global] {
          r->data_dir = *data_dir;
          if (*stride != 0) r->stride = *stride;
          r->quiet = global.quiet;
-         const BuildResult result = runBuild(*r);
-         if (!global.quiet) std::cout << result.summary;
+         const SceneBuild built = buildScene(*r);
+         const nlohmann::json report = writeSceneOutputs(built, *out);
+         if (!global.quiet) std::cout << describeSceneBuild(built, report, *out);
          return 0;
        };
      }}};

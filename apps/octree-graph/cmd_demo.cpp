@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <iostream>
 
-#include "build_pipeline.hpp"
 #include "command.hpp"
 #include "demo_steps.hpp"
 #include "og/core/error.hpp"
@@ -23,6 +22,7 @@
 #include "og/io/npy.hpp"
 #include "og/perception/default_text_encoder.hpp"
 #include "og/perception/oracle.hpp"
+#include "og/pipeline/build_scene.hpp"
 #include "og/synth/synth_scan.hpp"
 
 namespace fs = std::filesystem;
@@ -68,16 +68,15 @@ fs::path demoSynth(const DemoOptions& o, const fs::path& scan) {
 }
 
 // 2. The build.
-BuildResult demoBuild(const DemoOptions& o, const fs::path& scan, const fs::path& out) {
+void demoBuild(const DemoOptions& o, const fs::path& scan, const fs::path& out) {
   BuildRequest r;
   r.dataset = scan;
   r.stride = 1;  // synthetic paths are already sparse (a frame every few centimetres)
   r.data_dir = o.data;
-  r.out = out;
-  const BuildResult result = runBuild(r);
-  const auto& c = result.report["counts"];
+  const nlohmann::json report = writeSceneOutputs(buildScene(r), out);
+  const auto& c = report["counts"];
   std::string stages;
-  for (const auto& st : result.report["stages"])
+  for (const auto& st : report["stages"])
     stages += fmt::format("{} {:.2f} s, ", st["stage"].get<std::string>(),
                           st["seconds"].get<double>());
   stages.resize(stages.size() - 2);
@@ -87,9 +86,8 @@ BuildResult demoBuild(const DemoOptions& o, const fs::path& scan, const fs::path
       "(peak memory {:.0f} MB)\n   stages: {}\n",
       scan.string(), out.string(), c["segments"].get<std::size_t>(),
       c["instances"].get<std::size_t>(), c["graph_nodes"].get<std::size_t>(),
-      c["graph_edges"].get<std::size_t>(), result.report["storage_bytes"]["ogx"].get<std::size_t>(),
-      result.report["peak_rss_bytes"].get<double>() / (1024.0 * 1024.0), stages);
-  return result;
+      c["graph_edges"].get<std::size_t>(), report["storage_bytes"]["ogx"].get<std::size_t>(),
+      report["peak_rss_bytes"].get<double>() / (1024.0 * 1024.0), stages);
 }
 
 // 3. Evaluation against the scan's ground truth, under the paper protocol (as `build` wrote).

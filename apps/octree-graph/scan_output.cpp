@@ -30,14 +30,6 @@ void addScanOutputOptions(CLI::App& app, ScanOutputOptions& o, const std::string
   app.add_option("--report", o.report, "Write the summary as JSON to this file");
 }
 
-std::string sceneNameOf(const fs::path& out) {
-  fs::path p = out.lexically_normal();
-  if (p.filename().empty()) p = p.parent_path();
-  std::string name = p.filename().string();
-  if (name.empty() || name == "." || name == "..") throw InputError(out, "cannot name a scene after this folder");
-  return name;
-}
-
 std::unique_ptr<TextEncoder> scanEncoder(const ScanOutputOptions& o) {
   if (o.no_perception) return nullptr;
   return makeTextEncoder(parseTextEncoderKind(o.encoder), o.data_dir);

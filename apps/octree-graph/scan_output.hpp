@@ -9,6 +9,7 @@
 
 #include "command.hpp"
 #include "og/io/atomic_output.hpp"
+#include "og/io/dataset.hpp"
 #include "og/perception/text_encoder.hpp"
 #include "og/synth/synth_scan.hpp"
 
@@ -28,9 +29,6 @@ struct ScanOutputOptions {
 /// Adds --out, --frames, --seed, --noise, --config, --no-perception, --encoder, --data, --report.
 void addScanOutputOptions(CLI::App& app, ScanOutputOptions& o, const std::string& seed_help,
                           const std::string& config_help);
-
-/// The scene name of an output folder: its name (trailing slashes ignored).
-std::string sceneNameOf(const std::filesystem::path& out);
 
 /// The oracle's text encoder (null with --no-perception); made before the scan so a bad
 /// --encoder fails at once.

@@ -491,4 +491,13 @@ std::unique_ptr<Dataset> openDataset(const std::filesystem::path& folder,
   return detail::makeDataset(it->read(folder, options), options);
 }
 
+std::string sceneNameOf(const fs::path& folder) {
+  fs::path p = folder.lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();
+  std::string name = p.filename().string();
+  if (name.empty() || name == "." || name == "..")
+    throw InputError(folder, "cannot name a scene after this folder");
+  return name;
+}
+
 }  // namespace og

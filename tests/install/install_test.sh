@@ -53,7 +53,7 @@ for program in "$work/consumer/build/example" "$work/consumer/example_pc"; do
   grep -qE "^[1-9][0-9]* instances, [1-9][0-9]* nodes" "$work/run.txt" || fail "no instances"
   grep -q "the chair closest to the door: node" "$work/run.txt" || fail "no answer"
   grep -q "path: found" "$work/run.txt" || fail "no path"
-  "$og" inspect "$work/run/scene.ogx" >"$work/inspect.txt" || fail "the installed program cannot read the graph"
+  "$og" inspect "$work/run/map/scene.ogx" >"$work/inspect.txt" || fail "the installed program cannot read the graph"
 done
 
 # Without --data or $OG_DATA_DIR an installed program looks in <prefix>/share/octree-graph/data

@@ -79,6 +79,10 @@ std::unique_ptr<Dataset> openDataset(const std::filesystem::path& folder,
 /// The format openDataset would pick for `folder` ("scannet", …), or empty when none matches.
 std::string detectDatasetFormat(const std::filesystem::path& folder);
 
+/// The scene name of a scan or output folder: its name (trailing slashes ignored). Throws
+/// InputError for "", "." and "..".
+std::string sceneNameOf(const std::filesystem::path& folder);
+
 /// The reader names in auto-detection order.
 const std::vector<std::string>& datasetFormats();
 

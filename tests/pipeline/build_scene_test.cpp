@@ -1,0 +1,149 @@
+// buildScene and writeSceneOutputs in-process on a small synthetic scan: what they return, what
+// they write (the same bytes as `octree-graph build`), and their errors.
+#include "og/pipeline/build_scene.hpp"
+
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "og/core/error.hpp"
+#include "og/graph/ogx.hpp"
+#include "og/mapping/instance_map_file.hpp"
+#include "og/perception/oracle.hpp"
+#include "og/perception/default_text_encoder.hpp"
+#include "og/synth/synth_scan.hpp"
+#include "testing.hpp"
+
+namespace fs = std::filesystem;
+
+namespace og {
+namespace {
+
+/// A small synthetic scan (40 frames at 160×120, 4 cm cloud) with noise-free oracle masks whose
+/// features come from the hash encoder, so nothing depends on shared data.
+fs::path makeSynthScan(const fs::path& dir) {
+  SynthScanConfig c;
+  c.scene.seed = 3;
+  c.camera.width = 160;
+  c.camera.height = 120;
+  c.max_frames = 40;
+  c.cloud_spacing = 0.04;
+  const fs::path scan = dir / "room";
+  writeSynthScan(c, scan, "room");
+  const auto encoder = makeTextEncoder(TextEncoderKind::Hash, {});
+  writeOraclePerception(scan, OracleConfig::perfect(), *encoder);
+  return scan;
+}
+
+BuildRequest requestFor(const fs::path& scan) {
+  BuildRequest r;
+  r.dataset = scan;
+  r.stride = 1;
+  r.quiet = true;
+  return r;
+}
+
+std::map<std::string, std::string> outputFiles(const fs::path& root) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(root))
+    if (e.is_regular_file() && e.path().filename() != "report.json")
+      files[fs::relative(e.path(), root).string()] = testing::readFileBytes(e.path());
+  return files;
+}
+
+class BuildScene : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new testing::TempDir();
+    scan_ = new fs::path(makeSynthScan(dir_->path()));
+  }
+  static void TearDownTestSuite() {
+    delete scan_;
+    delete dir_;
+  }
+  static testing::TempDir* dir_;
+  static fs::path* scan_;
+};
+testing::TempDir* BuildScene::dir_ = nullptr;
+fs::path* BuildScene::scan_ = nullptr;
+
+TEST_F(BuildScene, ReturnsTheMapTheGraphAndTheReportWithoutWriting) {
+  const SceneBuild b = buildScene(requestFor(*scan_));
+  EXPECT_EQ(b.scene_name, "room");
+  ASSERT_GE(b.map.instances.size(), 5u);
+  EXPECT_EQ(b.graph.nodes.size(), b.map.instances.size());
+  EXPECT_EQ(b.instance_classes.size(), b.map.instances.size());
+  EXPECT_EQ(b.semantic_classes.size(), b.map.instances.size());
+  EXPECT_EQ(b.vertex_visibility.size(), b.scene.size());
+  EXPECT_TRUE(b.agnostic_before_ifa);  // the paper protocol
+  EXPECT_FALSE(b.agnostic_instances.empty());
+  for (const MapInstance& inst : b.map.instances) {
+    EXPECT_GE(inst.label, 0);
+    for (std::uint32_t v : inst.vertices) ASSERT_LT(v, b.scene.size());
+  }
+  EXPECT_EQ(b.report["counts"]["instances"], b.map.instances.size());
+  EXPECT_EQ(b.report["counts"]["graph_nodes"], b.graph.nodes.size());
+  EXPECT_EQ(b.report["text_encoder"]["name"], "hash-512");  // the one the oracle recorded
+  std::vector<std::string> stages;
+  for (const auto& s : b.report["stages"]) stages.push_back(s["stage"].get<std::string>());
+  EXPECT_EQ(stages, (std::vector<std::string>{"open", "scene_cloud", "lift_merge", "ifa", "labels",
+                                              "graph"}));
+  EXPECT_FALSE(b.report.contains("outputs"));
+  EXPECT_TRUE(b.graph.floor_layer.has_value());
+  EXPECT_TRUE(b.graph.volume_layer.has_value());
+  EXPECT_FALSE(fs::exists(dir_->path() / "out"));
+}
+
+TEST_F(BuildScene, WritesWhatTheCommandWrites) {
+  const fs::path lib = dir_->path() / "lib", cli = dir_->path() / "cli";
+  const SceneBuild b = buildScene(requestFor(*scan_));
+  const nlohmann::json report = writeSceneOutputs(b, lib);
+  EXPECT_EQ(report, nlohmann::json::parse(testing::readFileBytes(lib / "report.json")));
+  EXPECT_EQ(report["stages"].back()["stage"], "write");
+  std::size_t peak = 0;
+  for (const auto& s : report["stages"]) peak = std::max(peak, s["peak_rss_bytes"].get<std::size_t>());
+  EXPECT_EQ(report["peak_rss_bytes"].get<std::size_t>(), peak);
+  EXPECT_EQ(report["outputs"].size(), 9u);
+  EXPECT_GE(report["seconds_total"].get<double>(), report["stages"][0]["seconds"].get<double>());
+
+  // What was returned is what was written.
+  const InstanceMap read = loadInstanceMap(lib / "instances.npz");
+  ASSERT_EQ(read.instances.size(), b.map.instances.size());
+  for (std::size_t i = 0; i < read.instances.size(); ++i)
+    EXPECT_EQ(read.instances[i].vertices, b.map.instances[i].vertices);
+  EXPECT_EQ(loadOgx(lib / "scene.ogx").nodes.size(), b.graph.nodes.size());
+
+  const auto r = testing::runCli({"build", scan_->string(), "--stride", "1",
+                                  "--out", cli.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(outputFiles(lib), outputFiles(cli));
+  EXPECT_NE(r.out.find("wrote " + cli.string()), std::string::npos) << r.out;
+  EXPECT_NE(describeSceneBuild(b, report, lib).find("text encoder hash"), std::string::npos);
+}
+
+TEST_F(BuildScene, BadInputIsANamedErrorBeforeAnyOutput) {
+  BuildRequest r = requestFor(*scan_);
+  r.perception = (dir_->path() / "no-such-perception").string();
+  const std::string missing = testing::inputErrorOf([&] { buildScene(r); });
+  EXPECT_NE(missing.find("no-such-perception"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("perception folder not found"), std::string::npos) << missing;
+
+  r = requestFor(*scan_);
+  r.vocabulary = "no-such-vocabulary";
+  EXPECT_NE(testing::inputErrorOf([&] { buildScene(r); }).find("no-such-vocabulary"), std::string::npos);
+
+  r = requestFor(*scan_);
+  r.perception = "builtin";  // a live segmenter needs CLIP features
+  EXPECT_NE(testing::inputErrorOf([&] { buildScene(r); }).find("needs --clip"), std::string::npos);
+
+  // A build whose arrays do not fit its map is refused and leaves no folder behind.
+  SceneBuild b = buildScene(requestFor(*scan_));
+  b.semantic_classes.pop_back();
+  const fs::path out = dir_->path() / "refused";
+  EXPECT_NE(testing::inputErrorOf([&] { writeSceneOutputs(b, out); }).find("do not fit"), std::string::npos);
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_NE(testing::inputErrorOf([&] { writeSceneOutputs(b, {}); }).find("--out"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace og
