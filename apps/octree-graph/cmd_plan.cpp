@@ -16,6 +16,7 @@
 #include "og/io/atomic_output.hpp"
 #include "og/io/image_io.hpp"
 #include "og/planning/path_file.hpp"
+#include "og/planning/plan_json.hpp"
 #include "og/query/ask.hpp"
 #include "og/query/graph_encoder.hpp"
 #include "og/query/retrieval.hpp"
@@ -98,8 +99,6 @@ std::optional<std::uint32_t> goalNodeIndex(const PlanArgs& a, const OctreeGraph&
   return index;
 }
 
-nlohmann::json pointJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
 int runPlan(const PlanArgs& a) {
   const PlannerConfig cfg = plannerConfig(a);
   const Eigen::Vector3d from = parsePoint(a.from, "--from");
@@ -114,28 +113,7 @@ int runPlan(const PlanArgs& a) {
   const OccupancyGrid& grid = planner.grid();
 
   if (a.json) {
-    nlohmann::json j;
-    j["success"] = r.success;
-    j["reason"] = r.reason;
-    j["algorithm"] = r.algorithm;
-    j["agent"] = cfg.agent;
-    j["length"] = r.length;
-    j["grid_cost"] = r.grid_cost;
-    j["seconds"] = r.seconds;
-    j["nodes_expanded"] = r.nodes_expanded;
-    j["start"] = pointJson(r.start);
-    j["goal"] = pointJson(r.goal);
-    j["start_snapped"] = r.start_snapped;
-    j["goal_snapped"] = r.goal_snapped;
-    j["waypoints"] = nlohmann::json::array();
-    for (const auto& w : r.waypoints) j["waypoints"].push_back(pointJson(w));
-    if (node) j["goal_node"] = {{"index", *node}, {"id", graph.nodes[*node].id}, {"label", graph.nodes[*node].label}};
-    j["grid"] = {{"resolution", grid.resolution},
-                 {"size", {grid.size.x(), grid.size.y(), grid.size.z()}},
-                 {"free_cells", grid.freeCount()},
-                 {"floor_z", grid.plane_z},
-                 {"build_seconds", planner.buildSeconds()}};
-    std::cout << j.dump(2) << "\n";
+    std::cout << planJson(r, planner, graph, node).dump(2) << "\n";
   } else {
     std::cout << fmt::format("grid: {} x {} x {} cells at {} m ({} free), built in {:.3f} s\n", grid.size.x(),
                              grid.size.y(), grid.size.z(), grid.resolution, grid.freeCount(), planner.buildSeconds());

@@ -15,6 +15,7 @@
 #include "og/graph/export.hpp"
 #include "og/graph/ogx.hpp"
 #include "og/io/ply.hpp"
+#include "og/planning/plan_json.hpp"
 #include "og/planning/planner.hpp"
 #include "og/query/graph_encoder.hpp"
 #include "og/query/ask.hpp"
@@ -41,7 +42,6 @@ double num(float v) {
 }
 json vec3(const Eigen::Vector3f& v) { return json::array({num(v.x()), num(v.y()), num(v.z())}); }
 json boxJson(const Box3f& b) { return {{"min", vec3(b.min())}, {"max", vec3(b.max())}}; }
-json vec3d(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 [[noreturn]] void bad(const std::string& message) { throw RequestError(400, message); }
 
@@ -410,9 +410,9 @@ json SceneService::plan(const json& request) const {
   const Eigen::Vector3d from = s.point(request, "from");
   std::optional<Eigen::Vector3d> to;
   std::optional<std::uint32_t> node;
-  json out;
-  out["algorithm"] = algorithm;
-  out["goal_node"] = nullptr;
+  PlanResult r;
+  r.algorithm = algorithm;
+  r.start = from;
   if (request.contains("to")) {
     to = s.point(request, "to");
   } else if (request.contains("to_node")) {
@@ -424,34 +424,16 @@ json SceneService::plan(const json& request) const {
     if (!s.retriever) throw RequestError(503, "queries are unavailable: " + s.query_off);
     const Answer a = s.answer(text, nullptr);
     if (a.empty()) {
-      out.update({{"found", false}, {"path", json::array()}, {"length_m", 0.0}, {"time_ms", 0.0},
-                  {"message", fmt::format("no object answers \"{}\"", text)}});
-      return out;
+      r.reason = fmt::format("no object answers \"{}\"", text);
+      return planJson(r, *s.planner, s.graph, std::nullopt);
     }
     node = a.best().index;
   }
   const SearchAlgorithm search = algorithm == "jps" ? SearchAlgorithm::Jps : SearchAlgorithm::AStar;
-  PlanResult r;
-  {
-    const std::lock_guard lock(s.planner_mutex);
-    r = node ? planToNode(*s.planner, s.graph, from, *node, search) : s.planner->plan(from, *to, search);
-  }
-  if (node) out["goal_node"] = s.graph.nodes[*node].id;
-  json path = json::array();
-  for (const auto& w : r.waypoints) path.push_back(vec3d(w));
-  std::string message = r.reason;
-  if (r.success) {
-    message = fmt::format("{:.2f} m, {} waypoints", r.length, r.waypoints.size());
-    if (r.start_snapped) message += "; start snapped to free space";
-    if (r.goal_snapped) message += "; goal snapped to free space";
-  }
-  out.update({{"found", r.success},
-              {"path", std::move(path)},
-              {"length_m", r.success ? r.length : 0.0},
-              {"time_ms", r.seconds * 1000.0},
-              {"algorithm", r.algorithm.empty() ? algorithm : r.algorithm},
-              {"message", message}});
-  return out;
+  const std::lock_guard lock(s.planner_mutex);
+  r = node ? planToNode(*s.planner, s.graph, from, *node, search) : s.planner->plan(from, *to, search);
+  if (r.algorithm.empty()) r.algorithm = algorithm;
+  return planJson(r, *s.planner, s.graph, node);
 }
 
 }  // namespace og

@@ -110,16 +110,19 @@ TEST(PlanCli, JsonPathAndPlyPolyline) {
                            algo, "--json", "--ply", ply.string()});
     ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
     const auto j = nlohmann::json::parse(r.out);
-    EXPECT_TRUE(j["success"].get<bool>());
+    EXPECT_TRUE(j["found"].get<bool>());
+    EXPECT_EQ(j["reason"], "");
+    EXPECT_EQ(j["goal_node"], nullptr);
     EXPECT_EQ(j["algorithm"], algo);
     EXPECT_EQ(j["agent"], "ground");
     EXPECT_GT(j["nodes_expanded"].get<int>(), 0);
-    const auto& w = j["waypoints"];
+    const auto& w = j["path"];
     ASSERT_GE(w.size(), 2u);
     EXPECT_LT(std::hypot(w[0][0].get<double>() - pair.start.x(), w[0][1].get<double>() - pair.start.y()), 0.5);
     const auto& last = w[w.size() - 1];
     EXPECT_LT(std::hypot(last[0].get<double>() - pair.goal.x(), last[1].get<double>() - pair.goal.y()), 0.5);
-    EXPECT_GE(j["length"].get<double>() + 1e-9, (pair.goal - pair.start).head<2>().norm() - 1.0);
+    EXPECT_GE(j["length_m"].get<double>() + 1e-9, (pair.goal - pair.start).head<2>().norm() - 1.0);
+    EXPECT_TRUE(contains(j["message"].get<std::string>(), std::to_string(w.size()) + " waypoints"));
     const std::string text = testing::readFileBytes(ply);
     EXPECT_TRUE(contains(text, "element vertex " + std::to_string(w.size()))) << text;
     EXPECT_TRUE(contains(text, "element edge " + std::to_string(w.size() - 1))) << text;
@@ -146,10 +149,10 @@ TEST(PlanCli, ToANodeAndFailures) {
   const auto r = runCli({"plan", scene().ogx.string(), "--from", xyz(pair.start), "--to-node", std::to_string(*id), "--json"});
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  EXPECT_EQ(j["goal_node"]["id"], *id);
-  EXPECT_EQ(j["goal_node"]["label"], label);
+  EXPECT_EQ(j["goal_node"], *id);
+  EXPECT_EQ(j["goal_label"], label);
   const auto& bbox = g.nodes[*g.findNode(*id)].bbox;
-  const auto& w = j["waypoints"][j["waypoints"].size() - 1];
+  const auto& w = j["path"][j["path"].size() - 1];
   const double dx = std::max({double(bbox.min().x()) - w[0].get<double>(), 0.0, w[0].get<double>() - bbox.max().x()});
   const double dy = std::max({double(bbox.min().y()) - w[1].get<double>(), 0.0, w[1].get<double>() - bbox.max().y()});
   EXPECT_LT(std::hypot(dx, dy), 0.25 + 0.1);  // next to the object, outside its inflation
