@@ -48,26 +48,40 @@ std::string textEncoderReason(TextEncoderKind kind, const std::filesystem::path&
          "exactly; give --data DIR or $OG_DATA_DIR";
 }
 
+TextEncoderRegistry& textEncoders() {
+  static TextEncoderRegistry registry = [] {
+    TextEncoderRegistry r("text encoder");
+    r.add({"hash", '-', "hash-<dim>", [](const std::string& digits, const std::filesystem::path&) {
+             HashTextEncoderConfig config;
+             if (digits.empty()) return std::unique_ptr<TextEncoder>(std::make_unique<HashTextEncoder>(config));
+             try {
+               std::size_t used = 0;
+               config.dim = std::stoul(digits, &used);
+               if (used != digits.size() || config.dim == 0) throw std::invalid_argument(digits);
+             } catch (const std::exception&) {
+               throw InputError("unknown text encoder 'hash-" + digits + "' (the dimension must be a positive integer)");
+             }
+             return std::unique_ptr<TextEncoder>(std::make_unique<HashTextEncoder>(config));
+           }});
+    r.add({"table", ':', "table:scannet200_text_features_vitb",
+           [](const std::string& table, const std::filesystem::path& data_dir) {
+             if (!table.empty() && table != "scannet200_text_features_vitb")
+               throw InputError("unknown text encoder 'table:" + table +
+                                "' (the CLIP table this program reads is table:scannet200_text_features_vitb)");
+             return makeTextEncoder(TextEncoderKind::ClipTable, data_dir);
+           }});
+    r.add({"torchscript", ':', "torchscript:<model dir>",
+           [](const std::string& model, const std::filesystem::path&) {
+             return std::unique_ptr<TextEncoder>(std::make_unique<TorchScriptTextEncoder>(model));
+           }});
+    return r;
+  }();
+  return registry;
+}
+
 std::unique_ptr<TextEncoder> makeTextEncoderNamed(const std::string& name,
                                                   const std::filesystem::path& data_dir) {
-  if (name.rfind("hash-", 0) == 0) {
-    const std::string digits = name.substr(5);
-    HashTextEncoderConfig config;
-    try {
-      std::size_t used = 0;
-      config.dim = std::stoul(digits, &used);
-      if (used != digits.size() || config.dim == 0) throw std::invalid_argument(name);
-    } catch (const std::exception&) {
-      throw InputError("unknown text encoder '" + name + "'");
-    }
-    return std::make_unique<HashTextEncoder>(config);
-  }
-  if (name.rfind("torchscript:", 0) == 0)
-    return std::make_unique<TorchScriptTextEncoder>(name.substr(12));
-  if (name == "table:scannet200_text_features_vitb")
-    return makeTextEncoder(TextEncoderKind::ClipTable, data_dir);
-  throw InputError("unknown text encoder '" + name +
-                   "' (this program has hash-<dim>, table:scannet200_text_features_vitb and torchscript:<model dir>)");
+  return textEncoders().make(name, data_dir);
 }
 
 }  // namespace og

@@ -20,8 +20,6 @@ namespace fs = std::filesystem;
 namespace og {
 namespace {
 
-constexpr const char* kTorchPrefix = "torchscript:";
-
 double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -49,20 +47,30 @@ std::string fileStem(const Frame& frame) {
 
 }  // namespace
 
+SegmenterRegistry& segmenters() {
+  static SegmenterRegistry registry = [] {
+    SegmenterRegistry r("segmenter");
+    r.add({"builtin", 0, "builtin", [](const std::string&, const SegmenterOptions& o) {
+             return std::unique_ptr<Segmenter>(std::make_unique<RgbdSegmenter>(o.builtin));
+           }});
+    r.add({"torchscript", ':', "torchscript:FILE", [](const std::string& argument, const SegmenterOptions& o) {
+             const fs::path file = argument;
+             if (!fs::is_regular_file(file)) throw InputError(file, "TorchScript mask model not found");
+             return loadTorchScriptSegmenter(file, o.threads);
+           }});
+    return r;
+  }();
+  return registry;
+}
+
 bool isSegmenterSpec(const std::string& spec) {
-  return spec == "builtin" || spec.rfind(kTorchPrefix, 0) == 0;
+  return segmenters().contains(spec) || spec.rfind("torchscript:", 0) == 0;
 }
 
 std::unique_ptr<Segmenter> makeSegmenter(const std::string& spec,
                                          const RgbdSegmenterConfig& builtin, int threads) {
-  if (spec == "builtin") return std::make_unique<RgbdSegmenter>(builtin);
-  if (spec.rfind(kTorchPrefix, 0) == 0) {
-    const fs::path file = spec.substr(std::string(kTorchPrefix).size());
-    if (file.empty()) throw InputError("segmenter '" + spec + "': give torchscript:FILE");
-    if (!fs::is_regular_file(file)) throw InputError(file, "TorchScript mask model not found");
-    return loadTorchScriptSegmenter(file, threads);
-  }
-  throw InputError("unknown segmenter '" + spec + "' (use builtin or torchscript:FILE)");
+  if (spec == "torchscript:") throw InputError("segmenter '" + spec + "': give torchscript:FILE");
+  return segmenters().make(spec, SegmenterOptions{builtin, threads});
 }
 
 SegmenterPerception::SegmenterPerception(std::unique_ptr<Segmenter> segmenter,

@@ -27,8 +27,7 @@
 #include "og/mapping/mapping.hpp"
 #include "og/perception/default_text_encoder.hpp"
 #include "og/perception/oracle.hpp"
-#include "og/perception/perception_directory.hpp"
-#include "og/perception/segmenter_perception.hpp"
+#include "og/perception/perception_sources.hpp"
 
 namespace fs = std::filesystem;
 
@@ -227,6 +226,18 @@ class StageClock {
   bool peak_windows_ = false;
 };
 
+/// A registered live source ("oracle", a program's own), not a folder.
+bool isLiveSource(const std::string& spec) {
+  return !spec.empty() && spec.rfind("folder:", 0) != 0 && perceptionSources().contains(spec);
+}
+
+/// The folder a folder spec names ("DIR" or "folder:DIR"; empty = DATASET/perception).
+fs::path perceptionFolder(const BuildRequest& r) {
+  if (r.perception.empty()) return r.dataset / "perception";
+  if (r.perception.rfind("folder:", 0) == 0) return r.perception.substr(7);
+  return r.perception;
+}
+
 /// The CLIP towers and the live segmenter, loaded first: a missing or mismatched model fails
 /// before the slow steps.
 struct Models {
@@ -243,8 +254,8 @@ Models loadModels(const BuildRequest& r, const Settings& s, bool live_segmenter)
   if (!r.clip.empty() && !s.build.encoder.empty())
     throw InputError("--clip encodes the vocabulary with the CLIP text tower: drop the encoder "
                      "setting ('" + s.build.encoder + "')");
-  if (!live_segmenter && r.perception != "oracle") {
-    const fs::path dir = r.perception.empty() ? r.dataset / "perception" : fs::path(r.perception);
+  if (!live_segmenter && !isLiveSource(r.perception)) {
+    const fs::path dir = perceptionFolder(r);
     if (fs::is_directory(dir)) checkRecordedClip(dir, r.clip);
   }
   ClipRuntimeConfig clip_runtime;
@@ -276,20 +287,22 @@ ChosenEncoder chooseEncoder(const BuildRequest& r, const Settings& s, Models& mo
           "the one the perception was made with (" + (perception_dir / "oracle.json").string() + ")"};
 }
 
-/// Where the masks come from: a folder, the live oracle or a live segmenter.
+/// Where the masks come from: a folder, a live source (the oracle or one a program registered,
+/// perceptionSources()) or a live segmenter.
 struct PerceptionChoice {
-  bool live_oracle = false, live_segmenter = false;
-  fs::path dir;              ///< the folder read (or the dataset's, for the oracle); empty when live
+  bool live_source = false, live_segmenter = false;
+  fs::path dir;                ///< the folder read (or the dataset's, for a live source)
   nlohmann::json oracle_info;  ///< dir/oracle.json, null when there is none
+  bool liveOracle(const BuildRequest& r) const { return live_source && r.perception == "oracle"; }
 };
 
 PerceptionChoice findPerception(const BuildRequest& r, bool live_segmenter) {
   PerceptionChoice p;
   p.live_segmenter = live_segmenter;
-  p.live_oracle = r.perception == "oracle";
   if (live_segmenter) return p;
-  p.dir = p.live_oracle || r.perception.empty() ? r.dataset / "perception" : fs::path(r.perception);
-  if (!p.live_oracle && !fs::is_directory(p.dir))
+  p.live_source = isLiveSource(r.perception);
+  p.dir = p.live_source ? r.dataset / "perception" : perceptionFolder(r);
+  if (!p.live_source && !fs::is_directory(p.dir))
     throw InputError(p.dir, r.perception.empty()
                                 ? "no perception folder in the dataset: give --perception DIR "
                                   "(precomputed .npz) or --perception oracle"
@@ -300,15 +313,18 @@ PerceptionChoice findPerception(const BuildRequest& r, bool live_segmenter) {
 
 std::unique_ptr<PerceptionSource> makePerception(const BuildRequest& r, const PerceptionChoice& p,
                                                  Models& models, const TextEncoder& encoder) {
+  // The segmenter was loaded before the slow steps (loadModels).
   if (p.live_segmenter)
     return std::make_unique<SegmenterPerception>(std::move(models.segmenter),
                                                  std::move(models.clip_image));
-  if (p.live_oracle)
-    return std::make_unique<OraclePerception>(OraclePerception::fromScan(
-        r.dataset, encoder,
-        oracleConfig(r.oracle_config, p.oracle_info, r.dataset / "perception" / "oracle.json")));
-  if (!r.oracle_config.empty()) throw InputError("--oracle-config applies to --perception oracle only");
-  return std::make_unique<PerceptionDirectory>(p.dir);
+  if (!p.liveOracle(r) && !r.oracle_config.empty())
+    throw InputError("--oracle-config applies to --perception oracle only");
+  PerceptionContext context;
+  context.dataset = r.dataset;
+  context.encoder = &encoder;
+  if (p.liveOracle(r))
+    context.oracle = oracleConfig(r.oracle_config, p.oracle_info, r.dataset / "perception" / "oracle.json");
+  return makePerceptionSource(p.live_source ? r.perception : "folder:" + p.dir.string(), context);
 }
 
 /// Labels the map's instances and fills the build's per-instance classes: predictions from the
@@ -456,9 +472,8 @@ SceneBuild buildScene(const BuildRequest& r) {
                          .dump();
   b.paint_in_map_order = rules.paint_in_map_order;
   b.agnostic_before_ifa = rules.agnostic_before_ifa;
-  b.perception_label = choice.live_oracle      ? std::string("oracle (live)")
-                       : choice.live_segmenter ? perception->name() + " (live)"
-                                               : choice.dir.string();
+  b.perception_label = choice.live_source || choice.live_segmenter ? perception->name() + " (live)"
+                                                                   : choice.dir.string();
   b.encoder_reason = chosen.reason;
   b.text_encoder = std::move(chosen.encoder);
 
@@ -478,9 +493,9 @@ SceneBuild buildScene(const BuildRequest& r) {
                    {"stride", s.build.stride},
                    {"vertices", scene.size()},
                    {"scene_cloud", dataset->hasSceneCloud() ? "given" : "fused from depth"}}},
-      {"perception", choice.live_oracle      ? "oracle (live, re-extracts features)"
-                     : choice.live_segmenter ? perception->name() + " (live, re-extracts features)"
-                                             : perception->name()},
+      {"perception", choice.live_source || choice.live_segmenter
+                         ? perception->name() + " (live, re-extracts features)"
+                         : perception->name()},
       {"text_encoder", {{"name", encoder.name()}, {"dim", encoder.dim()}}},
       {"vocabulary", {{"source", vocabulary_table.source}, {"classes", vocabulary_table.names.size()}}},
       {"semantic_vocabulary",

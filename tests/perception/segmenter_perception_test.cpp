@@ -1,6 +1,7 @@
 // SegmenterPerception and writing segmenter output as perception .npz files.
 #include "og/perception/segmenter_perception.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include "og/core/error.hpp"
 #include "og/io/dataset.hpp"
 #include "og/perception/perception_directory.hpp"
+#include "og/perception/perception_sources.hpp"
 #include "testing.hpp"
 
 namespace fs = std::filesystem;
@@ -210,6 +212,39 @@ TEST(SegmenterPerception, AFailedRunLeavesNoOutput) {
   EXPECT_FALSE(fs::exists(dir / "old" / "frame0.npz"));
   for (const auto& e : fs::directory_iterator(dir.path()))
     EXPECT_TRUE(e.path().filename() == "old") << "left behind: " << e.path();
+}
+
+// A program's own segmenter and perception source join the registries by name; folders and
+// segmenter specs still resolve as before.
+TEST(PerceptionSources, RegisteredNamesFoldersAndSegmenters) {
+  segmenters().add({"fixed", 0, "fixed", [](const std::string&, const SegmenterOptions&) {
+                      SegmentedMasks one;
+                      one.masks.push_back(MaskImage(kFrameW, kFrameH, 1));
+                      one.scores.push_back(0.5f);
+                      return std::unique_ptr<Segmenter>(std::make_unique<FixedSegmenter>(one));
+                    }});
+  EXPECT_TRUE(isSegmenterSpec("fixed"));
+  auto live = makePerceptionSource("fixed", {});
+  EXPECT_EQ(live->name(), "segmenter:fixed");
+  EXPECT_EQ(live->detect(boxFrame(0, 0, 0, 1, 1)).masks.size(), 1u);
+
+  perceptionSources().add({"none", 0, "none", [](const std::string&, const PerceptionContext&) {
+                             return std::unique_ptr<PerceptionSource>(std::make_unique<SegmenterPerception>(
+                                 std::make_unique<FixedSegmenter>(SegmentedMasks{})));
+                           }});
+  EXPECT_TRUE(makePerceptionSource("none", {})->detect(boxFrame(0, 0, 0, 1, 1)).masks.empty());
+
+  testing::TempDir dir;
+  // A bare path and folder:PATH are the same folder source (this one has no .npz files).
+  const std::string bare = testing::inputErrorOf([&] { makePerceptionSource(dir.path().string(), {}); });
+  EXPECT_THAT(bare, ::testing::HasSubstr("no .npz files"));
+  EXPECT_EQ(bare, testing::inputErrorOf([&] { makePerceptionSource("folder:" + dir.path().string(), {}); }));
+  EXPECT_THAT(testing::inputErrorOf([&] { makePerceptionSource((dir / "missing").string(), {}); }),
+              ::testing::HasSubstr("perception folder not found"));
+  EXPECT_THAT(testing::inputErrorOf([] { makePerceptionSource("oracle", {}); }),
+              ::testing::HasSubstr("needs a text encoder"));
+  EXPECT_THAT(testing::inputErrorOf([] { makePerceptionSource("", {}); }),
+              ::testing::HasSubstr("oracle, folder:DIR, none, builtin, torchscript:FILE, fixed"));
 }
 
 }  // namespace

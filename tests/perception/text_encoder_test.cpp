@@ -255,5 +255,24 @@ TEST(DefaultTextEncoder, ReasonSaysWhyAndWhereItLooked) {
             "the CLIP table under " + testing::dataDir().string());
 }
 
+// Recorded names resolve through the registry; a program's own encoder joins it.
+TEST(DefaultTextEncoder, RecordedNamesComeFromTheRegistry) {
+  EXPECT_EQ(makeTextEncoderNamed("hash-64", {})->dim(), 64u);
+  EXPECT_EQ(makeTextEncoderNamed("hash", {})->name(), "hash-512");
+  EXPECT_THAT(testing::inputErrorOf([] { makeTextEncoderNamed("hash-x", {}); }),
+              ::testing::HasSubstr("'hash-x'"));
+  EXPECT_THAT(testing::inputErrorOf([] { makeTextEncoderNamed("table:other", {}); }),
+              ::testing::HasSubstr("table:scannet200_text_features_vitb"));
+  EXPECT_EQ(testing::inputErrorOf([] { makeTextEncoderNamed("bert", {}); }),
+            "unknown text encoder 'bert' (this program has hash-<dim>, "
+            "table:scannet200_text_features_vitb, torchscript:<model dir>)");
+  textEncoders().add({"tiny", '-', "tiny-<dim>", [](const std::string& dim, const std::filesystem::path&) {
+                        HashTextEncoderConfig c;
+                        c.dim = std::stoul(dim);
+                        return std::unique_ptr<TextEncoder>(std::make_unique<HashTextEncoder>(c));
+                      }});
+  EXPECT_EQ(makeTextEncoderNamed("tiny-8", {})->dim(), 8u);
+}
+
 }  // namespace
 }  // namespace og

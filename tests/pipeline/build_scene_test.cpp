@@ -10,6 +10,7 @@
 #include "og/graph/ogx.hpp"
 #include "og/mapping/instance_map_file.hpp"
 #include "og/perception/oracle.hpp"
+#include "og/perception/perception_sources.hpp"
 #include "og/perception/default_text_encoder.hpp"
 #include "og/synth/synth_scan.hpp"
 #include "testing.hpp"
@@ -119,6 +120,24 @@ TEST_F(BuildScene, WritesWhatTheCommandWrites) {
   EXPECT_EQ(outputFiles(lib), outputFiles(cli));
   EXPECT_NE(r.out.find("wrote " + cli.string()), std::string::npos) << r.out;
   EXPECT_NE(describeSceneBuild(b, report, lib).find("text encoder hash"), std::string::npos);
+}
+
+TEST_F(BuildScene, RunsAPerceptionSourceTheProgramRegistered) {
+  perceptionSources().add({"oracle-perfect", 0, "oracle-perfect",
+                           [](const std::string&, const PerceptionContext& c) {
+                             return std::unique_ptr<PerceptionSource>(std::make_unique<OraclePerception>(
+                                 OraclePerception::fromScan(c.dataset, *c.encoder, OracleConfig::perfect())));
+                           }});
+  BuildRequest r = requestFor(*scan_);
+  r.perception = "oracle-perfect";
+  const SceneBuild live = buildScene(r);
+  EXPECT_EQ(live.report["perception"], "oracle (live, re-extracts features)");
+  EXPECT_EQ(live.perception_label, "oracle (live)");
+  // The folder was written by the same noise-free oracle: the same instances.
+  const SceneBuild folder = buildScene(requestFor(*scan_));
+  EXPECT_EQ(live.map.instances.size(), folder.map.instances.size());
+  r.perception = "folder:" + (*scan_ / "perception").string();
+  EXPECT_EQ(buildScene(r).map.instances.size(), folder.map.instances.size());
 }
 
 TEST_F(BuildScene, BadInputIsANamedErrorBeforeAnyOutput) {

@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "og/core/registry.hpp"
 #include "og/perception/text_encoder.hpp"
 
 namespace og {
@@ -28,10 +29,15 @@ std::unique_ptr<TextEncoder> makeTextEncoder(TextEncoderKind kind,
 /// is used instead and where the table was looked for.
 std::string textEncoderReason(TextEncoderKind kind, const std::filesystem::path& data_dir);
 
-/// The encoder whose name() is `name` (as recorded in perception/oracle.json or a graph's
-/// metadata): "hash-<dim>", the CLIP table's "table:scannet200_text_features_vitb" or
-/// "torchscript:<model dir>" (TorchScriptTextEncoder, clip_model.hpp). Throws
-/// InputError for other names or when the table's files are missing under data_dir.
+/// Text encoders by the names they record (perception/oracle.json, a graph's metadata), each made
+/// from that name and the data folder: "hash-<dim>", the CLIP table's
+/// "table:scannet200_text_features_vitb" and "torchscript:<model dir>" (TorchScriptTextEncoder,
+/// clip_model.hpp). A program adds its own encoder here to read files that name it.
+using TextEncoderRegistry = Registry<std::unique_ptr<TextEncoder>, const std::filesystem::path&>;
+TextEncoderRegistry& textEncoders();
+
+/// The encoder whose name() is `name`: textEncoders().make(name, data_dir). Throws InputError
+/// for other names or when the table's files are missing under data_dir.
 std::unique_ptr<TextEncoder> makeTextEncoderNamed(const std::string& name,
                                                   const std::filesystem::path& data_dir);
 

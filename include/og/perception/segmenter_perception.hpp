@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "og/core/registry.hpp"
 #include "og/perception/clip_model.hpp"
 #include "og/perception/perception_format.hpp"
 #include "og/perception/perception_source.hpp"
@@ -20,9 +21,20 @@ namespace og {
 class Dataset;
 class Progress;
 
-/// A mask source named on the command line: "builtin" (RgbdSegmenter with `builtin`) or
-/// "torchscript:FILE" (loadTorchScriptSegmenter with `threads`). InputError for another
-/// spec, a missing file, or a TorchScript model when built without libtorch.
+/// What a segmenter is made with.
+struct SegmenterOptions {
+  RgbdSegmenterConfig builtin;  ///< settings of "builtin"
+  int threads = 0;              ///< TorchScript threads (0 = all cores)
+};
+
+/// Mask sources by the spec a command line names them with: "builtin" (RgbdSegmenter) and
+/// "torchscript:FILE" (loadTorchScriptSegmenter). A program adds its own segmenter here to make
+/// `build --perception NAME` and `perceive --segmenter NAME` run it.
+using SegmenterRegistry = Registry<std::unique_ptr<Segmenter>, const SegmenterOptions&>;
+SegmenterRegistry& segmenters();
+
+/// segmenters().make(spec, {builtin, threads}). InputError for another spec, a missing file, or
+/// a TorchScript model when built without libtorch.
 std::unique_ptr<Segmenter> makeSegmenter(const std::string& spec,
                                          const RgbdSegmenterConfig& builtin = {},
                                          int threads = 0);
