@@ -3,7 +3,7 @@ include(GoogleTest)
 # Which suites to build and register: "all", or a list of names (core … server, cli, torch,
 # browser). CI's optimised half builds only torch;browser, the tests its sanitized half
 # cannot run (docs/building.md).
-set(OG_TEST_SUITES "all" CACHE STRING "Test suites to build: all or a list (core;io;…;cli;slurm;load;torch;browser;install)")
+set(OG_TEST_SUITES "all" CACHE STRING "Test suites to build: all or a list (core;io;…;cli;slurm;load;torch;browser;install;python)")
 function(og_suite_enabled suite out)
   if("all" IN_LIST OG_TEST_SUITES OR suite IN_LIST OG_TEST_SUITES)
     set(${out} TRUE PARENT_SCOPE)
@@ -25,6 +25,16 @@ foreach(stage core io perception synth mapping eval octree graph query planning 
     og_add_stage_test(${stage})
   endif()
 endforeach()
+
+# The Python module (python/, docs/python.md): pytest over tests/python with the package from the
+# build tree, the program beside it (OG_CLI) and the shared data.
+og_suite_enabled(python _python_enabled)
+if(_python_enabled AND TARGET _octree_graph)
+  add_test(NAME python.OctreeGraphModule
+           COMMAND ${OG_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.OctreeGraphModule PROPERTIES TIMEOUT 600 COST 30
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;OG_CLI=$<TARGET_FILE:octree-graph>;OG_DATA_DIR=${OG_DATA_DIR}")
+endif()
 
 # The libtorch tests: tiny TorchScript models built with libtorch's C++ API, loaded through the
 # plugin (tests/*/*_torch_test.cpp).
@@ -59,7 +69,7 @@ og_suite_enabled(install _install_enabled)
 if(_install_enabled AND NOT OG_SANITIZE)  # what users install: the optimised build
   add_test(NAME install.PackageAndLibraryWorkAwayFromTheSourceTree
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${CMAKE_BINARY_DIR}
-                   ${CMAKE_SOURCE_DIR} ${OG_DATA_DIR} ${CMAKE_CXX_COMPILER})
+                   ${CMAKE_SOURCE_DIR} ${OG_DATA_DIR} ${CMAKE_CXX_COMPILER} ${OG_PYTHON_EXECUTABLE})
   set_tests_properties(install.PackageAndLibraryWorkAwayFromTheSourceTree PROPERTIES TIMEOUT 900 COST 45)
 endif()
 

@@ -74,8 +74,10 @@ struct Settings {
 
 Settings loadSettings(const BuildRequest& r) {
   Settings s;
-  nlohmann::json j = r.config_file.empty() ? nlohmann::json::object() : loadJsonFile(r.config_file);
-  const std::string where = r.config_file.empty() ? std::string("build options") : r.config_file;
+  nlohmann::json j = r.config_file.empty() ? r.config : loadJsonFile(r.config_file);
+  const std::string where = !r.config_file.empty() ? r.config_file
+                            : r.config.empty()      ? std::string("build options")
+                                                    : std::string("build config");
   if (!j.is_object()) throw InputError(where, "the build config must be a JSON object");
   nlohmann::json mapping = j.contains("mapping") ? j["mapping"] : nlohmann::json::object();
   nlohmann::json graph = j.contains("graph") ? j["graph"] : nlohmann::json::object();

@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # The installed tree and the Debian package work away from the source tree:
-#   install_test.sh BUILD_DIR SOURCE_DIR DATA_DIR CXX
+#   install_test.sh BUILD_DIR SOURCE_DIR DATA_DIR CXX [PYTHON]
 # 1. `cmake --install` into a scratch prefix; the README's Library program (its ```cpp block)
 #    is built against it with find_package(octree_graph) and again with pkg-config, and run on a
-#    scan the installed program makes; the installed program reads the graph it wrote.
+#    scan the installed program makes; the installed program reads the graph it wrote; with
+#    PYTHON (a build with the Python module), the installed package answers a query on it.
 # 2. `cpack -G DEB` packs it; the package's contents are checked and, unpacked into a scratch
 #    root, its octree-graph runs the demo and export-html (the viewer inside the program).
 set -euo pipefail
-build=$(cd "$1" && pwd) src=$(cd "$2" && pwd) data=$3 cxx=$4
+build=$(cd "$1" && pwd) src=$(cd "$2" && pwd) data=$3 cxx=$4 python=${5:-}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 fail() { echo "install_test: $*" >&2; exit 1; }
@@ -55,6 +56,20 @@ for program in "$work/consumer/build/example" "$work/consumer/example_pc"; do
   grep -q "path: found" "$work/run.txt" || fail "no path"
   "$og" inspect "$work/run/map/scene.ogx" >"$work/inspect.txt" || fail "the installed program cannot read the graph"
 done
+
+if [[ -n $python ]]; then
+  echo "== the installed Python package"
+  pkg="$work/prefix/lib/python3/dist-packages"
+  [[ -f $pkg/octree_graph/__init__.py && -f $pkg/octree_graph/__init__.pyi ]] || fail "the Python package is not installed"
+  (cd "$work" && PYTHONPATH="$pkg" "$python" -c "
+import octree_graph as og
+g = og.OctreeGraph.load('run/map/scene.ogx')
+best = og.Scene(g, data_dir='$data').query('the chair')[0]
+print(f'{len(g)} nodes; the chair: node {best.id} ({best.label}); from', og.__file__)
+") >"$work/python.txt" 2>&1 || { cat "$work/python.txt"; fail "the installed Python package failed"; }
+  cat "$work/python.txt"
+  grep -q "$pkg/octree_graph/__init__.py" "$work/python.txt" || fail "the package was not imported from the install"
+fi
 
 # Without --data or $OG_DATA_DIR an installed program looks in <prefix>/share/octree-graph/data
 # first: an empty one there means no CLIP table, so synth falls back to the hash encoder.

@@ -39,6 +39,8 @@ struct BuildRequest {
   std::string oracle_config;
   std::string preset;       ///< mapping preset; empty = the config's, else "improved"
   std::string config_file;  ///< JSON build config (docs/cli.md#build)
+  /// The same config given as JSON (the Python module's dicts); used when config_file is empty.
+  nlohmann::json config = nlohmann::json::object();
   /// Text encoder: empty = the one recorded in DATASET/perception/oracle.json, else "auto".
   std::string encoder;
   /// Vocabulary: scannet200, scannet20, nyu40, replica, a class-table .tsv or a .txt of names.

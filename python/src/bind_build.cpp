@@ -1,0 +1,99 @@
+// octree_graph.build_scene: the whole build (og::buildScene) from a scan folder, in-process.
+#include "bindings.hpp"
+#include "og/core/error.hpp"
+#include "og/io/dataset.hpp"
+#include "og/pipeline/build_scene.hpp"
+
+namespace og::python {
+namespace {
+
+/// A build, and its graph as a handle of its own (queries and occupancy build indices on it).
+struct Build {
+  std::shared_ptr<SceneBuild> build;
+  std::shared_ptr<GraphHandle> graph;
+};
+
+}  // namespace
+
+void bindBuild(py::module_& m) {
+  py::class_<Build>(m, "SceneBuild", "What build_scene made, in memory; write() writes the folder `octree-graph build` writes.")
+      .def_property_readonly("graph", [](const Build& b) { return b.graph; })
+      .def_property_readonly("instances", [](const Build& b) {
+        return std::shared_ptr<InstanceMap>(b.build, &b.build->map);  // keeps the build alive
+      })
+      .def_property_readonly("report", [](const Build& b) { return fromJson(b.build->report); },
+                             "dict: per-stage time and memory, counts, the settings used")
+      .def_property_readonly("scene_name", [](const Build& b) { return b.build->scene_name; })
+      .def_property_readonly("text_encoder", [](const Build& b) { return b.build->text_encoder->name(); })
+      .def_property_readonly("points", [](const py::object& self) {
+        const auto& b = self.cast<const Build&>();
+        const auto& pts = b.build->scene.positions;
+        static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float));
+        py::array_t<float> a({static_cast<py::ssize_t>(pts.size()), py::ssize_t{3}},
+                             {static_cast<py::ssize_t>(3 * sizeof(float)), static_cast<py::ssize_t>(sizeof(float))},
+                             pts.empty() ? nullptr : pts[0].data(), self);
+        py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+        return a;
+      }, "(n, 3) float32, a read-only view: the scene cloud the instances index")
+      .def_property_readonly("vertex_visibility", [](const Build& b) {
+        return copyArray<std::uint32_t>(b.build->vertex_visibility.data(),
+                                        {static_cast<py::ssize_t>(b.build->vertex_visibility.size())});
+      }, "(n,) uint32: frames that saw each scene vertex")
+      .def("write", [](const Build& b, const std::filesystem::path& out) {
+        nlohmann::json report;
+        {
+          py::gil_scoped_release release;
+          report = writeSceneOutputs(*b.build, out);
+        }
+        return fromJson(report);
+      }, py::arg("out"), "Writes OUT (replaced whole, untouched on error) and returns report.json as a dict.")
+      .def("__repr__", [](const Build& b) {
+        return "<SceneBuild " + b.build->scene_name + ": " + std::to_string(b.build->map.instances.size()) +
+               " instances, " + std::to_string(b.build->graph.edges.size()) + " edges>";
+      });
+
+  m.def("build_scene",
+        [](const std::filesystem::path& dataset, std::optional<std::string> perception,
+           std::optional<std::string> preset, const py::object& config, std::optional<int> stride,
+           std::optional<std::string> vocabulary, std::optional<std::string> encoder,
+           std::optional<std::filesystem::path> data_dir, std::optional<std::filesystem::path> clip,
+           std::optional<std::string> protocol, bool quiet) {
+          BuildRequest r;
+          r.dataset = dataset;
+          r.perception = perception.value_or("");
+          r.preset = preset.value_or("");
+          if (!config.is_none()) {
+            if (py::isinstance<py::str>(config) || py::isinstance(config, py::module_::import("pathlib").attr("PurePath")))
+              r.config_file = py::str(config).cast<std::string>();
+            else
+              r.config = toJson(config);
+          }
+          r.stride = stride;
+          r.vocabulary = vocabulary.value_or("");
+          r.encoder = encoder.value_or("");
+          r.data_dir = data_dir.value_or("");
+          r.clip = clip.value_or("");
+          r.protocol = protocol.value_or("");
+          r.quiet = quiet;
+          Build b;
+          {
+            py::gil_scoped_release release;
+            b.build = std::make_shared<SceneBuild>(buildScene(r));
+          }
+          b.graph = std::make_shared<GraphHandle>();
+          b.graph->graph = b.build->graph;
+          return b;
+        },
+        py::arg("dataset"), py::kw_only(), py::arg("perception") = py::none(), py::arg("preset") = py::none(),
+        py::arg("config") = py::none(), py::arg("stride") = py::none(), py::arg("vocabulary") = py::none(),
+        py::arg("encoder") = py::none(), py::arg("data_dir") = py::none(), py::arg("clip") = py::none(),
+        py::arg("protocol") = py::none(), py::arg("quiet") = true,
+        "Builds instances and the Octree-Graph from a scan folder, as `octree-graph build` does "
+        "(the same options, docs/cli.md#build): perception a folder, 'oracle', 'builtin' or "
+        "'torchscript:FILE'; config a dict or a JSON file; nothing is written until write().");
+
+  m.def("scene_name_of", [](const std::filesystem::path& p) { return sceneNameOf(p); }, py::arg("folder"),
+        "The scene name of a scan folder (its name).");
+}
+
+}  // namespace og::python

@@ -1,0 +1,178 @@
+// octree_graph.Scene: a loaded graph with what answers and plans on it — the text encoder (chosen
+// as `query` chooses it), the retrieval engine, the LLM fallback, the path planner.
+#include <fmt/format.h>
+
+#include "bindings.hpp"
+#include "og/core/config.hpp"
+#include "og/core/error.hpp"
+#include "og/planning/plan_json.hpp"
+#include "og/planning/planner.hpp"
+#include "og/query/ask.hpp"
+#include "og/query/graph_encoder.hpp"
+
+namespace og::python {
+namespace {
+
+struct Scene {
+  std::shared_ptr<GraphHandle> graph;
+  std::unique_ptr<TextEncoder> encoder;
+  std::string encoder_reason;
+  std::unique_ptr<Retriever> retriever;
+  std::unique_ptr<LlmPlanner> llm;
+  PlannerConfig planner_config;
+  std::unique_ptr<GridPlanner> planner;  // built on the first plan
+  std::mutex planner_mutex;
+
+  const Retriever& engine() const {
+    if (!retriever) throw InputError("the graph has no node features: it cannot be queried");
+    return *retriever;
+  }
+  /// Asks `text` (parser, then the LLM); InputError when not understood.
+  AskResult answer(const std::string& text) const {
+    AskResult a;
+    {
+      py::gil_scoped_release release;
+      a = ask(engine(), text, llm.get());
+    }
+    if (!a.understood)
+      throw InputError(fmt::format("\"{}\" {}{}", text,
+                                   a.reason.starts_with("not understood") ? "" : "not understood: ", a.reason));
+    return a;
+  }
+  GridPlanner& gridPlanner() {
+    if (!planner) planner = std::make_unique<GridPlanner>(GridPlanner::fromGraph(graph->graph, planner_config));
+    return *planner;
+  }
+};
+
+/// A planned path: the result and, for to_dict(), the plan JSON.
+struct Path {
+  PlanResult result;
+  nlohmann::json json;
+};
+
+Eigen::Vector3d point3(const py::handle& p, const char* what) {
+  const auto a = pointsArray(p, what);
+  if (a.shape(0) != 1) throw InputError(std::string(what) + " must be one point (3,)");
+  return {a.data()[0], a.data()[1], a.data()[2]};
+}
+
+}  // namespace
+
+void bindScene(py::module_& m) {
+  py::class_<RankedNode>(m, "Answer", "One ranked answer of a text query.")
+      .def_readonly("index", &RankedNode::index, "index into the graph's nodes")
+      .def_readonly("id", &RankedNode::id, "node id")
+      .def_readonly("label", &RankedNode::label)
+      .def_readonly("score", &RankedNode::score, "the ranking score")
+      .def_readonly("semantic", &RankedNode::semantic, "text score of the target noun")
+      .def_readonly("fit", &RankedNode::fit, "how well the relation fits, in [0, 1]")
+      .def_readonly("holds", &RankedNode::holds, "whether the relation holds by the stored edges")
+      .def_readonly("anchor_ids", &RankedNode::anchor_ids, "ids of the nodes it was related to")
+      .def_property_readonly("box", [](const RankedNode& r) {
+        const float b[6] = {r.bbox.min().x(), r.bbox.min().y(), r.bbox.min().z(),
+                            r.bbox.max().x(), r.bbox.max().y(), r.bbox.max().z()};
+        return copyArray<float>(b, {2, 3});
+      }, "(2, 3) float32: [min, max] of the node's box")
+      .def("__repr__", [](const RankedNode& r) {
+        return fmt::format("<Answer node {} '{}' score {:.3f}>", r.id, r.label, r.score);
+      });
+
+  py::class_<Path>(m, "Path", "A planned path (docs/planning.md#json).")
+      .def_property_readonly("found", [](const Path& p) { return p.result.success; })
+      .def_property_readonly("reason", [](const Path& p) { return p.result.reason; }, "why none was found")
+      .def_property_readonly("points", [](const Path& p) {
+        py::array_t<double> a({static_cast<py::ssize_t>(p.result.waypoints.size()), py::ssize_t{3}});
+        for (std::size_t i = 0; i < p.result.waypoints.size(); ++i)
+          for (int k = 0; k < 3; ++k) a.mutable_data()[3 * i + k] = p.result.waypoints[i][k];
+        return a;
+      }, "(k, 3) float64: waypoints from start to goal (metres)")
+      .def_property_readonly("length", [](const Path& p) { return p.result.success ? p.result.length : 0.0; })
+      .def_property_readonly("algorithm", [](const Path& p) { return p.result.algorithm; })
+      .def_property_readonly("nodes_expanded", [](const Path& p) { return p.result.nodes_expanded; })
+      .def_property_readonly("seconds", [](const Path& p) { return p.result.seconds; })
+      .def_property_readonly("goal_node", [](const Path& p) { return fromJson(p.json["goal_node"]); },
+                             "id of the node the path ends next to, or None")
+      .def("to_dict", [](const Path& p) { return fromJson(p.json); },
+           "The plan as `octree-graph plan --json` prints it.")
+      .def("__repr__", [](const Path& p) { return "<Path " + planMessage(p.result) + ">"; });
+
+  py::class_<Scene, std::shared_ptr<Scene>>(
+      m, "Scene", "A graph with its text encoder, retrieval engine and path planner.")
+      .def(py::init([](std::shared_ptr<GraphHandle> graph, const std::string& encoder,
+                       const std::optional<std::filesystem::path>& data_dir, const py::object& planner,
+                       const std::optional<std::filesystem::path>& llm_config) {
+             if (!graph) throw InputError("Scene needs an OctreeGraph");
+             auto s = std::make_shared<Scene>();
+             s->graph = std::move(graph);
+             const OctreeGraph& g = s->graph->graph;
+             if (!g.nodes.empty() && g.visualDim() > 0) {
+               GraphEncoder chosen = textEncoderForGraph(g, parseTextEncoderKind(encoder), data_dir.value_or(""));
+               s->encoder = std::move(chosen.encoder);
+               s->encoder_reason = chosen.reason;
+               s->retriever = std::make_unique<Retriever>(g, *s->encoder);
+               s->llm = std::make_unique<LlmPlanner>(resolveLlmConfig(llm_config.value_or("")), s->retriever->vocabulary());
+             }
+             if (!planner.is_none())
+               s->planner_config = loadConfig<PlannerConfig>(toJson(planner), "planner settings");
+             return s;
+           }),
+           py::arg("graph"), py::kw_only(), py::arg("encoder") = "auto", py::arg("data_dir") = py::none(),
+           py::arg("planner") = py::none(), py::arg("llm_config") = py::none(),
+           "encoder: 'auto' (what the graph records, else the CLIP table under data_dir, else hash), "
+           "'table' or 'hash'; planner: PlannerConfig settings as a dict (docs/planning.md); "
+           "llm_config: an LLM planner config file for utterances the parser does not understand.")
+      .def_property_readonly("graph", [](const Scene& s) { return s.graph; })
+      .def_property_readonly("encoder", [](const Scene& s) { return s.encoder ? s.encoder->name() : std::string(); },
+                             "the text encoder's name")
+      .def_property_readonly("encoder_reason", [](const Scene& s) { return s.encoder_reason; })
+      .def("query", [](const Scene& s, const std::string& text, std::size_t top_k) {
+             AskResult a = s.answer(text);
+             if (top_k && a.answer.ranked.size() > top_k) a.answer.ranked.resize(top_k);
+             return a.answer.ranked;
+           }, py::arg("text"), py::arg("top_k") = 5,
+           "Ranked answers of a text query, best first (empty when no node answers it); "
+           "InputError when the text is not understood.")
+      .def("query_dict", [](const Scene& s, const std::string& text, std::size_t top_k) {
+             return fromJson(toJson(s.answer(text).answer, top_k));
+           }, py::arg("text"), py::arg("top_k") = 5,
+           "The answer as `octree-graph query --json` prints it (plan, answers, steps, notes).")
+      .def("plan", [](Scene& s, const py::handle& start, const py::object& goal, std::optional<std::uint32_t> node,
+                      std::optional<std::string> text, std::optional<std::string> algorithm) {
+             const int goals = int(!goal.is_none()) + int(node.has_value()) + int(text.has_value());
+             if (goals != 1) throw InputError("give exactly one goal: goal (a point), node (an id) or text");
+             const Eigen::Vector3d from = point3(start, "start");
+             std::optional<std::uint32_t> index;
+             if (node) {
+               index = s.graph->graph.findNode(*node);
+               if (!index) throw InputError(fmt::format("no node with id {}", *node));
+             }
+             if (text) {
+               const AskResult a = s.answer(*text);
+               if (a.answer.empty()) throw InputError(fmt::format("\"{}\": no object answers it", *text));
+               index = a.answer.best().index;
+             }
+             std::optional<SearchAlgorithm> search;
+             if (algorithm) {
+               if (*algorithm != "astar" && *algorithm != "jps")
+                 throw InputError("algorithm must be \"astar\" or \"jps\"");
+               search = *algorithm == "jps" ? SearchAlgorithm::Jps : SearchAlgorithm::AStar;
+             }
+             const std::optional<Eigen::Vector3d> to = goal.is_none() ? std::nullopt : std::optional(point3(goal, "goal"));
+             Path p;
+             {
+               py::gil_scoped_release release;
+               const std::lock_guard lock(s.planner_mutex);
+               GridPlanner& planner = s.gridPlanner();
+               p.result = index ? planToNode(planner, s.graph->graph, from, *index, search) : planner.plan(from, *to, search);
+               p.json = planJson(p.result, planner, s.graph->graph, index);
+             }
+             return p;
+           }, py::arg("start"), py::arg("goal") = py::none(), py::kw_only(), py::arg("node") = py::none(),
+           py::arg("text") = py::none(), py::arg("algorithm") = py::none(),
+           "A collision-free path from start (3,) to one goal: a point, next to the node with id "
+           "`node`, or next to the best answer of `text`. A path that cannot be found is "
+           "Path.found False with the reason, not an error.");
+}
+
+}  // namespace og::python

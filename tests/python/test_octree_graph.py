@@ -1,0 +1,207 @@
+"""octree_graph from Python: the build equals the program's, arrays, occupancy, queries, plans,
+errors."""
+
+import gc
+import json
+
+import numpy as np
+import pytest
+
+import octree_graph as og
+from conftest import files_under, run
+
+
+def test_build_scene_writes_what_the_program_writes(scan, built, data_dir, tmp_path):
+    b = og.build_scene(scan, stride=1, data_dir=data_dir)
+    assert b.scene_name == "room"
+    assert len(b.instances) == len(b.graph) > 3
+    assert b.report["counts"]["instances"] == len(b.instances)
+    assert [s["stage"] for s in b.report["stages"]][-1] == "graph"
+    report = b.write(tmp_path / "py")
+    assert report["stages"][-1]["stage"] == "write"
+    assert json.loads((tmp_path / "py" / "report.json").read_text()) == report
+    assert files_under(tmp_path / "py") == files_under(built)
+    # The graph in memory is the one written.
+    written = og.OctreeGraph.load(built / "scene.ogx")
+    np.testing.assert_array_equal(b.graph.ids, written.ids)
+    np.testing.assert_array_equal(b.graph.centres, written.centres)
+    np.testing.assert_array_equal(b.graph.edges, written.edges)
+    assert b.graph.labels == written.labels
+
+
+def test_build_options_and_config_as_a_dict(scan, data_dir):
+    b = og.build_scene(scan, stride=2, config={"graph": {"complete_max_nodes": 2}}, data_dir=data_dir)
+    assert b.report["dataset"]["stride"] == 2
+    assert b.report["config"]["graph"]["complete_max_nodes"] == 2
+    with pytest.raises(og.InputError, match="unknown key 'no_such_key'"):
+        og.build_scene(scan, config={"no_such_key": 1})
+
+
+def test_graph_arrays(built):
+    g = og.OctreeGraph.load(built / "scene.ogx")
+    n = len(g)
+    assert g.ids.shape == (n,) and g.ids.dtype == np.uint32
+    assert g.centres.shape == (n, 3) and g.centres.dtype == np.float32
+    assert g.boxes.shape == (n, 2, 3)
+    np.testing.assert_allclose(g.centres, g.boxes.mean(axis=1), atol=1e-5)
+    assert g.features.shape[0] == n
+    np.testing.assert_allclose(np.linalg.norm(g.features, axis=1), 1.0, atol=1e-2)  # float16 in the file
+    assert g.edges.shape[1] == 2 and (g.edges[:, 0] < g.edges[:, 1]).all()
+    assert len(g.edge_relations) == len(g.edges)
+    assert g.find_node(int(g.ids[-1])) == n - 1
+    assert g.find_node(10**6) is None
+    assert g.metadata["scene"] == "room"
+
+
+def leaf_reference(cli, ogx):
+    """Every occupied leaf box of every node, from `octree-graph inspect --json --leaves`."""
+    code, out, err = run(cli, "inspect", ogx, "--json", "--leaves")
+    assert code == 0, err
+    boxes, nodes = [], []
+    for node in json.loads(out)["nodes"]:
+        for leaf in node["leaves"]:
+            boxes.append(leaf)
+            nodes.append(node["index"])
+    return np.asarray(boxes, dtype=np.float64), np.asarray(nodes)
+
+
+def test_occupancy_equals_the_programs_leaves(cli, built):
+    g = og.OctreeGraph.load(built / "scene.ogx")
+    boxes, nodes = leaf_reference(cli, built / "scene.ogx")
+    rng = np.random.default_rng(7)
+    lo, hi = g.boxes[:, 0].min(axis=0), g.boxes[:, 1].max(axis=0)
+    points = rng.uniform(lo - 0.2, hi + 0.2, size=(3000, 3)).astype(np.float32)
+    # Points near leaf boxes too, so that both answers are common.
+    centres = (boxes[:, :3] + boxes[:, 3:]) / 2
+    near = centres[rng.integers(0, len(centres), 3000)] + rng.normal(0, 0.03, (3000, 3))
+    points = np.vstack([points, near.astype(np.float32)])
+    p = points.astype(np.float64)[:, None, :]
+    inside = ((p >= boxes[None, :, :3]) & (p <= boxes[None, :, 3:])).all(axis=2)
+    expected = inside.any(axis=1)
+    # The program prints 7 significant digits: leave out points that close to a face.
+    margin = np.minimum(np.abs(p - boxes[None, :, :3]), np.abs(p - boxes[None, :, 3:])).min(axis=2)
+    clear = (margin > 1e-5).all(axis=1)
+    got = g.occupied(points)
+    assert got.dtype == np.bool_ and got.shape == (len(points),)
+    assert clear.sum() > 0.99 * len(points)
+    np.testing.assert_array_equal(got[clear], expected[clear])
+    assert 0.05 < expected.mean() < 0.95
+    at = g.node_at(points)
+    np.testing.assert_array_equal(at >= 0, got)
+    first = np.where(inside, nodes[None, :], np.iinfo(np.int64).max).min(axis=1)
+    np.testing.assert_array_equal(at[clear & got], first[clear & got])
+    # One point (3,) as a batch of one; float64 and lists are converted.
+    assert g.occupied(points[0].tolist()).shape == (1,)
+    np.testing.assert_array_equal(g.occupied(points[:100].astype(np.float64)), got[:100])
+
+
+def test_nearest_node_and_raycast(built):
+    g = og.OctreeGraph.load(built / "scene.ogx")
+    # The node whose box is nearest (0 inside; ties: the lowest index), as NumPy computes it.
+    rng = np.random.default_rng(5)
+    points = rng.uniform(g.boxes[:, 0].min(axis=0) - 1, g.boxes[:, 1].max(axis=0) + 1, (500, 3))
+    gap = np.maximum(np.maximum(g.boxes[None, :, 0] - points[:, None], points[:, None] - g.boxes[None, :, 1]), 0)
+    d2 = (gap.astype(np.float32) ** 2).sum(axis=2)
+    np.testing.assert_array_equal(g.nearest_node(points), d2.argmin(axis=1))
+    inside = g.nearest_node(g.centres)
+    assert ((g.boxes[inside, 0] <= g.centres) & (g.centres <= g.boxes[inside, 1])).all()
+    # Rays straight down from 5 m above occupied points hit something at most 5 m away; from
+    # inside, at once; straight up from above everything, nothing.
+    lo, hi = g.boxes[:, 0].min(axis=0), g.boxes[:, 1].max(axis=0)
+    points = rng.uniform(lo, hi, (5000, 3)).astype(np.float32)
+    points = points[g.occupied(points)][:50]
+    assert len(points) == 50
+    down = np.tile(np.array([0, 0, -1], np.float32), (len(points), 1))
+    t, hit = g.raycast(points + np.array([0, 0, 5], np.float32), down)
+    assert (hit >= 0).all() and (t <= 5 + 1e-4).all()
+    t, hit = g.raycast(points, down)
+    assert (t == 0).all()
+    np.testing.assert_array_equal(g.occupied(points), True)
+    t, hit = g.raycast(np.tile(hi + 1, (3, 1)), -down[:3])
+    assert np.isinf(t).all() and (hit == -1).all()
+    t, hit = g.raycast(points[:3] + np.array([0, 0, 5], np.float32), down[:3], max_distance=1e-3)
+    assert (hit == -1).all()
+
+
+def test_arrays_keep_their_owner_alive(built, scan, data_dir):
+    v = og.InstanceMap.load(built / "instances.npz").vertices(0)
+    gc.collect()
+    assert v.dtype == np.uint32 and len(v) > 0 and (np.diff(v.astype(np.int64)) > 0).all()
+    assert not v.flags.writeable
+    with pytest.raises(ValueError):
+        v[0] = 1
+    points = og.build_scene(scan, stride=4, data_dir=data_dir).points
+    gc.collect()
+    assert points.shape[1] == 3 and np.isfinite(points).all() and not points.flags.writeable
+    instances = og.build_scene(scan, stride=4, data_dir=data_dir).instances  # the build goes with it
+    gc.collect()
+    assert len(instances) > 0 and len(instances.vertices(len(instances) - 1)) > 0
+
+
+def test_query_and_plan(cli, built, data_dir):
+    g = og.OctreeGraph.load(built / "scene.ogx")
+    s = og.Scene(g, data_dir=data_dir)
+    label = g.labels[0]
+    answers = s.query("the " + label, top_k=3)
+    assert 1 <= len(answers) <= 3
+    assert [a.score for a in answers] == sorted((a.score for a in answers), reverse=True)
+    assert answers[0].label == label or label in ("wall", "floor", "ceiling")
+    code, out, _ = run(cli, "query", built / "scene.ogx", "the " + label, "--json", "--data", data_dir)
+    assert code == 0
+    assert json.loads(out)["answers"][0]["id"] == answers[0].id
+    assert s.query_dict("the " + label)["answers"][0]["id"] == answers[0].id
+
+    # A plan between two free floor points: the same JSON as `plan --json` (timings aside).
+    start, goal = None, None
+    box = g.boxes
+    lo, hi = box[:, 0].min(axis=0), box[:, 1].max(axis=0)
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        a, b = rng.uniform(lo, hi, (2, 3))
+        p = s.plan(a, b)
+        if p.found and p.length > 1:
+            start, goal = a, b
+            break
+    assert start is not None, "no two connected free points in 200 tries"
+    d = p.to_dict()
+    code, out, err = run(cli, "plan", built / "scene.ogx", "--from", ",".join(map(str, start)),
+                         "--to", ",".join(map(str, goal)), "--json")
+    assert code == 0, err
+    expected = json.loads(out)
+    for key in ("time_ms",):
+        d.pop(key), expected.pop(key)
+    d["grid"].pop("build_seconds"), expected["grid"].pop("build_seconds")
+    assert d.pop("grid") == expected.pop("grid")
+    np.testing.assert_allclose(np.asarray(d.pop("path")), np.asarray(expected.pop("path")), rtol=1e-6)
+    for key in ("start", "goal"):
+        assert d.pop(key) == pytest.approx(expected.pop(key))
+    assert d == pytest.approx(expected)
+    np.testing.assert_allclose(p.points, np.asarray(d_path := p.to_dict()["path"]))
+    assert len(d_path) >= 2
+    # To a node by text and by id.
+    by_text = s.plan(start, text="the " + label)
+    assert by_text.goal_node is not None
+    assert s.plan(start, node=by_text.goal_node).to_dict()["goal_label"] == g.labels[g.find_node(by_text.goal_node)]
+
+
+def test_bad_input_raises_with_the_programs_message(cli, built, tmp_path, data_dir):
+    missing = tmp_path / "missing.ogx"
+    with pytest.raises(og.InputError) as e:
+        og.OctreeGraph.load(missing)
+    code, _, err = run(cli, "inspect", missing)
+    assert code == 2 and err.strip() == "error: " + str(e.value)
+    assert isinstance(e.value, ValueError)
+    with pytest.raises(og.InputError, match="no-such-scan"):
+        og.build_scene(tmp_path / "no-such-scan")
+    g = og.OctreeGraph.load(built / "scene.ogx")
+    with pytest.raises(og.InputError, match=r"shape \(n, 3\), got \(4, 2\)"):
+        g.occupied(np.zeros((4, 2)))
+    s = og.Scene(g, data_dir=data_dir)
+    with pytest.raises(og.InputError, match="exactly one goal"):
+        s.plan([0, 0, 0], [1, 1, 0], node=1)
+    with pytest.raises(og.InputError, match="no node with id 999999"):
+        s.plan([0, 0, 0], node=999999)
+    with pytest.raises(og.InputError, match="not understood"):
+        s.query("hello there, how are you")
+    with pytest.raises(og.InputError, match="unknown key"):
+        og.Scene(g, data_dir=data_dir, planner={"radius": 1})
