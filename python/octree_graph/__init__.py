@@ -12,6 +12,7 @@ from ._octree_graph import (  # noqa: F401
     __version__,
     build_scene,
     scene_name_of,
+    synth_scan,
 )
 
 __all__ = [
@@ -24,4 +25,5 @@ __all__ = [
     "SceneBuild",
     "build_scene",
     "scene_name_of",
+    "synth_scan",
 ]

@@ -154,4 +154,16 @@ def build_scene(
     protocol: Optional[str] = None,
     quiet: bool = True,
 ) -> SceneBuild: ...
+def synth_scan(
+    out: StrPath,
+    *,
+    preset: str = "small",
+    seed: int = 1,
+    frames: Optional[int] = None,
+    config: Optional[dict[str, Any]] = None,
+    noise: bool = False,
+    perception: bool = True,
+    encoder: str = "auto",
+    data_dir: Optional[StrPath] = None,
+) -> dict[str, Any]: ...
 def scene_name_of(folder: StrPath) -> str: ...

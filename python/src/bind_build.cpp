@@ -1,8 +1,14 @@
 // octree_graph.build_scene: the whole build (og::buildScene) from a scan folder, in-process.
 #include "bindings.hpp"
 #include "og/core/error.hpp"
+#include "og/core/config.hpp"
+#include "og/core/progress.hpp"
+#include "og/io/atomic_output.hpp"
 #include "og/io/dataset.hpp"
+#include "og/perception/default_text_encoder.hpp"
+#include "og/perception/oracle.hpp"
 #include "og/pipeline/build_scene.hpp"
+#include "og/synth/synth_scan.hpp"
 
 namespace og::python {
 namespace {
@@ -91,6 +97,48 @@ void bindBuild(py::module_& m) {
         "Builds instances and the Octree-Graph from a scan folder, as `octree-graph build` does "
         "(the same options, docs/cli.md#build): perception a folder, 'oracle', 'builtin' or "
         "'torchscript:FILE'; config a dict or a JSON file; nothing is written until write().");
+
+  m.def("synth_scan",
+        [](const std::filesystem::path& out, const std::string& preset, std::uint64_t seed,
+           std::optional<int> frames, const py::object& config, bool noise, bool perception,
+           const std::string& encoder, std::optional<std::filesystem::path> data_dir) {
+          SynthScanConfig c;
+          if (!config.is_none()) c = loadConfig<SynthScanConfig>(toJson(config), "synth config");
+          c.scene.preset = preset;
+          c.scene.seed = seed;
+          if (frames) c.max_frames = *frames;
+          if (noise) c.noise.enabled = true;
+          try {
+            validateConfig(c);
+          } catch (const ConfigError& e) {
+            throw InputError("synth config", e.what());
+          }
+          const std::string name = sceneNameOf(out);
+          const auto text = perception ? makeTextEncoder(parseTextEncoderKind(encoder), data_dir.value_or(""))
+                                       : nullptr;
+          nlohmann::json summary;
+          {
+            py::gil_scoped_release release;
+            Progress quiet = Progress::silent();
+            AtomicDirectory dir(out);
+            const ScanSummary s = writeSynthScan(c, dir.path(), name, &quiet);
+            summary = s.toJson();
+            if (text) {
+              OracleConfig oracle;
+              oracle.seed = seed;
+              const OracleSummary os = writeOraclePerception(dir.path(), oracle, *text, &quiet);
+              summary["perception"] = {{"frames", os.frames}, {"detections", os.detections}, {"encoder", os.encoder}};
+            }
+            dir.commit();
+          }
+          return fromJson(summary);
+        },
+        py::arg("out"), py::kw_only(), py::arg("preset") = "small", py::arg("seed") = 1,
+        py::arg("frames") = py::none(), py::arg("config") = py::none(), py::arg("noise") = false,
+        py::arg("perception") = true, py::arg("encoder") = "auto", py::arg("data_dir") = py::none(),
+        "Writes a labelled synthetic RGB-D scan to OUT as `octree-graph synth` does (docs/synth.md): "
+        "preset small, medium or large; config SynthScanConfig fields as a dict; with perception, "
+        "the oracle's masks and features (text encoder auto, table or hash). Returns the summary.");
 
   m.def("scene_name_of", [](const std::filesystem::path& p) { return sceneNameOf(p); }, py::arg("folder"),
         "The scene name of a scan folder (its name).");

@@ -3,6 +3,10 @@ errors."""
 
 import gc
 import json
+import os
+import pathlib
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -205,3 +209,27 @@ def test_bad_input_raises_with_the_programs_message(cli, built, tmp_path, data_d
         s.query("hello there, how are you")
     with pytest.raises(og.InputError, match="unknown key"):
         og.Scene(g, data_dir=data_dir, planner={"radius": 1})
+
+
+def test_synth_scan_writes_what_the_program_writes(cli, data_dir, tmp_path):
+    summary = og.synth_scan(tmp_path / "py" / "room", seed=4, frames=6, data_dir=data_dir,
+                            config={"camera": {"width": 160, "height": 120}})
+    assert summary["frames"] == 6 and summary["perception"]["frames"] == 6
+    (tmp_path / "cfg.json").write_text(json.dumps({"camera": {"width": 160, "height": 120}}))
+    code, _, err = run(cli, "synth", "--preset", "small", "--seed", "4", "--frames", "6", "--config",
+                       tmp_path / "cfg.json", "--data", data_dir, "--out", tmp_path / "cli" / "room", "-q")
+    assert code == 0, err
+    assert files_under(tmp_path / "py" / "room") == files_under(tmp_path / "cli" / "room")
+    with pytest.raises(og.InputError, match="synth config"):
+        og.synth_scan(tmp_path / "bad", config={"max_frames": -3})
+
+
+def test_the_worked_example_runs(data_dir, tmp_path):
+    example = pathlib.Path(__file__).parents[2] / "python" / "examples" / "scan_to_path.py"
+    r = subprocess.run([sys.executable, str(example), str(tmp_path), data_dir], capture_output=True,
+                       text=True, env=dict(os.environ))
+    assert r.returncode == 0, r.stderr
+    assert "found True" in r.stdout, r.stdout
+    png = (tmp_path / "map.png").read_bytes()
+    assert png.startswith(b"\x89PNG") and len(png) > 20000
+    assert (tmp_path / "map" / "scene.ogx").is_file()
