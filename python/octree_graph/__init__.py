@@ -15,6 +15,30 @@ from ._octree_graph import (  # noqa: F401
     synth_scan,
 )
 
+
+
+def tqdm_progress(tqdm=None):
+    """A build_scene progress callback drawing one bar per stage with tqdm (tqdm.auto when none
+    is given; any class with tqdm's total/desc/n/update/close works)."""
+    if tqdm is None:
+        from tqdm.auto import tqdm  # noqa: PLC0415 (only when asked for)
+    state = {"bar": None, "stage": None}
+
+    def update(stage, done, total, final):
+        bar = state["bar"]
+        if bar is None or state["stage"] != stage:
+            if bar is not None:
+                bar.close()
+            bar = state["bar"] = tqdm(total=total or None, desc=stage)
+            state["stage"] = stage
+        bar.update(done - bar.n)
+        if final:
+            bar.close()
+            state["bar"] = None
+
+    return update
+
+
 __all__ = [
     "Answer",
     "InputError",
@@ -26,4 +50,5 @@ __all__ = [
     "build_scene",
     "scene_name_of",
     "synth_scan",
+    "tqdm_progress",
 ]

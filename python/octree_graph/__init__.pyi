@@ -1,6 +1,6 @@
 # Type stubs of octree_graph (the pybind11 module _octree_graph); docs/python.md.
 from os import PathLike
-from typing import Any, Optional, Sequence, Union
+from typing import Any, Callable, Optional, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -153,7 +153,9 @@ def build_scene(
     clip: Optional[StrPath] = None,
     protocol: Optional[str] = None,
     quiet: bool = True,
+    progress: Optional[Callable[[str, int, int, bool], None]] = None,
 ) -> SceneBuild: ...
+def tqdm_progress(tqdm: Any = None) -> Callable[[str, int, int, bool], None]: ...
 def synth_scan(
     out: StrPath,
     *,

@@ -63,7 +63,7 @@ void bindBuild(py::module_& m) {
            std::optional<std::string> preset, const py::object& config, std::optional<int> stride,
            std::optional<std::string> vocabulary, std::optional<std::string> encoder,
            std::optional<std::filesystem::path> data_dir, std::optional<std::filesystem::path> clip,
-           std::optional<std::string> protocol, bool quiet) {
+           std::optional<std::string> protocol, bool quiet, const py::object& progress) {
           BuildRequest r;
           r.dataset = dataset;
           r.perception = perception.value_or("");
@@ -80,12 +80,28 @@ void bindBuild(py::module_& m) {
           r.data_dir = data_dir.value_or("");
           r.clip = clip.value_or("");
           r.protocol = protocol.value_or("");
-          r.quiet = quiet;
+          r.quiet = quiet && progress.is_none();
+          // The callback runs on whichever thread advanced, with the GIL taken; the Python
+          // object stays here (no reference counting without the GIL), and its first error
+          // stops the calls and is raised when the build returns.
+          std::exception_ptr callback_error;
+          if (!progress.is_none())
+            r.progress = [fn = &progress, &callback_error](const std::string& stage, std::size_t done,
+                                                            std::size_t total, bool final) {
+              py::gil_scoped_acquire gil;
+              if (callback_error) return;
+              try {
+                (*fn)(stage, done, total, final);
+              } catch (...) {
+                callback_error = std::current_exception();
+              }
+            };
           Build b;
           {
             py::gil_scoped_release release;
             b.build = std::make_shared<SceneBuild>(buildScene(r));
           }
+          if (callback_error) std::rethrow_exception(callback_error);
           b.graph = std::make_shared<GraphHandle>();
           b.graph->graph = b.build->graph;
           return b;
@@ -93,10 +109,11 @@ void bindBuild(py::module_& m) {
         py::arg("dataset"), py::kw_only(), py::arg("perception") = py::none(), py::arg("preset") = py::none(),
         py::arg("config") = py::none(), py::arg("stride") = py::none(), py::arg("vocabulary") = py::none(),
         py::arg("encoder") = py::none(), py::arg("data_dir") = py::none(), py::arg("clip") = py::none(),
-        py::arg("protocol") = py::none(), py::arg("quiet") = true,
+        py::arg("protocol") = py::none(), py::arg("quiet") = true, py::arg("progress") = py::none(),
         "Builds instances and the Octree-Graph from a scan folder, as `octree-graph build` does "
         "(the same options, docs/cli.md#build): perception a folder, 'oracle', 'builtin' or "
-        "'torchscript:FILE'; config a dict or a JSON file; nothing is written until write().");
+        "'torchscript:FILE'; config a dict or a JSON file; progress a callable(stage, done, total, "
+        "final), e.g. octree_graph.tqdm_progress(); nothing is written until write().");
 
   m.def("synth_scan",
         [](const std::filesystem::path& out, const std::string& preset, std::uint64_t seed,

@@ -7,14 +7,15 @@
 
 namespace og {
 
-Progress::Progress(Options options) : stream_(options.stream) {
-  enabled_ = !options.quiet && stream_ != nullptr &&
-             (options.force || ::isatty(::fileno(stream_)) == 1);
+Progress::Progress(Options options) : stream_(options.stream), callback_(std::move(options.callback)) {
+  enabled_ = !options.quiet &&
+             (callback_ || (stream_ != nullptr && (options.force || ::isatty(::fileno(stream_)) == 1)));
 }
 
 Progress Progress::silent() { return Progress(Options{.quiet = true}); }
 
 void Progress::begin(std::string stage, std::size_t total) {
+  std::lock_guard lock(draw_mutex_);
   stage_ = std::move(stage);
   total_ = total;
   done_ = 0;
@@ -55,6 +56,10 @@ std::string Progress::formatLine(const std::string& stage, std::size_t done, std
 }
 
 void Progress::draw(bool final) {
+  if (callback_) {
+    callback_(stage_, done_.load(), total_, final);
+    return;
+  }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const std::string line = formatLine(stage_, done_.load(), total_, seconds);

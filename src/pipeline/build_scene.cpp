@@ -424,7 +424,7 @@ SceneBuild buildScene(const BuildRequest& r) {
   const bool live_segmenter = isSegmenterSpec(r.perception);
   Models models = loadModels(r, s, live_segmenter);
   StageClock clock;
-  Progress progress(Progress::Options{.quiet = r.quiet});
+  Progress progress(Progress::Options{.quiet = r.quiet, .callback = r.progress});
 
   // Dataset and scene cloud.
   DatasetOptions dataset_options;

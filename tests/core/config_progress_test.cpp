@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <tuple>
+#include <vector>
+
 #include "og/core/config.hpp"
 #include "og/core/progress.hpp"
 #include "testing.hpp"
@@ -115,6 +118,27 @@ TEST(Progress, SilentWhenNotTerminalOrQuiet) {
   EXPECT_GT(std::ftell(f), 0);
   std::fclose(f);
   EXPECT_FALSE(Progress(Progress::Options{.quiet = true, .force = true}).enabled());
+}
+
+TEST(Progress, ACallbackGetsTheLinesInsteadOfTheStream) {
+  std::FILE* f = std::tmpfile();
+  std::vector<std::tuple<std::string, std::size_t, std::size_t, bool>> calls;
+  Progress p(Progress::Options{.stream = f, .callback = [&](const std::string& stage, std::size_t done,
+                                                            std::size_t total, bool final) {
+                                 calls.emplace_back(stage, done, total, final);
+                               }});
+  EXPECT_TRUE(p.enabled());  // a callback draws whatever the stream is
+  p.begin("lift", 4);
+  p.advance(2);  // within 100 ms of begin: not drawn
+  p.advance(2);
+  p.finish();
+  p.begin("ifa", 0);
+  p.finish();
+  using Call = std::tuple<std::string, std::size_t, std::size_t, bool>;
+  EXPECT_EQ(calls, (std::vector<Call>{{"lift", 0, 4, false}, {"lift", 4, 4, true}, {"ifa", 0, 0, false}, {"ifa", 0, 0, true}}));
+  EXPECT_EQ(std::ftell(f), 0);
+  std::fclose(f);
+  EXPECT_FALSE(Progress(Progress::Options{.quiet = true, .callback = [](auto&&...) {}}).enabled());
 }
 
 }  // namespace

@@ -233,3 +233,37 @@ def test_the_worked_example_runs(data_dir, tmp_path):
     png = (tmp_path / "map.png").read_bytes()
     assert png.startswith(b"\x89PNG") and len(png) > 20000
     assert (tmp_path / "map" / "scene.ogx").is_file()
+
+
+def test_progress_reaches_a_callback_and_tqdm_like_bars(scan, data_dir):
+    calls = []
+    og.build_scene(scan, stride=1, data_dir=data_dir, progress=lambda *a: calls.append(a))
+    stages = [c[0] for c in calls if c[3]]
+    assert "lift+merge" in stages, calls
+    for stage, done, total, final in calls:
+        assert isinstance(stage, str) and (total == 0 or done <= total)
+    lift = [c for c in calls if c[0] == "lift+merge"]
+    assert lift[-1][3] and lift[-1][1] == lift[-1][2] > 0  # the last line: all frames done
+
+    class Bar:  # what tqdm_progress needs of tqdm
+        made = []
+
+        def __init__(self, total, desc):
+            self.total, self.desc, self.n, self.closed = total, desc, 0, False
+            Bar.made.append(self)
+
+        def update(self, k):
+            self.n += k
+
+        def close(self):
+            self.closed = True
+
+    og.build_scene(scan, stride=1, data_dir=data_dir, progress=og.tqdm_progress(Bar))
+    assert [b.desc for b in Bar.made] == stages
+    assert all(b.closed for b in Bar.made)
+
+    def fail(*_):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        og.build_scene(scan, stride=1, data_dir=data_dir, progress=fail)

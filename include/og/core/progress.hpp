@@ -1,8 +1,10 @@
 #pragma once
-// Progress lines for long work: stage, i/N, rate, ETA. Drawn only on a terminal.
+// Progress lines for long work: stage, i/N, rate, ETA. Drawn only on a terminal, or handed to a
+// callback (the Python module's progress bars).
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <mutex>
 #include <string>
 
@@ -12,10 +14,15 @@ namespace og {
 /// (stderr by default) and never when quiet; a disabled reporter costs one atomic add per call.
 class Progress {
  public:
+  /// Called instead of drawing: the stage, steps done, steps in all (0 = unknown) and whether
+  /// the stage has ended. At most every 100 ms per stage, plus its first and last call; from
+  /// whichever thread advanced, one call at a time.
+  using Callback = std::function<void(const std::string& stage, std::size_t done, std::size_t total, bool final)>;
   struct Options {
     bool quiet = false;
     std::FILE* stream = stderr;
     bool force = false;  ///< draw even when the stream is not a terminal (tests)
+    Callback callback{};  ///< when set (and not quiet), receives every line instead of the stream
   };
   Progress() : Progress(Options{}) {}
   explicit Progress(Options options);
@@ -38,6 +45,7 @@ class Progress {
   void draw(bool final);
   bool enabled_ = false;
   std::FILE* stream_ = nullptr;
+  Callback callback_;
   std::string stage_;
   std::size_t total_ = 0;
   std::atomic<std::size_t> done_{0};

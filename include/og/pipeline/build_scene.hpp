@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "og/core/point_cloud.hpp"
+#include "og/core/progress.hpp"
 #include "og/graph/octree_graph.hpp"
 #include "og/mapping/instance_map.hpp"
 #include "og/perception/text_encoder.hpp"
@@ -55,6 +56,8 @@ struct BuildRequest {
   std::optional<int> stride;       ///< overrides the config's frame stride
   std::filesystem::path data_dir;  ///< shared data (the CLIP table)
   bool quiet = false;              ///< no progress lines
+  /// Receives the progress lines instead of the terminal (Progress::Options::callback).
+  Progress::Callback progress{};
 };
 
 /// What buildScene made, in memory.
