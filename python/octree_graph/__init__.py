@@ -3,6 +3,7 @@ them with text, test occupancy and plan paths, with NumPy arrays in and out (doc
 
 from ._octree_graph import (  # noqa: F401
     Answer,
+    Dataset,
     InputError,
     InstanceMap,
     OctreeGraph,
@@ -11,6 +12,9 @@ from ._octree_graph import (  # noqa: F401
     SceneBuild,
     __version__,
     build_scene,
+    build_scene_from_arrays,
+    open_dataset,
+    read_perception,
     scene_name_of,
     synth_scan,
 )
@@ -41,6 +45,7 @@ def tqdm_progress(tqdm=None):
 
 __all__ = [
     "Answer",
+    "Dataset",
     "InputError",
     "InstanceMap",
     "OctreeGraph",
@@ -48,6 +53,9 @@ __all__ = [
     "Scene",
     "SceneBuild",
     "build_scene",
+    "build_scene_from_arrays",
+    "open_dataset",
+    "read_perception",
     "scene_name_of",
     "synth_scan",
     "tqdm_progress",

@@ -1,6 +1,6 @@
 # Type stubs of octree_graph (the pybind11 module _octree_graph); docs/python.md.
 from os import PathLike
-from typing import Any, Callable, Optional, Union
+from typing import Any, Callable, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -155,6 +155,50 @@ def build_scene(
     quiet: bool = True,
     progress: Optional[Callable[[str, int, int, bool], None]] = None,
 ) -> SceneBuild: ...
+def build_scene_from_arrays(
+    depth: npt.ArrayLike,
+    poses: npt.ArrayLike,
+    intrinsics: npt.ArrayLike,
+    masks: Sequence[npt.ArrayLike],
+    features: Sequence[npt.ArrayLike],
+    *,
+    scores: Optional[Sequence[npt.ArrayLike]] = None,
+    color: Optional[npt.ArrayLike] = None,
+    points: Optional[Points] = None,
+    frame_ids: Optional[list[str]] = None,
+    name: str = "arrays",
+    stride: int = 1,
+    depth_scale: float = 1000.0,
+    preset: Optional[str] = None,
+    config: Union[None, dict[str, Any], StrPath] = None,
+    vocabulary: Optional[str] = None,
+    encoder: Optional[str] = None,
+    data_dir: Optional[StrPath] = None,
+    protocol: Optional[str] = None,
+    quiet: bool = True,
+    progress: Optional[Callable[[str, int, int, bool], None]] = None,
+) -> SceneBuild: ...
+
+class Dataset:
+    @property
+    def format(self) -> str: ...
+    @property
+    def path(self) -> str: ...
+    def __len__(self) -> int: ...
+    @property
+    def intrinsics(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def poses(self) -> npt.NDArray[np.float64]: ...
+    def frame_id(self, index: int) -> str: ...
+    def depth(self, index: int) -> npt.NDArray[np.float32]: ...
+    def color(self, index: int) -> npt.NDArray[np.uint8]: ...
+    @property
+    def points(self) -> npt.NDArray[np.float32]: ...
+
+def open_dataset(folder: StrPath, *, stride: int = 1) -> Dataset: ...
+def read_perception(
+    folder: StrPath, frame_id: str
+) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.float32], npt.NDArray[np.float32]]: ...
 def tqdm_progress(tqdm: Any = None) -> Callable[[str, int, int, bool], None]: ...
 def synth_scan(
     out: StrPath,

@@ -54,5 +54,6 @@ struct GraphHandle {
 void bindGraph(py::module_& m);
 void bindScene(py::module_& m);
 void bindBuild(py::module_& m);
+void bindDataset(py::module_& m);
 
 }  // namespace og::python

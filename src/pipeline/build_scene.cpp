@@ -256,7 +256,7 @@ Models loadModels(const BuildRequest& r, const Settings& s, bool live_segmenter)
   if (!r.clip.empty() && !s.build.encoder.empty())
     throw InputError("--clip encodes the vocabulary with the CLIP text tower: drop the encoder "
                      "setting ('" + s.build.encoder + "')");
-  if (!live_segmenter && !isLiveSource(r.perception)) {
+  if (!r.dataset.empty() && !live_segmenter && !isLiveSource(r.perception)) {
     const fs::path dir = perceptionFolder(r);
     if (fs::is_directory(dir)) checkRecordedClip(dir, r.clip);
   }
@@ -411,16 +411,120 @@ nlohmann::json layerCounts(const OctreeGraph& graph) {
 
 }  // namespace
 
+namespace {
+
+/// What every build decides before it reads a frame: settings, protocol, vocabularies.
+struct BuildPlan {
+  Settings s;
+  EvalProtocol protocol;
+  ProtocolRules rules;
+  VocabularyTable labels, semantic;
+  bool own_semantic = false;
+};
+
+BuildPlan planBuild(const BuildRequest& r) {
+  BuildPlan p{loadSettings(r), {}, {}, {}, {}, false};
+  p.protocol = evalProtocolFromName(p.s.build.protocol);
+  p.rules = protocolRules(p.protocol);
+  p.labels = loadVocabulary(p.s.build.vocabulary);
+  p.own_semantic = p.s.build.semantic_vocabulary != p.s.build.vocabulary;
+  p.semantic = p.own_semantic ? loadVocabulary(p.s.build.semantic_vocabulary) : p.labels;
+  return p;
+}
+
+/// Where the inputs came from, for the metadata, the report and the summary.
+struct Provenance {
+  std::string dataset;            ///< the folder (absolute) or the arrays' name
+  std::string dataset_path;       ///< as given, for the report
+  std::string perception_label;   ///< the summary's
+  std::string perception_report;  ///< the report's
+  fs::path label_errors_at;       ///< what a feature error names
+  bool from_clip = false;
+};
+
+/// The stages from the scene cloud on: lift + merge, IFA, labels, graph, and the report.
+SceneBuild runStages(SceneBuild b, const BuildPlan& plan, const BuildRequest& r, const Dataset& dataset,
+                     const PointCloud& scene, PerceptionSource& perception, ChosenEncoder chosen,
+                     const Provenance& from, StageClock& clock, Progress& progress) {
+  const Settings& s = plan.s;
+  const TextEncoder& encoder = *chosen.encoder;
+  DatasetFrames frames(dataset);
+  MappingReport mapping_report;
+  MergedScan merged = clock.run("lift_merge", [&] {
+    return mergeScan(frames, scene, perception, s.mapping, &progress, &mapping_report);
+  });
+  b.vertex_visibility = std::move(merged.visible_count);  // IFA reads none
+  // The paper protocol scores class-agnostic AP on the merged instances, before IFA.
+  if (plan.rules.agnostic_before_ifa)
+    for (const Instance& inst : merged.instances) b.agnostic_instances.push_back(inst.vertices);
+  b.map = clock.run("ifa", [&] {
+    return aggregateInstances(std::move(merged), frames, scene, perception, s.mapping, &progress,
+                              &mapping_report);
+  });
+  clock.run("labels", [&] {
+    labelScene(b, s, plan.rules, plan.labels, plan.semantic, plan.own_semantic, encoder,
+               from.label_errors_at, from.from_clip);
+  });
+
+  b.graph = clock.run("graph", [&] { return buildGraph(b.map, scene, dataset, s); });
+  b.scene_name = sceneNameOf(from.dataset);
+  b.graph.metadata = nlohmann::json{{"scene", b.scene_name},
+                                    {"dataset", from.dataset},
+                                    {"text_encoder", encoder.name()},
+                                    {"text_dim", encoder.dim()},
+                                    {"vocabulary", plan.labels.source},
+                                    {"graph_config", toJson(s.graph)}}
+                         .dump();
+  b.paint_in_map_order = plan.rules.paint_in_map_order;
+  b.agnostic_before_ifa = plan.rules.agnostic_before_ifa;
+  b.perception_label = from.perception_label;
+  b.encoder_reason = chosen.reason;
+
+  nlohmann::json counts{{"segments", mapping_report.lift.segments},
+                        {"instances", b.map.instances.size()},
+                        {"heavy_merge_boundaries", mapping_report.heavy_merges.size()},
+                        {"loop_merges", loopMerges(mapping_report)},
+                        {"graph_nodes", b.graph.nodes.size()},
+                        {"graph_edges", b.graph.edges.size()}};
+  counts.update(layerCounts(b.graph));
+  const OgxStorage storage = ogxStorage(b.graph);
+  b.report = {
+      {"scene", b.scene_name},
+      {"dataset", {{"path", from.dataset_path},
+                   {"format", dataset.format()},
+                   {"frames", dataset.frameCount()},
+                   {"stride", s.build.stride},
+                   {"vertices", scene.size()},
+                   {"scene_cloud", dataset.hasSceneCloud() ? "given" : "fused from depth"}}},
+      {"perception", from.perception_report},
+      {"text_encoder", {{"name", encoder.name()}, {"dim", encoder.dim()}}},
+      {"vocabulary", {{"source", plan.labels.source}, {"classes", plan.labels.names.size()}}},
+      {"semantic_vocabulary", {{"source", plan.semantic.source}, {"classes", plan.semantic.names.size()}}},
+      {"protocol", evalProtocolName(plan.protocol)},
+      {"stages", clock.json()},
+      {"per_stage_peaks", clock.perStagePeaks()},
+      {"mapping", mapping_report.toJson()},
+      {"counts", counts},
+      {"storage_bytes", {{"ogx", storage.total()}, {"octrees", storage.octrees}}},
+      {"config", {{"build", toJson(s.build)},
+                  {"mapping", toJson(s.mapping)},
+                  {"graph", toJson(s.graph)},
+                  {"floor_layer", toJson(s.floor_layer)},
+                  {"volume_layer", toJson(s.volume_layer)},
+                  {"segmenter",
+                   r.perception == "builtin" ? toJson(s.segmenter) : nlohmann::json()}}}};
+  b.text_encoder = std::move(chosen.encoder);
+  b.scene = scene;
+  return b;
+}
+
+}  // namespace
+
 SceneBuild buildScene(const BuildRequest& r) {
   SceneBuild b;
   b.started = std::chrono::steady_clock::now();
-  const Settings s = loadSettings(r);
-  const EvalProtocol protocol = evalProtocolFromName(s.build.protocol);
-  const ProtocolRules rules = protocolRules(protocol);
-  const VocabularyTable vocabulary_table = loadVocabulary(s.build.vocabulary);
-  const bool own_semantic_vocabulary = s.build.semantic_vocabulary != s.build.vocabulary;
-  const VocabularyTable semantic_table =
-      own_semantic_vocabulary ? loadVocabulary(s.build.semantic_vocabulary) : vocabulary_table;
+  const BuildPlan plan = planBuild(r);
+  const Settings& s = plan.s;
   const bool live_segmenter = isSegmenterSpec(r.perception);
   Models models = loadModels(r, s, live_segmenter);
   StageClock clock;
@@ -441,82 +545,41 @@ SceneBuild buildScene(const BuildRequest& r) {
   // Perception and text encoder.
   const PerceptionChoice choice = findPerception(r, live_segmenter);
   ChosenEncoder chosen = chooseEncoder(r, s, models, choice.oracle_info, choice.dir);
-  const TextEncoder& encoder = *chosen.encoder;
-  std::unique_ptr<PerceptionSource> perception = makePerception(r, choice, models, encoder);
+  std::unique_ptr<PerceptionSource> perception = makePerception(r, choice, models, *chosen.encoder);
+  const bool live = choice.live_source || choice.live_segmenter;
+  Provenance from;
+  from.dataset = fs::absolute(r.dataset).lexically_normal().string();
+  from.dataset_path = r.dataset.string();
+  from.perception_label = live ? perception->name() + " (live)" : choice.dir.string();
+  from.perception_report = live ? perception->name() + " (live, re-extracts features)" : perception->name();
+  from.label_errors_at = live_segmenter ? fs::path(perception->name()) : choice.dir;
+  from.from_clip = !r.clip.empty();
+  return runStages(std::move(b), plan, r, *dataset, scene, *perception, std::move(chosen), from, clock,
+                   progress);
+}
 
-  // Mapping: lifting + CGSM, then IFA, then labels.
-  DatasetFrames frames(*dataset);
-  MappingReport mapping_report;
-  MergedScan merged = clock.run("lift_merge", [&] {
-    return mergeScan(frames, scene, *perception, s.mapping, &progress, &mapping_report);
+SceneBuild buildScene(const Dataset& dataset, PerceptionSource& perception, const BuildRequest& r) {
+  SceneBuild b;
+  b.started = std::chrono::steady_clock::now();
+  const BuildPlan plan = planBuild(r);
+  Models models = loadModels(r, plan.s, false);
+  StageClock clock;
+  Progress progress(Progress::Options{.quiet = r.quiet, .callback = r.progress});
+  const std::string name = dataset.path().string();
+  if (dataset.frameCount() == 0) throw InputError(name, "the dataset has no frames");
+  const PointCloud& scene = clock.run("scene_cloud", [&]() -> const PointCloud& {
+    return dataset.sceneCloud(&progress);
   });
-  b.vertex_visibility = std::move(merged.visible_count);  // IFA reads none
-  // The paper protocol scores class-agnostic AP on the merged instances, before IFA.
-  if (rules.agnostic_before_ifa)
-    for (const Instance& inst : merged.instances) b.agnostic_instances.push_back(inst.vertices);
-  b.map = clock.run("ifa", [&] {
-    return aggregateInstances(std::move(merged), frames, scene, *perception, s.mapping, &progress,
-                              &mapping_report);
-  });
-  clock.run("labels", [&] {
-    labelScene(b, s, rules, vocabulary_table, semantic_table, own_semantic_vocabulary, encoder,
-               live_segmenter ? fs::path(perception->name()) : choice.dir, !r.clip.empty());
-  });
-
-  b.graph = clock.run("graph", [&] { return buildGraph(b.map, scene, *dataset, s); });
-  b.scene_name = sceneNameOf(fs::absolute(r.dataset));
-  b.graph.metadata = nlohmann::json{{"scene", b.scene_name},
-                                    {"dataset", fs::absolute(r.dataset).lexically_normal().string()},
-                                    {"text_encoder", encoder.name()},
-                                    {"text_dim", encoder.dim()},
-                                    {"vocabulary", vocabulary_table.source},
-                                    {"graph_config", toJson(s.graph)}}
-                         .dump();
-  b.paint_in_map_order = rules.paint_in_map_order;
-  b.agnostic_before_ifa = rules.agnostic_before_ifa;
-  b.perception_label = choice.live_source || choice.live_segmenter ? perception->name() + " (live)"
-                                                                   : choice.dir.string();
-  b.encoder_reason = chosen.reason;
-  b.text_encoder = std::move(chosen.encoder);
-
-  nlohmann::json counts{{"segments", mapping_report.lift.segments},
-                        {"instances", b.map.instances.size()},
-                        {"heavy_merge_boundaries", mapping_report.heavy_merges.size()},
-                        {"loop_merges", loopMerges(mapping_report)},
-                        {"graph_nodes", b.graph.nodes.size()},
-                        {"graph_edges", b.graph.edges.size()}};
-  counts.update(layerCounts(b.graph));
-  const OgxStorage storage = ogxStorage(b.graph);
-  b.report = {
-      {"scene", b.scene_name},
-      {"dataset", {{"path", r.dataset.string()},
-                   {"format", dataset->format()},
-                   {"frames", dataset->frameCount()},
-                   {"stride", s.build.stride},
-                   {"vertices", scene.size()},
-                   {"scene_cloud", dataset->hasSceneCloud() ? "given" : "fused from depth"}}},
-      {"perception", choice.live_source || choice.live_segmenter
-                         ? perception->name() + " (live, re-extracts features)"
-                         : perception->name()},
-      {"text_encoder", {{"name", encoder.name()}, {"dim", encoder.dim()}}},
-      {"vocabulary", {{"source", vocabulary_table.source}, {"classes", vocabulary_table.names.size()}}},
-      {"semantic_vocabulary",
-       {{"source", semantic_table.source}, {"classes", semantic_table.names.size()}}},
-      {"protocol", evalProtocolName(protocol)},
-      {"stages", clock.json()},
-      {"per_stage_peaks", clock.perStagePeaks()},
-      {"mapping", mapping_report.toJson()},
-      {"counts", counts},
-      {"storage_bytes", {{"ogx", storage.total()}, {"octrees", storage.octrees}}},
-      {"config", {{"build", toJson(s.build)},
-                  {"mapping", toJson(s.mapping)},
-                  {"graph", toJson(s.graph)},
-                  {"floor_layer", toJson(s.floor_layer)},
-                  {"volume_layer", toJson(s.volume_layer)},
-                  {"segmenter",
-                   r.perception == "builtin" ? toJson(s.segmenter) : nlohmann::json()}}}};
-  b.scene = scene;
-  return b;
+  if (scene.size() == 0) throw InputError(name, "the scene cloud is empty");
+  ChosenEncoder chosen = chooseEncoder(r, plan.s, models, nlohmann::json(), {});
+  Provenance from;
+  from.dataset = name;
+  from.dataset_path = name;
+  from.perception_label = from.perception_report = perception.name();
+  from.label_errors_at = perception.name();
+  from.from_clip = !r.clip.empty();
+  return runStages(std::move(b), plan, r, dataset, scene, perception, std::move(chosen), from, clock,
+                   progress);
 }
 
 nlohmann::json writeSceneOutputs(const SceneBuild& b, const fs::path& out_dir) {

@@ -9,7 +9,10 @@
 #include "og/core/error.hpp"
 #include "og/graph/ogx.hpp"
 #include "og/mapping/instance_map_file.hpp"
+#include "og/io/array_dataset.hpp"
+#include "og/perception/array_perception.hpp"
 #include "og/perception/oracle.hpp"
+#include "og/perception/perception_directory.hpp"
 #include "og/perception/perception_sources.hpp"
 #include "og/perception/default_text_encoder.hpp"
 #include "og/synth/synth_scan.hpp"
@@ -138,6 +141,62 @@ TEST_F(BuildScene, RunsAPerceptionSourceTheProgramRegistered) {
   EXPECT_EQ(live.map.instances.size(), folder.map.instances.size());
   r.perception = "folder:" + (*scan_ / "perception").string();
   EXPECT_EQ(buildScene(r).map.instances.size(), folder.map.instances.size());
+}
+
+/// The scan as in-memory arrays and the perception as in-memory detections, read back from its
+/// folder.
+struct InMemory {
+  std::unique_ptr<Dataset> dataset;
+  std::unique_ptr<ArrayPerception> perception;
+};
+InMemory inMemory(const fs::path& scan) {
+  const auto folder = openDataset(scan);
+  PerceptionDirectory files(scan / "perception");
+  ArrayScan a;
+  std::map<std::string, FrameDetections> detections;
+  for (std::size_t i = 0; i < folder->frameCount(); ++i) {
+    Frame f = folder->frame(i);
+    detections[f.id] = files.detect(f);
+    a.depth.push_back(std::move(f.depth));
+    a.color.push_back(std::move(f.color));
+    a.poses.push_back(f.pose);
+    a.frame_ids.push_back(f.id);
+  }
+  a.K = folder->intrinsics();
+  a.scene_cloud = folder->sceneCloud();
+  a.name = "room";
+  return {makeArrayDataset(std::move(a)), std::make_unique<ArrayPerception>(std::move(detections))};
+}
+
+TEST_F(BuildScene, FromArraysAsFromTheFolder) {
+  const SceneBuild folder = buildScene(requestFor(*scan_));
+  InMemory m = inMemory(*scan_);
+  const SceneBuild arrays = buildScene(*m.dataset, *m.perception, requestFor({}));
+  EXPECT_EQ(arrays.scene_name, "room");
+  EXPECT_EQ(arrays.report["dataset"]["format"], "arrays");
+  EXPECT_EQ(arrays.report["perception"], "arrays");
+  ASSERT_EQ(arrays.map.instances.size(), folder.map.instances.size());
+  for (std::size_t i = 0; i < folder.map.instances.size(); ++i) {
+    EXPECT_EQ(arrays.map.instances[i].vertices, folder.map.instances[i].vertices) << i;
+    EXPECT_EQ(arrays.map.instances[i].label, folder.map.instances[i].label) << i;
+  }
+  EXPECT_EQ(arrays.graph.edges.size(), folder.graph.edges.size());
+  EXPECT_EQ(arrays.instance_classes, folder.instance_classes);
+  EXPECT_EQ(arrays.graph.floor_layer->cells, folder.graph.floor_layer->cells);
+
+  // Arrays that disagree are named errors.
+  ArrayScan bad;
+  bad.depth.assign(2, DepthImage(4, 3, 1.0f));
+  bad.poses.resize(1);
+  bad.K = {2, 2, 2, 1.5, 0, 0};
+  EXPECT_NE(testing::inputErrorOf([&] { makeArrayDataset(bad); }).find("1 poses for 2 depth images"), std::string::npos);
+  bad.poses.resize(2);
+  bad.K.fx = 0;
+  EXPECT_NE(testing::inputErrorOf([&] { makeArrayDataset(bad); }).find("focal lengths"), std::string::npos);
+  std::map<std::string, FrameDetections> mismatched;
+  mismatched["0"].masks.push_back(MaskImage(4, 3, 1));
+  EXPECT_NE(testing::inputErrorOf([&] { ArrayPerception p(mismatched); }).find("0 scores for 1 masks"),
+            std::string::npos);
 }
 
 TEST_F(BuildScene, BadInputIsANamedErrorBeforeAnyOutput) {

@@ -267,3 +267,44 @@ def test_progress_reaches_a_callback_and_tqdm_like_bars(scan, data_dir):
 
     with pytest.raises(KeyboardInterrupt):
         og.build_scene(scan, stride=1, data_dir=data_dir, progress=fail)
+
+
+def test_build_from_arrays_as_from_the_folder(scan, data_dir):
+    d = og.open_dataset(scan)
+    assert d.format == "scannet" and len(d) == 40
+    ids = [d.frame_id(i) for i in range(len(d))]
+    depth = np.stack([d.depth(i) for i in range(len(d))])
+    color = np.stack([d.color(i) for i in range(len(d))])
+    assert depth.dtype == np.float32 and color.shape == depth.shape + (3,)
+    detections = [og.read_perception(scan / "perception", i) for i in ids]
+    masks = [m for m, _, _ in detections]
+    features = [f for _, f, _ in detections]
+    scores = [s for _, _, s in detections]
+    assert masks[0].dtype == np.bool_ and masks[0].shape[1:] == depth.shape[1:]
+
+    folder = og.build_scene(scan, stride=1, data_dir=data_dir)
+    arrays = og.build_scene_from_arrays(depth, d.poses, d.intrinsics, masks, features, scores=scores,
+                                        color=color, points=d.points, frame_ids=ids, name="room",
+                                        encoder=folder.text_encoder.split(":")[0], data_dir=data_dir)
+    assert arrays.scene_name == "room" and arrays.report["dataset"]["format"] == "arrays"
+    assert len(arrays.instances) == len(folder.instances)
+    for i in range(len(folder.instances)):
+        np.testing.assert_array_equal(arrays.instances.vertices(i), folder.instances.vertices(i))
+    assert arrays.graph.labels == folder.graph.labels
+    np.testing.assert_array_equal(arrays.graph.edges, folder.graph.edges)
+
+    # Raw depth in millimetres, (fx, fy, cx, cy), no colour and a fused cloud also build.
+    k = d.intrinsics
+    fused = og.build_scene_from_arrays((depth * 1000).astype(np.uint16), d.poses,
+                                       (k[0, 0], k[1, 1], k[0, 2], k[1, 2]), masks, features,
+                                       frame_ids=ids, stride=2, data_dir=data_dir)
+    assert fused.report["dataset"]["scene_cloud"] == "fused from depth"
+    assert fused.report["dataset"]["frames"] == 20 and len(fused.instances) > 3
+
+    with pytest.raises(og.InputError, match=r"poses must have shape \(F, 4, 4\)"):
+        og.build_scene_from_arrays(depth, d.poses[:3], k, masks, features)
+    with pytest.raises(og.InputError, match="one entry per frame"):
+        og.build_scene_from_arrays(depth, d.poses, k, masks[:2], features[:2])
+    with pytest.raises(og.InputError, match=r"features must have shape \(M, D\)"):
+        og.build_scene_from_arrays(depth, d.poses, k, masks, [f[:0] if len(f) else np.zeros((1, 3), np.float32)
+                                                              for f in features])

@@ -20,6 +20,8 @@
 #include "og/core/progress.hpp"
 #include "og/graph/octree_graph.hpp"
 #include "og/mapping/instance_map.hpp"
+#include "og/io/dataset.hpp"
+#include "og/perception/perception_source.hpp"
 #include "og/perception/text_encoder.hpp"
 
 namespace og {
@@ -89,6 +91,12 @@ struct SceneBuild {
 /// Runs every stage of the build. Throws InputError for bad input (before the slow steps
 /// wherever it can be told: models, perception folder, vocabulary, config).
 SceneBuild buildScene(const BuildRequest& request);
+
+/// The same stages on a dataset and a perception source the caller made (in-memory arrays,
+/// makeArrayDataset, ArrayPerception): the request's settings apply (config, preset, vocabulary,
+/// encoder, protocol, progress); its dataset, perception, stride and size do not, as the
+/// dataset already has them. The scene is named after dataset.path().
+SceneBuild buildScene(const Dataset& dataset, PerceptionSource& perception, const BuildRequest& settings);
 
 /// Writes OUT/instances.npz, vertex_labels.npy, vertex_instances.npy, vertex_visibility.npy,
 /// instances.ply, pred/, pred_agnostic/, scene.ogx and report.json, all or nothing (the folder
