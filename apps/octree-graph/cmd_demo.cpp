@@ -10,19 +10,13 @@
 #include "demo_steps.hpp"
 #include "og/core/error.hpp"
 #include "og/core/progress.hpp"
-#include "og/eval/class_table.hpp"
-#include "og/eval/ground_truth_input.hpp"
-#include "og/eval/instance_ap.hpp"
-#include "og/eval/prediction_layout.hpp"
-#include "og/eval/protocol.hpp"
-#include "og/eval/semantic.hpp"
 #include "og/graph/octree_graph.hpp"
 #include "og/io/atomic_output.hpp"
 #include "og/io/dataset.hpp"
-#include "og/io/npy.hpp"
 #include "og/perception/default_text_encoder.hpp"
 #include "og/perception/oracle.hpp"
 #include "og/pipeline/build_scene.hpp"
+#include "og/pipeline/evaluate_scene.hpp"
 #include "og/synth/synth_scan.hpp"
 
 namespace fs = std::filesystem;
@@ -68,12 +62,13 @@ fs::path demoSynth(const DemoOptions& o, const fs::path& scan) {
 }
 
 // 2. The build.
-void demoBuild(const DemoOptions& o, const fs::path& scan, const fs::path& out) {
+SceneBuild demoBuild(const DemoOptions& o, const fs::path& scan, const fs::path& out) {
   BuildRequest r;
   r.dataset = scan;
   r.stride = 1;  // synthetic paths are already sparse (a frame every few centimetres)
   r.data_dir = o.data;
-  const nlohmann::json report = writeSceneOutputs(buildScene(r), out);
+  SceneBuild built = buildScene(r);
+  const nlohmann::json report = writeSceneOutputs(built, out);
   const auto& c = report["counts"];
   std::string stages;
   for (const auto& st : report["stages"])
@@ -88,30 +83,15 @@ void demoBuild(const DemoOptions& o, const fs::path& scan, const fs::path& out) 
       c["instances"].get<std::size_t>(), c["graph_nodes"].get<std::size_t>(),
       c["graph_edges"].get<std::size_t>(), report["storage_bytes"]["ogx"].get<std::size_t>(),
       report["peak_rss_bytes"].get<double>() / (1024.0 * 1024.0), stages);
+  return built;
 }
 
 // 3. Evaluation against the scan's ground truth, under the paper protocol (as `build` wrote).
-void demoEval(const fs::path& scan, const fs::path& out) {
-  SceneGroundTruth gt = loadSceneGroundTruth(scan);
-  const ClassTable table(gt.source + " (ground-truth classes)", gt.classes);
-  const auto sceneOf = [&](const char* folder) {
-    InstanceScene scene;
-    scene.name = gt.scene;
-    scene.predictions = readInstancePredictions(out / folder / (gt.scene + ".txt"), gt.instance.size());
-    scene.gt_class = instanceClassesFromSemantic(gt.instance, gt.semantic);
-    scene.gt_instance = gt.instance;
-    return scene;
-  };
-  const InstanceScene aware_scene = sceneOf("pred"), agnostic_scene = sceneOf("pred_agnostic");
-  const InstanceApResult aware =
-      evaluateInstances(std::span<const InstanceScene>(&aware_scene, 1), table);
-  InstanceEvalConfig agnostic_config;
-  agnostic_config.class_agnostic = true;
-  const InstanceApResult agnostic = evaluateInstances(
-      std::span<const InstanceScene>(&agnostic_scene, 1), table, agnostic_config);
-  const auto labels = readNpy(out / "vertex_labels.npy").as<std::int64_t>();
-  const SemanticTruth truth = semanticTruth(gt, EvalProtocol::Paper, "");
-  const SemanticResult sem = evaluateSemantic(labels, truth.ids, gt.positions, truth.table);
+void demoEval(const SceneBuild& built, const fs::path& scan) {
+  const SceneScores scores = evaluateSceneBuild(built, scan);
+  const InstanceApResult& aware = scores.instances;
+  const InstanceApResult& agnostic = scores.agnostic;
+  const SemanticResult& sem = scores.semantic;
   std::cout << fmt::format(
       "\n3. Evaluation against the ground truth (octree-graph eval instance|semantic, paper "
       "protocol):\n"
@@ -119,7 +99,7 @@ void demoEval(const fs::path& scan, const fs::path& out) {
       "   instances, class-agnostic:     AP {:.3f}  AP50 {:.3f}  AP25 {:.3f}\n"
       "   semantic ({}, 5-NN fill): mIoU {:.3f}  F-mIoU {:.3f}  mAcc {:.3f} over {} classes\n",
       aware.ap, aware.ap50, aware.ap25, agnostic.ap, agnostic.ap50, agnostic.ap25,
-      truth.table.source(), sem.miou, sem.fmiou, sem.macc, sem.classes.size());
+      scores.semantic_table, sem.miou, sem.fmiou, sem.macc, sem.classes.size());
 }
 
 int runDemo(const DemoOptions& o) {
@@ -128,8 +108,7 @@ int runDemo(const DemoOptions& o) {
   const fs::path root = o.out;
   fs::create_directories(root);
   const fs::path scan = demoSynth(o, root / fmt::format("synth_{}_s{}", o.preset, o.seed));
-  demoBuild(o, scan, root / "build");
-  demoEval(scan, root / "build");
+  demoEval(demoBuild(o, scan, root / "build"), scan);
   const fs::path ogx = root / "build" / "scene.ogx";
   const OctreeGraph graph = OctreeGraph::load(ogx);
   const auto dataset = openDataset(scan);

@@ -139,6 +139,7 @@ class SceneBuild:
     @property
     def vertex_visibility(self) -> npt.NDArray[np.uint32]: ...
     def write(self, out: StrPath) -> dict[str, Any]: ...
+    def evaluate(self, gt: StrPath, *, protocol: str = "paper") -> dict[str, Any]: ...
 
 def build_scene(
     dataset: StrPath,
@@ -195,6 +196,17 @@ class Dataset:
     @property
     def points(self) -> npt.NDArray[np.float32]: ...
 
+def evaluate_retrieval(
+    graph: OctreeGraph,
+    gt: StrPath,
+    *,
+    encoder: str = "auto",
+    data_dir: Optional[StrPath] = None,
+    generator: Optional[dict[str, Any]] = None,
+) -> dict[str, Any]: ...
+def evaluate_planning(
+    graph: OctreeGraph, gt: StrPath, *, config: Optional[dict[str, Any]] = None, cloud: Optional[Points] = None
+) -> dict[str, Any]: ...
 def open_dataset(folder: StrPath, *, stride: int = 1) -> Dataset: ...
 def read_perception(
     folder: StrPath, frame_id: str

@@ -10,6 +10,7 @@
 #include "og/perception/default_text_encoder.hpp"
 #include "og/perception/oracle.hpp"
 #include "og/pipeline/build_scene.hpp"
+#include "og/pipeline/evaluate_scene.hpp"
 #include "og/synth/synth_scan.hpp"
 
 namespace og::python {
@@ -201,6 +202,18 @@ void bindBuild(py::module_& m) {
         return copyArray<std::uint32_t>(b.build->vertex_visibility.data(),
                                         {static_cast<py::ssize_t>(b.build->vertex_visibility.size())});
       }, "(n,) uint32: frames that saw each scene vertex")
+      .def("evaluate", [](const Build& b, const std::filesystem::path& gt, const std::string& protocol) {
+        const EvalProtocol p = evalProtocolFromName(protocol);
+        nlohmann::json j;
+        {
+          py::gil_scoped_release release;
+          j = toJson(evaluateSceneBuild(*b.build, gt, p));
+        }
+        return fromJson(j);
+      }, py::arg("gt"), py::kw_only(), py::arg("protocol") = "paper",
+         "{'instance', 'agnostic', 'semantic'}: the scores `eval instance`, `eval instance "
+         "--class-agnostic` and `eval semantic` give the written folder against the ground truth "
+         "at gt (a scan folder with ground truth), under protocol 'paper' or 'benchmark'.")
       .def("write", [](const Build& b, const std::filesystem::path& out) {
         nlohmann::json report;
         {

@@ -55,5 +55,6 @@ void bindGraph(py::module_& m);
 void bindScene(py::module_& m);
 void bindBuild(py::module_& m);
 void bindDataset(py::module_& m);
+void bindEval(py::module_& m);
 
 }  // namespace og::python

@@ -48,6 +48,7 @@ PYBIND11_MODULE(_octree_graph, m) {
   og::python::bindScene(m);
   og::python::bindBuild(m);
   og::python::bindDataset(m);
+  og::python::bindEval(m);
 #ifdef OG_VERSION
   m.attr("__version__") = OG_VERSION;
 #endif

@@ -1,4 +1,5 @@
 #include "og/pipeline/build_scene.hpp"
+#include "og/pipeline/evaluate_scene.hpp"
 
 #include <fmt/format.h>
 
@@ -592,16 +593,10 @@ nlohmann::json writeSceneOutputs(const SceneBuild& b, const fs::path& out_dir) {
   nlohmann::json report = b.report;
   const auto t0 = std::chrono::steady_clock::now();
   resetPeakResident();
-  const std::vector<std::int32_t> painted = paintInstances(
-      b.map, b.paint_in_map_order ? PaintOrder::MapOrder : PaintOrder::LargestFirst);
   saveInstanceMap(b.map, out.path() / "instances.npz");
-  // Labels follow the painted instances (painted once, for both arrays).
-  std::vector<std::int32_t> vertex_class(painted.size(), 0);
-  std::vector<std::int32_t> vertex_instance(painted.size(), 0);
-  for (std::size_t v = 0; v < painted.size(); ++v) {
-    vertex_instance[v] = painted[v] + 1;
-    if (painted[v] >= 0) vertex_class[v] = b.semantic_classes[static_cast<std::size_t>(painted[v])];
-  }
+  const VertexLabels labels = vertexLabels(b);  // painted once, for both arrays
+  const std::vector<std::int32_t>& vertex_class = labels.classes;
+  const std::vector<std::int32_t>& vertex_instance = labels.instances;
   writeNpy(out.path() / "vertex_labels.npy",
            NpyArray::from<std::int32_t>(vertex_class, {vertex_class.size()}));
   writeNpy(out.path() / "vertex_instances.npy",
@@ -612,8 +607,8 @@ nlohmann::json writeSceneOutputs(const SceneBuild& b, const fs::path& out_dir) {
   PlyMesh mesh;
   mesh.cloud.positions = b.scene.positions;
   mesh.cloud.colors.resize(n, Rgb8{80, 80, 80});
-  for (std::size_t v = 0; v < painted.size(); ++v)
-    if (painted[v] >= 0) mesh.cloud.colors[v] = nodeColour(static_cast<std::size_t>(painted[v]));
+  for (std::size_t v = 0; v < n; ++v)
+    if (vertex_instance[v] > 0) mesh.cloud.colors[v] = nodeColour(static_cast<std::size_t>(vertex_instance[v] - 1));
   mesh.vertex_labels["instance"].assign(vertex_instance.begin(), vertex_instance.end());
   mesh.vertex_labels["label"].assign(vertex_class.begin(), vertex_class.end());
   writePly(out.path() / "instances.ply", mesh);

@@ -1,6 +1,7 @@
 // buildScene and writeSceneOutputs in-process on a small synthetic scan: what they return, what
 // they write (the same bytes as `octree-graph build`), and their errors.
 #include "og/pipeline/build_scene.hpp"
+#include "og/pipeline/evaluate_scene.hpp"
 
 #include <gtest/gtest.h>
 
@@ -197,6 +198,36 @@ TEST_F(BuildScene, FromArraysAsFromTheFolder) {
   mismatched["0"].masks.push_back(MaskImage(4, 3, 1));
   EXPECT_NE(testing::inputErrorOf([&] { ArrayPerception p(mismatched); }).find("0 scores for 1 masks"),
             std::string::npos);
+}
+
+// In memory, the scores `eval` gives on the written folder.
+TEST_F(BuildScene, ScoresAsEvalScoresTheWrittenFolder) {
+  const fs::path out = dir_->path() / "scored";
+  const SceneBuild b = buildScene(requestFor(*scan_));
+  writeSceneOutputs(b, out);
+  const nlohmann::json scores = toJson(evaluateSceneBuild(b, *scan_));
+  const auto eval = [&](std::vector<std::string> args) {
+    const fs::path json = dir_->path() / "eval.json";
+    args.insert(args.begin(), "eval");
+    for (const char* a : {"--gt", "", "--json", ""}) args.push_back(a);
+    args[args.size() - 3] = scan_->string();
+    args.back() = json.string();
+    const auto r = testing::runCli(args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(testing::readFileBytes(json));
+  };
+  const nlohmann::json aware = eval({"instance", "--pred", (out / "pred").string()});
+  const nlohmann::json agnostic = eval({"instance", "--class-agnostic", "--pred", (out / "pred_agnostic").string()});
+  const nlohmann::json semantic = eval({"semantic", "--pred", (out / "vertex_labels.npy").string()});
+  for (const char* k : {"ap", "ap50", "ap25"}) {
+    EXPECT_NEAR(scores["instance"][k].get<double>(), aware[k].get<double>(), 1e-9) << k;
+    EXPECT_NEAR(scores["agnostic"][k].get<double>(), agnostic[k].get<double>(), 1e-9) << k;
+  }
+  for (const char* k : {"miou", "fmiou", "macc"})
+    EXPECT_NEAR(scores["semantic"][k].get<double>(), semantic[k].get<double>(), 1e-12) << k;
+  EXPECT_EQ(scores["semantic"]["class_table"], semantic["class_table"]);
+  EXPECT_GT(scores["agnostic"]["ap50"].get<double>(), 0.5);  // noise-free masks
+  EXPECT_NE(testing::inputErrorOf([&] { evaluateSceneBuild(b, dir_->path() / "no-gt"); }), "");
 }
 
 TEST_F(BuildScene, BadInputIsANamedErrorBeforeAnyOutput) {

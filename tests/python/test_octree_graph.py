@@ -308,3 +308,40 @@ def test_build_from_arrays_as_from_the_folder(scan, data_dir):
     with pytest.raises(og.InputError, match=r"features must have shape \(M, D\)"):
         og.build_scene_from_arrays(depth, d.poses, k, masks, [f[:0] if len(f) else np.zeros((1, 3), np.float32)
                                                               for f in features])
+
+
+def test_evaluation_protocols_as_the_program_computes_them(cli, scan, built, data_dir, tmp_path):
+    b = og.build_scene(scan, stride=1, data_dir=data_dir)
+    scores = b.evaluate(scan)
+    for key, args in (("instance", ["--pred", built / "pred"]),
+                      ("agnostic", ["--class-agnostic", "--pred", built / "pred_agnostic"]),
+                      ("semantic", ["--pred", built / "vertex_labels.npy"])):
+        out = tmp_path / f"{key}.json"
+        kind = "semantic" if key == "semantic" else "instance"
+        code, _, err = run(cli, "eval", kind, *args, "--gt", scan, "--json", out)
+        assert code == 0, err
+        expected = json.loads(out.read_text())
+        for metric in (("miou", "fmiou", "macc") if key == "semantic" else ("ap", "ap50", "ap25")):
+            assert scores[key][metric] == pytest.approx(expected[metric], abs=1e-9), (key, metric)
+    assert b.evaluate(scan, protocol="benchmark")["semantic"]["class_table"] != ""
+    with pytest.raises(og.InputError, match="protocol"):
+        b.evaluate(scan, protocol="nope")
+
+    g = og.OctreeGraph.load(built / "scene.ogx")
+    r = og.evaluate_retrieval(g, scan, data_dir=data_dir, generator={"seed": 3})
+    out = tmp_path / "retrieval.json"
+    code, _, err = run(cli, "eval", "retrieval", built / "scene.ogx", "--gt", scan, "--seed", "3",
+                       "--data", data_dir, "--json", out)
+    assert code == 0, err
+    assert r["overall"] == json.loads(out.read_text())["overall"]
+    assert r["overall"]["queries"] > 0
+
+    p = og.evaluate_planning(g, scan, config={"pairs": 10, "seed": 2})
+    out = tmp_path / "planning.json"
+    code, _, err = run(cli, "eval", "planning", built / "scene.ogx", "--gt", scan, "--pairs", "10",
+                       "--seed", "2", "--no-cloud", "--json", out)
+    assert code == 0, err
+    expected = json.loads(out.read_text())
+    assert [s["success_rate"] for s in p["scores"]] == [s["success_rate"] for s in expected["scores"]]
+    with pytest.raises(og.InputError, match="unknown key"):
+        og.evaluate_planning(g, scan, config={"pairz": 3})
