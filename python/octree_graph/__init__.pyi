@@ -138,6 +138,12 @@ class SceneBuild:
     def points(self) -> npt.NDArray[np.float32]: ...
     @property
     def vertex_visibility(self) -> npt.NDArray[np.uint32]: ...
+    @property
+    def instance_classes(self) -> npt.NDArray[np.uint32]: ...
+    @property
+    def instance_scores(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def vertex_labels(self) -> npt.NDArray[np.int32]: ...
     def write(self, out: StrPath) -> dict[str, Any]: ...
     def evaluate(self, gt: StrPath, *, protocol: str = "paper") -> dict[str, Any]: ...
 
@@ -196,6 +202,25 @@ class Dataset:
     @property
     def points(self) -> npt.NDArray[np.float32]: ...
 
+def load_ground_truth(path: StrPath, scene: str = "") -> dict[str, Any]: ...
+def evaluate_instances(
+    masks: Sequence[npt.ArrayLike],
+    classes: npt.ArrayLike,
+    scores: npt.ArrayLike,
+    gt_instance: npt.ArrayLike,
+    *,
+    gt_semantic: Optional[npt.ArrayLike] = None,
+    table: str = "scannet200",
+    config: Optional[dict[str, Any]] = None,
+) -> dict[str, Any]: ...
+def evaluate_semantic(
+    predicted: npt.ArrayLike,
+    gt: npt.ArrayLike,
+    *,
+    positions: Optional[Points] = None,
+    table: str = "scannet20",
+    config: Optional[dict[str, Any]] = None,
+) -> dict[str, Any]: ...
 def evaluate_retrieval(
     graph: OctreeGraph,
     gt: StrPath,

@@ -198,6 +198,16 @@ void bindBuild(py::module_& m) {
         py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
         return a;
       }, "(n, 3) float32, a read-only view: the scene cloud the instances index")
+      .def_property_readonly("instance_classes", [](const Build& b) {
+        return copyArray<std::uint32_t>(b.build->instance_classes.data(), {static_cast<py::ssize_t>(b.build->instance_classes.size())});
+      }, "(n,) uint32: the class id each instance is predicted as (pred/)")
+      .def_property_readonly("instance_scores", [](const Build& b) {
+        return copyArray<double>(b.build->instance_confidences.data(), {static_cast<py::ssize_t>(b.build->instance_confidences.size())});
+      }, "(n,) float64: the confidence of each instance prediction")
+      .def_property_readonly("vertex_labels", [](const Build& b) {
+        const VertexLabels v = vertexLabels(*b.build);
+        return copyArray<std::int32_t>(v.classes.data(), {static_cast<py::ssize_t>(v.classes.size())});
+      }, "(N,) int32: vertex_labels.npy, the class id of each scene vertex (0 = none)")
       .def_property_readonly("vertex_visibility", [](const Build& b) {
         return copyArray<std::uint32_t>(b.build->vertex_visibility.data(),
                                         {static_cast<py::ssize_t>(b.build->vertex_visibility.size())});

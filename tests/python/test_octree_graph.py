@@ -345,3 +345,27 @@ def test_evaluation_protocols_as_the_program_computes_them(cli, scan, built, dat
     assert [s["success_rate"] for s in p["scores"]] == [s["success_rate"] for s in expected["scores"]]
     with pytest.raises(og.InputError, match="unknown key"):
         og.evaluate_planning(g, scan, config={"pairz": 3})
+
+
+def test_evaluation_on_arrays(scan, data_dir):
+    b = og.build_scene(scan, stride=1, data_dir=data_dir)
+    expected = b.evaluate(scan)
+    gt = og.load_ground_truth(scan)
+    n = len(b.points)
+    assert gt["instance"].shape == (n,) and gt["positions"].shape == (n, 3) and gt["classes"]
+    masks = [b.instances.vertices(i) for i in range(len(b.instances))]
+    tsv = "\n".join(["id\tname"] + [f"{k}\t{v}" for k, v in sorted(gt["classes"].items())])
+    (scan.parent / "classes.tsv").write_text(tsv + "\n")
+    aware = og.evaluate_instances(masks, b.instance_classes, b.instance_scores, gt["instance"],
+                                  gt_semantic=gt["semantic"], table=str(scan.parent / "classes.tsv"))
+    assert aware["ap"] == pytest.approx(expected["instance"]["ap"], abs=1e-9)
+    assert aware["ap50"] == pytest.approx(expected["instance"]["ap50"], abs=1e-9)
+    agnostic = og.evaluate_instances(masks, np.zeros(len(masks)), np.ones(len(masks)), gt["instance"],
+                                     config={"class_agnostic": True})
+    assert 0 < agnostic["ap50"] <= 1
+    semantic = og.evaluate_semantic(b.vertex_labels, gt["nyu40"], positions=gt["positions"], table="scannet20")
+    assert semantic["miou"] == pytest.approx(expected["semantic"]["miou"], abs=1e-12)
+    with pytest.raises(og.InputError, match="one entry per mask"):
+        og.evaluate_instances(masks, b.instance_classes[:1], b.instance_scores, gt["instance"], gt_semantic=gt["semantic"])
+    with pytest.raises(og.InputError, match="has vertex"):
+        og.evaluate_instances([np.array([n + 5])], [1], [1.0], gt["instance"], gt_semantic=gt["semantic"])
