@@ -11,11 +11,8 @@ namespace {
 using plantest::gridFromRows;
 
 PlannerConfig unitGrid() {
-  PlannerConfig c;
-  c.resolution = 1.0;
-  c.agent_radius = 0;
-  c.snap_limit = 1.5;
-  c.shorten = false;
+  PlannerConfig c = plantest::unitConfig();
+  c.shorten = false;  // every cell centre a waypoint
   return c;
 }
 

@@ -11,14 +11,7 @@ namespace {
 
 using plantest::gridFromRows;
 
-PlannerConfig unitConfig(const std::string& algo = "astar") {
-  PlannerConfig c;
-  c.resolution = 1.0;
-  c.agent_radius = 0;
-  c.snap_limit = 1.5;
-  c.algorithm = algo;
-  return c;
-}
+using plantest::unitConfig;
 
 using testing::contains;
 

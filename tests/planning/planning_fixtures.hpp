@@ -12,8 +12,19 @@
 #include "og/graph/octree_graph.hpp"
 #include "og/planning/grid_search.hpp"
 #include "og/planning/occupancy_grid.hpp"
+#include "og/planning/planner_config.hpp"
 
 namespace og::plantest {
+
+/// Planner settings for gridFromRows grids: 1 m cells, a point agent, snapping within 1.5 m.
+inline PlannerConfig unitConfig(const std::string& algo = "astar") {
+  PlannerConfig c;
+  c.resolution = 1.0;
+  c.agent_radius = 0;
+  c.snap_limit = 1.5;
+  c.algorithm = algo;
+  return c;
+}
 
 /// A planar grid from rows ('#' = blocked), row k = y k, unit cells at the origin.
 inline OccupancyGrid gridFromRows(const std::vector<std::string>& rows, double resolution = 1.0) {
