@@ -7,7 +7,16 @@ namespace og::python {
 
 nlohmann::json toJson(const py::handle& value) {
   const py::module_ json = py::module_::import("json");
-  return nlohmann::json::parse(json.attr("dumps")(value).cast<std::string>());
+  // Dataclasses (at any depth) as the dicts of their fields; anything else json cannot
+  // serialise is a named error.
+  const py::module_ dataclasses = py::module_::import("dataclasses");
+  const py::cpp_function as_dict([dataclasses](const py::object& o) -> py::object {
+    if (dataclasses.attr("is_dataclass")(o).cast<bool>() && !py::isinstance<py::type>(o))
+      return dataclasses.attr("asdict")(o);
+    throw InputError("settings must be dicts, lists, numbers, strings, booleans, None or "
+                     "dataclasses (got " + py::str(py::type::of(o).attr("__name__")).cast<std::string>() + ")");
+  });
+  return nlohmann::json::parse(json.attr("dumps")(value, py::arg("default") = as_dict).cast<std::string>());
 }
 
 py::object fromJson(const nlohmann::json& value) {

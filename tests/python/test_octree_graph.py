@@ -1,6 +1,7 @@
 """octree_graph from Python: the build equals the program's, arrays, occupancy, queries, plans,
 errors."""
 
+import dataclasses
 import gc
 import json
 import os
@@ -39,6 +40,20 @@ def test_build_options_and_config_as_a_dict(scan, data_dir):
     assert b.report["config"]["graph"]["complete_max_nodes"] == 2
     with pytest.raises(og.InputError, match="unknown key 'no_such_key'"):
         og.build_scene(scan, config={"no_such_key": 1})
+
+    @dataclasses.dataclass
+    class Graph:
+        complete_max_nodes: int = 3
+
+    @dataclasses.dataclass
+    class Config:
+        stride: int = 3
+        graph: Graph = dataclasses.field(default_factory=Graph)
+
+    b = og.build_scene(scan, config=Config(), data_dir=data_dir)
+    assert b.report["dataset"]["stride"] == 3 and b.report["config"]["graph"]["complete_max_nodes"] == 3
+    with pytest.raises(og.InputError, match=r"dataclasses \(got set\)"):
+        og.build_scene(scan, config={"graph": {1, 2}})
 
 
 def test_graph_arrays(built):
