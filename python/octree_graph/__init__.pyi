@@ -221,6 +221,27 @@ def evaluate_semantic(
     table: str = "scannet20",
     config: Optional[dict[str, Any]] = None,
 ) -> dict[str, Any]: ...
+def evaluate_instance_files(
+    pred: StrPath,
+    gt: Optional[StrPath] = None,
+    *,
+    gt_instance: Optional[StrPath] = None,
+    gt_semantic: Optional[StrPath] = None,
+    classes: str = "",
+    scenes: Sequence[str] = (),
+    config: Optional[dict[str, Any]] = None,
+) -> dict[str, Any]: ...
+def evaluate_semantic_files(
+    pred: StrPath,
+    gt: Optional[StrPath] = None,
+    *,
+    gt_semantic: Optional[StrPath] = None,
+    positions: Optional[StrPath] = None,
+    scene: str = "",
+    classes: str = "",
+    protocol: str = "paper",
+    config: Optional[dict[str, Any]] = None,
+) -> dict[str, Any]: ...
 def evaluate_retrieval(
     graph: OctreeGraph,
     gt: StrPath,

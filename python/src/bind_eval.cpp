@@ -9,6 +9,7 @@
 #include "og/eval/instance_ap.hpp"
 #include "og/eval/report.hpp"
 #include "og/eval/semantic.hpp"
+#include "og/pipeline/evaluate_outputs.hpp"
 #include "og/planning/protocol.hpp"
 #include "og/query/graph_encoder.hpp"
 #include "og/query/retrieval_benchmark.hpp"
@@ -23,6 +24,9 @@ std::vector<T> vector1d(const py::handle& h, const char* what) {
   if (!a || a.ndim() != 1) throw InputError(std::string(what) + " must be a 1-D array");
   return std::vector<T>(a.data(), a.data() + a.shape(0));
 }
+
+using OptionalPath = std::optional<std::filesystem::path>;
+std::string text(const OptionalPath& p) { return p ? p->string() : std::string(); }
 
 }  // namespace
 
@@ -114,6 +118,43 @@ void bindEval(py::module_& m) {
         py::arg("table") = "scannet20", py::arg("config") = py::none(),
         "HOV-SG's semantic metrics (mIoU, F-mIoU, mAcc) of per-vertex class ids against ground truth "
         "ids in `table`; positions (N, 3) for the k-NN fill (config {'fill': 'none'} without).");
+
+  m.def("evaluate_instance_files",
+        [](const std::filesystem::path& pred, const OptionalPath& gt, const OptionalPath& gt_instance,
+           const OptionalPath& gt_semantic, const std::string& classes, const std::vector<std::string>& scenes,
+           const py::object& config) {
+          InstanceEvalRequest r{pred.string(), text(gt), text(gt_instance), text(gt_semantic), classes, scenes, {}, false};
+          if (!config.is_none()) r.config = loadConfig<InstanceEvalConfig>(toJson(config), "instance evaluation settings");
+          nlohmann::json j;
+          {
+            py::gil_scoped_release release;
+            j = evaluateInstancePredictions(r).json;
+          }
+          return fromJson(j);
+        },
+        py::arg("pred"), py::arg("gt") = py::none(), py::kw_only(), py::arg("gt_instance") = py::none(),
+        py::arg("gt_semantic") = py::none(),
+        py::arg("classes") = "", py::arg("scenes") = std::vector<std::string>{}, py::arg("config") = py::none(),
+        "`eval instance --json` on files: a prediction folder (pred/, pred_agnostic/ with "
+        "config {'class_agnostic': True}) or a folder of build outputs, against gt.");
+  m.def("evaluate_semantic_files",
+        [](const std::filesystem::path& pred, const OptionalPath& gt, const OptionalPath& gt_semantic,
+           const OptionalPath& positions, const std::string& scene, const std::string& classes,
+           const std::string& protocol, const py::object& config) {
+          SemanticEvalRequest r{pred.string(), text(gt), text(gt_semantic), text(positions), scene, classes,
+                                evalProtocolFromName(protocol), {}};
+          if (!config.is_none()) r.config = loadConfig<SemanticEvalConfig>(toJson(config), "semantic evaluation settings");
+          nlohmann::json j;
+          {
+            py::gil_scoped_release release;
+            j = evaluateSemanticPredictions(r).json;
+          }
+          return fromJson(j);
+        },
+        py::arg("pred"), py::arg("gt") = py::none(), py::kw_only(), py::arg("gt_semantic") = py::none(),
+        py::arg("positions") = py::none(),
+        py::arg("scene") = "", py::arg("classes") = "", py::arg("protocol") = "paper", py::arg("config") = py::none(),
+        "`eval semantic --json` on files: vertex_labels.npy, a prediction folder or a folder of build outputs.");
 
   m.def("evaluate_retrieval",
         [](const std::shared_ptr<GraphHandle>& graph, const std::filesystem::path& gt, const std::string& encoder,

@@ -338,6 +338,9 @@ def test_evaluation_protocols_as_the_program_computes_them(cli, scan, built, dat
         expected = json.loads(out.read_text())
         for metric in (("miou", "fmiou", "macc") if key == "semantic" else ("ap", "ap50", "ap25")):
             assert scores[key][metric] == pytest.approx(expected[metric], abs=1e-9), (key, metric)
+        from_files = (og.evaluate_semantic_files(args[1], scan) if key == "semantic" else
+                      og.evaluate_instance_files(args[-1], scan, config={"class_agnostic": key == "agnostic"}))
+        assert from_files == expected
     assert b.evaluate(scan, protocol="benchmark")["semantic"]["class_table"] != ""
     with pytest.raises(og.InputError, match="protocol"):
         b.evaluate(scan, protocol="nope")
