@@ -47,7 +47,8 @@ og_add_stage(octree DEPS og_core)
 og_add_stage(graph  DEPS og_octree og_io)
 og_add_stage(query  DEPS og_graph og_perception PkgConfig::HTTPLIB)
 og_add_stage(planning DEPS og_graph)
-og_add_stage(server DEPS og_query og_planning og_graph PkgConfig::HTTPLIB)
+og_add_stage(session DEPS og_query og_planning)
+og_add_stage(server DEPS og_session og_query og_planning og_graph PkgConfig::HTTPLIB)
 # The built viewer (web/dist from scripts/build-web) compiled into og_server, so that serve and
 # export-html need no source tree: copied into the build folder at every build (only when it
 # changed; empty files when the viewer is not built) and included by the assembler.

@@ -20,7 +20,7 @@ install(FILES ${CMAKE_BINARY_DIR}/octree_graphConfig.cmake
 # pkg-config: static libraries, so every stage in link order (users before what they use) and
 # every dependency in Requires. The prefix is found from the file's own place.
 set(OG_PC_LIBS "")
-foreach(stage server pipeline planning query graph octree eval mapping synth perception io core)
+foreach(stage server session pipeline planning query graph octree eval mapping synth perception io core)
   if(TARGET og_${stage})
     string(APPEND OG_PC_LIBS " -log_${stage}")
   endif()

@@ -19,7 +19,7 @@ target_link_libraries(og_testing PUBLIC og_core GTest::gtest og_options)
 target_compile_definitions(og_testing PRIVATE OG_DATA_DIR="${OG_DATA_DIR}"
   OG_CLI_PATH="$<TARGET_FILE:octree-graph>")
 
-foreach(stage core io perception synth mapping eval octree graph query planning server pipeline cli)
+foreach(stage core io perception synth mapping eval octree graph query planning session server pipeline cli)
   og_suite_enabled(${stage} _enabled)
   if(_enabled)
     og_add_stage_test(${stage})

@@ -16,11 +16,8 @@
 #include "og/io/atomic_output.hpp"
 #include "og/io/image_io.hpp"
 #include "og/planning/path_file.hpp"
-#include "og/planning/plan_json.hpp"
-#include "og/query/ask.hpp"
-#include "og/query/graph_encoder.hpp"
-#include "og/query/retrieval.hpp"
 #include "og/planning/planner.hpp"
+#include "og/session/scene_session.hpp"
 
 namespace fs = std::filesystem;
 
@@ -74,46 +71,48 @@ PlannerConfig plannerConfig(const PlanArgs& a) {
   return cfg;
 }
 
-/// The node the path should end next to: --to-node (an id) or the best answer of --to-query.
-std::optional<std::uint32_t> goalNodeIndex(const PlanArgs& a, const OctreeGraph& graph) {
+/// The goal of the options, resolved on the session; InputError when it names nothing.
+ResolvedGoal resolveGoal(const PlanArgs& a, const SceneSession& session) {
+  PlanGoal goal;
+  if (!a.to.empty()) goal.point = parsePoint(a.to, "--to");
+  if (a.to_node) goal.node_id = *a.to_node;
   if (!a.to_query.empty()) {
-    const GraphEncoder encoder = textEncoderForGraph(
-        graph, TextEncoderKind::Auto, a.data);
+    goal.text = a.to_query;
+    session.retriever();  // InputError when the graph cannot be queried
     if (!a.json)
-      std::cout << fmt::format("--to-query: text encoder {} ({})\n", encoder.encoder->name(), encoder.reason);
-    const Retriever retriever(graph, *encoder.encoder);
-    // The same policy as `query`: the parser, then the LLM planner when one is configured.
-    const LlmPlanner llm(resolveLlmConfig(a.llm_config), retriever.vocabulary());
-    const AskResult asked = ask(retriever, a.to_query, &llm);
-    if (!asked.understood)
-      throw InputError(fmt::format("--to-query \"{}\" {}{}", a.to_query,
-                                   asked.reason.starts_with("not understood") ? "" : "not understood: ", asked.reason));
-    if (asked.answer.empty())
-      throw InputError(fmt::format("--to-query \"{}\": no object answers it", a.to_query));
-    if (!a.json && asked.source == PlanSource::Llm) std::cout << "--to-query: planned by the LLM planner\n";
-    return asked.answer.best().index;
+      std::cout << fmt::format("--to-query: text encoder {} ({})\n", session.encoderName(), session.encoderReason());
   }
-  if (!a.to_node) return std::nullopt;
-  const auto index = graph.findNode(*a.to_node);
-  if (!index) throw InputError(a.scene, fmt::format("no node with id {} (the graph has {} nodes)", *a.to_node, graph.nodes.size()));
-  return index;
+  if (!goal.point && !goal.node_id && !goal.text)
+    throw InputError("plan needs a goal: --to X,Y,Z, --to-node ID or --to-query TEXT");
+  const ResolvedGoal r = session.resolveGoal(goal);
+  using F = ResolvedGoal::Failure;
+  if (r.failure == F::UnknownNode)
+    throw InputError(a.scene, fmt::format("no node with id {} (the graph has {} nodes)", *a.to_node,
+                                          session.graph().nodes.size()));
+  if (r.failure == F::NotUnderstood) throw InputError(fmt::format("--to-query \"{}\" {}", a.to_query, r.message));
+  if (r.failure == F::NoAnswer) throw InputError(fmt::format("--to-query \"{}\": no object answers it", a.to_query));
+  if (!a.json && r.asked && r.asked->source == PlanSource::Llm) std::cout << "--to-query: planned by the LLM planner\n";
+  return r;
 }
 
 int runPlan(const PlanArgs& a) {
   const PlannerConfig cfg = plannerConfig(a);
   const Eigen::Vector3d from = parsePoint(a.from, "--from");
-  std::optional<Eigen::Vector3d> to;
-  if (!a.to.empty()) to = parsePoint(a.to, "--to");
-  const OctreeGraph graph = OctreeGraph::load(a.scene);
-  const std::optional<std::uint32_t> node = goalNodeIndex(a, graph);
-  if (!to && !node) throw InputError("plan needs a goal: --to X,Y,Z, --to-node ID or --to-query TEXT");
-
-  GridPlanner planner = GridPlanner::fromGraph(graph, cfg);
-  const PlanResult r = node ? planToNode(planner, graph, from, *node) : planner.plan(from, *to);
+  if (!a.to.empty()) parsePoint(a.to, "--to");  // a malformed point before the graph is read
+  SceneSession session(OctreeGraph::load(a.scene), {.enable_query = !a.to_query.empty(),
+                                                    .encoder = TextEncoderKind::Auto,
+                                                    .data_dir = a.data,
+                                                    .planner = cfg,
+                                                    .llm = resolveLlmConfig(a.llm_config)});
+  const ResolvedGoal goal = resolveGoal(a, session);
+  const std::optional<std::uint32_t> node = goal.node_index;
+  const OctreeGraph& graph = session.graph();
+  GridPlanner& planner = session.planner();
+  const PlanResult r = session.plan(from, goal);
   const OccupancyGrid& grid = planner.grid();
 
   if (a.json) {
-    std::cout << planJson(r, planner, graph, node).dump(2) << "\n";
+    std::cout << session.planJson(r, goal).dump(2) << "\n";
   } else {
     std::cout << fmt::format("grid: {} x {} x {} cells at {} m ({} free), built in {:.3f} s\n", grid.size.x(),
                              grid.size.y(), grid.size.z(), grid.resolution, grid.freeCount(), planner.buildSeconds());

@@ -12,6 +12,7 @@
 #include "og/query/ask.hpp"
 #include "og/query/llm_planner.hpp"
 #include "og/query/retrieval.hpp"
+#include "og/session/scene_session.hpp"
 
 namespace fs = std::filesystem;
 
@@ -47,14 +48,18 @@ int notUnderstood(const QueryOptions& o, const std::string& reason) {
 int runQuery(const QueryOptions& o) {
   if (o.utterance.empty() == o.plan_file.empty())
     throw InputError("give either an utterance or --plan FILE");
-  const OctreeGraph graph = loadOgx(o.file);
   const RetrievalConfig config =
       o.config_file.empty() ? RetrievalConfig{}
                             : loadConfig<RetrievalConfig>(loadJsonFile(o.config_file), o.config_file);
-  const GraphEncoder encoder =
-      textEncoderForGraph(graph, parseTextEncoderKind(o.encoder), o.data);
-  const Retriever retriever(graph, *encoder.encoder, config);
-
+  // The deterministic parser first; what it does not understand goes to the LLM planner when
+  // one is configured (--llm-config or OG_LLM_* / OPENAI_* variables). A noun the text encoder
+  // cannot encode is not understood either (exit 1, as the parser's).
+  const SceneSession session(loadOgx(o.file), {.enable_plan = false,
+                                               .encoder = parseTextEncoderKind(o.encoder),
+                                               .data_dir = o.data,
+                                               .retrieval = config,
+                                               .llm = resolveLlmConfig(o.llm_config)});
+  const Retriever& retriever = session.retriever();  // InputError when the encoder does not fit
   Answer answer;
   if (!o.plan_file.empty()) {
     QueryPlan plan;
@@ -65,25 +70,22 @@ int runQuery(const QueryOptions& o) {
     }
     answer = retriever.execute(plan);
   } else {
-    // The deterministic parser first; what it does not understand goes to the LLM planner
-    // when one is configured (--llm-config or OG_LLM_* / OPENAI_* variables). A noun the text
-    // encoder cannot encode is not understood either (exit 1, as the parser's).
-    const LlmPlanner llm(resolveLlmConfig(o.llm_config), retriever.vocabulary());
-    AskResult asked = ask(retriever, o.utterance, &llm);
+    AskResult asked = session.ask(o.utterance);
     if (!asked.understood) return notUnderstood(o, asked.reason);
     answer = std::move(asked.answer);
   }
+  const std::string encoder_name = session.encoderName(), &encoder_reason = session.encoderReason();
 
   if (o.json) {
     nlohmann::json j = toJson(answer, o.top);
     j["understood"] = true;
-    j["encoder"] = {{"name", encoder.encoder->name()}, {"reason", encoder.reason}};
+    j["encoder"] = {{"name", encoder_name}, {"reason", encoder_reason}};
     if (!o.explain) j.erase("steps");
     std::cout << j.dump(2) << "\n";
     return 0;
   }
   std::cout << "plan: " << formatPlan(answer.plan) << "\n"
-            << fmt::format("encoder: {} ({}); scores: {}\n", encoder.encoder->name(), encoder.reason,
+            << fmt::format("encoder: {} ({}); scores: {}\n", encoder_name, encoder_reason,
                            answer.features);
   if (o.explain) {
     std::cout << "steps:\n";

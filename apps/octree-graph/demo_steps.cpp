@@ -5,28 +5,23 @@
 #include <chrono>
 #include <iostream>
 
-#include "og/perception/default_text_encoder.hpp"
 #include "og/planning/path_file.hpp"
-#include "og/planning/planner.hpp"
-#include "og/query/ask.hpp"
-#include "og/query/graph_encoder.hpp"
-#include "og/query/query_plan.hpp"
-#include "og/query/retrieval.hpp"
+#include "og/session/scene_session.hpp"
 
 namespace og::cli {
 
 void demoQueriesAndPath(const OctreeGraph& graph, const std::filesystem::path& ogx,
                         const std::filesystem::path& data_dir, const Eigen::Vector3d& start) {
-  const GraphEncoder encoder = textEncoderForGraph(graph, TextEncoderKind::Auto, data_dir);
-  const Retriever retriever(graph, *encoder.encoder);
-  const LlmPlanner llm(resolveLlmConfig(), retriever.vocabulary());  // as `query`: OG_LLM_* when set
+  // As `query` and `plan`: OG_LLM_* when set.
+  SceneSession session(graph, {.data_dir = data_dir, .llm = resolveLlmConfig()});
+  session.retriever();  // InputError when the graph cannot be queried
   std::cout << fmt::format("\n4. Text queries (octree-graph query {} \"…\"), text encoder {} ({}):\n",
-                           ogx.string(), encoder.encoder->name(), encoder.reason);
+                           ogx.string(), session.encoderName(), session.encoderReason());
   for (const char* text : {"the tv", "the lamp on the end table", "the bowl on the coffee table",
                            "the chair closest to the tv", "the picture above the couch",
                            "the second largest chair"}) {
     const auto t0 = std::chrono::steady_clock::now();
-    const AskResult asked = ask(retriever, text, &llm);
+    const AskResult asked = session.ask(text);
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (!asked.understood) {
@@ -48,21 +43,19 @@ void demoQueriesAndPath(const OctreeGraph& graph, const std::filesystem::path& o
 
   // 5. A path to a queried object.
   const char* goal_text = "the tv";
-  const AskResult goal = ask(retriever, goal_text, &llm);
-  if (!goal.understood || goal.answer.empty()) {
-    std::cout << fmt::format("\n5. Path planning skipped: \"{}\" has no answer\n", goal_text);
+  const ResolvedGoal goal = session.resolveGoal({.text = goal_text});
+  if (!goal.ok()) {
+    std::cout << fmt::format("\n5. Path planning skipped: \"{}\": {}\n", goal_text, goal.message);
     return;
   }
-  const std::uint32_t node = goal.answer.best().index;
-  const PlannerConfig config;
-  GridPlanner planner = GridPlanner::fromGraph(graph, config);
+  const PlannerConfig& config = session.options().planner;
   std::cout << fmt::format(
       "\n5. Path to \"{}\" (octree-graph plan {} --from {:.2f},{:.2f},{:.2f} --to-query \"{}\"),\n"
       "   ground robot of radius {} m on a {} m grid:\n",
       goal_text, ogx.string(), start.x(), start.y(), start.z(), goal_text, config.agent_radius,
       config.resolution);
   for (const SearchAlgorithm algo : {SearchAlgorithm::AStar, SearchAlgorithm::Jps}) {
-    const PlanResult r = planToNode(planner, graph, start, node, algo);
+    const PlanResult r = session.plan(start, goal, algo);
     if (!r.success) {
       std::cout << fmt::format("   {}: no path: {}\n", r.algorithm, r.reason);
       continue;

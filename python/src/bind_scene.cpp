@@ -6,42 +6,27 @@
 #include "og/core/config.hpp"
 #include "og/core/error.hpp"
 #include "og/planning/plan_json.hpp"
-#include "og/planning/planner.hpp"
-#include "og/query/ask.hpp"
-#include "og/query/graph_encoder.hpp"
+#include "og/session/scene_session.hpp"
 
 namespace og::python {
 namespace {
 
+/// The Python Scene: the graph handle it was made from and a session on its graph.
 struct Scene {
   std::shared_ptr<GraphHandle> graph;
-  std::unique_ptr<TextEncoder> encoder;
-  std::string encoder_reason;
-  std::unique_ptr<Retriever> retriever;
-  std::unique_ptr<LlmPlanner> llm;
-  PlannerConfig planner_config;
-  std::unique_ptr<GridPlanner> planner;  // built on the first plan
-  std::mutex planner_mutex;
+  std::unique_ptr<SceneSession> session;
 
-  const Retriever& engine() const {
-    if (!retriever) throw InputError("the graph has no node features: it cannot be queried");
-    return *retriever;
-  }
-  /// Asks `text` (parser, then the LLM); InputError when not understood.
+  /// Asks `text` without the GIL; InputError when not understood.
   AskResult answer(const std::string& text) const {
     AskResult a;
     {
       py::gil_scoped_release release;
-      a = ask(engine(), text, llm.get());
+      a = session->ask(text);
     }
     if (!a.understood)
       throw InputError(fmt::format("\"{}\" {}{}", text,
                                    a.reason.starts_with("not understood") ? "" : "not understood: ", a.reason));
     return a;
-  }
-  GridPlanner& gridPlanner() {
-    if (!planner) planner = std::make_unique<GridPlanner>(GridPlanner::fromGraph(graph->graph, planner_config));
-    return *planner;
   }
 };
 
@@ -103,18 +88,14 @@ void bindScene(py::module_& m) {
                        const std::optional<std::filesystem::path>& data_dir, const py::object& planner,
                        const std::optional<std::filesystem::path>& llm_config) {
              if (!graph) throw InputError("Scene needs an OctreeGraph");
+             SessionOptions o;
+             o.encoder = parseTextEncoderKind(encoder);
+             o.data_dir = data_dir.value_or("");
+             if (!planner.is_none()) o.planner = loadConfig<PlannerConfig>(toJson(planner), "planner settings");
+             o.llm = resolveLlmConfig(llm_config.value_or(""));
              auto s = std::make_shared<Scene>();
              s->graph = std::move(graph);
-             const OctreeGraph& g = s->graph->graph;
-             if (!g.nodes.empty() && g.visualDim() > 0) {
-               GraphEncoder chosen = textEncoderForGraph(g, parseTextEncoderKind(encoder), data_dir.value_or(""));
-               s->encoder = std::move(chosen.encoder);
-               s->encoder_reason = chosen.reason;
-               s->retriever = std::make_unique<Retriever>(g, *s->encoder);
-               s->llm = std::make_unique<LlmPlanner>(resolveLlmConfig(llm_config.value_or("")), s->retriever->vocabulary());
-             }
-             if (!planner.is_none())
-               s->planner_config = loadConfig<PlannerConfig>(toJson(planner), "planner settings");
+             s->session = std::make_unique<SceneSession>(s->graph->graph, std::move(o));
              return s;
            }),
            py::arg("graph"), py::kw_only(), py::arg("encoder") = "auto", py::arg("data_dir") = py::none(),
@@ -123,10 +104,11 @@ void bindScene(py::module_& m) {
            "'table' or 'hash'; planner: PlannerConfig settings as a dict (docs/planning.md); "
            "llm_config: an LLM planner config file for utterances the parser does not understand.")
       .def_property_readonly("graph", [](const Scene& s) { return s.graph; })
-      .def_property_readonly("encoder", [](const Scene& s) { return s.encoder ? s.encoder->name() : std::string(); },
-                             "the text encoder's name")
-      .def_property_readonly("encoder_reason", [](const Scene& s) { return s.encoder_reason; })
+      .def_property_readonly("encoder", [](const Scene& s) { return s.session->encoderName(); },
+                             "the text encoder's name ('' when the graph cannot be queried)")
+      .def_property_readonly("encoder_reason", [](const Scene& s) { return s.session->encoderReason(); })
       .def("query", [](const Scene& s, const std::string& text, std::size_t top_k) {
+             s.session->retriever();  // InputError when the graph cannot be queried
              AskResult a = s.answer(text);
              if (top_k && a.answer.ranked.size() > top_k) a.answer.ranked.resize(top_k);
              return a.answer.ranked;
@@ -142,30 +124,27 @@ void bindScene(py::module_& m) {
              const int goals = int(!goal.is_none()) + int(node.has_value()) + int(text.has_value());
              if (goals != 1) throw InputError("give exactly one goal: goal (a point), node (an id) or text");
              const Eigen::Vector3d from = point3(start, "start");
-             std::optional<std::uint32_t> index;
-             if (node) {
-               index = s.graph->graph.findNode(*node);
-               if (!index) throw InputError(fmt::format("no node with id {}", *node));
-             }
-             if (text) {
-               const AskResult a = s.answer(*text);
-               if (a.answer.empty()) throw InputError(fmt::format("\"{}\": no object answers it", *text));
-               index = a.answer.best().index;
-             }
+             PlanGoal g;
+             if (!goal.is_none()) g.point = point3(goal, "goal");
+             g.node_id = node;
+             g.text = text;
              std::optional<SearchAlgorithm> search;
              if (algorithm) {
                if (*algorithm != "astar" && *algorithm != "jps")
                  throw InputError("algorithm must be \"astar\" or \"jps\"");
                search = *algorithm == "jps" ? SearchAlgorithm::Jps : SearchAlgorithm::AStar;
              }
-             const std::optional<Eigen::Vector3d> to = goal.is_none() ? std::nullopt : std::optional(point3(goal, "goal"));
              Path p;
              {
                py::gil_scoped_release release;
-               const std::lock_guard lock(s.planner_mutex);
-               GridPlanner& planner = s.gridPlanner();
-               p.result = index ? planToNode(planner, s.graph->graph, from, *index, search) : planner.plan(from, *to, search);
-               p.json = planJson(p.result, planner, s.graph->graph, index);
+               if (text) s.session->retriever();  // InputError when the graph cannot be queried
+               const ResolvedGoal resolved = s.session->resolveGoal(g);
+               if (resolved.failure == ResolvedGoal::Failure::NotUnderstood)
+                 throw InputError(fmt::format("\"{}\" {}", *text, resolved.message));
+               if (resolved.failure == ResolvedGoal::Failure::NoAnswer)
+                 throw InputError(fmt::format("\"{}\": no object answers it", *text));
+               p.result = s.session->plan(from, resolved, search);  // InputError for an unknown node
+               p.json = s.session->planJson(p.result, resolved);
              }
              return p;
            }, py::arg("start"), py::arg("goal") = py::none(), py::kw_only(), py::arg("node") = py::none(),

@@ -15,11 +15,10 @@
 #include "og/graph/export.hpp"
 #include "og/graph/ogx.hpp"
 #include "og/io/ply.hpp"
-#include "og/planning/plan_json.hpp"
 #include "og/planning/planner.hpp"
-#include "og/query/graph_encoder.hpp"
-#include "og/query/ask.hpp"
 #include "og/query/llm_planner.hpp"
+#include "og/query/graph_encoder.hpp"
+#include "og/session/scene_session.hpp"
 
 namespace og {
 
@@ -88,58 +87,14 @@ std::string notUnderstood(const std::string& reason) {
 }  // namespace
 
 struct SceneService::Impl {
-  OctreeGraph graph;
+  std::unique_ptr<SceneSession> session;  ///< the graph, queries and plans
   SceneOptions options;
-  std::unique_ptr<TextEncoder> encoder;
-  std::string encoder_name, encoder_reason;
-  std::unique_ptr<Retriever> retriever;
-  std::unique_ptr<LlmPlanner> llm;
-  std::string query_off, plan_off;
-  std::unique_ptr<GridPlanner> planner;
-  mutable std::mutex planner_mutex;
+  std::string encoder_name;
+  const OctreeGraph& g() const { return session->graph(); }
   json graph_json;
   std::string graph_body;
   SceneCloud cloud;
   Box3f plan_bounds;
-
-  void setUpQuery() {
-    if (!options.enable_query) {
-      query_off = "queries are off";
-      return;
-    }
-    if (graph.nodes.empty() || graph.visualDim() == 0) {
-      query_off = "the graph has no node features";
-      return;
-    }
-    try {
-      GraphEncoder chosen = textEncoderForGraph(graph, options.encoder, options.data_dir);
-      encoder = std::move(chosen.encoder);
-      encoder_reason = chosen.reason;
-      encoder_name = encoder->name();
-      retriever = std::make_unique<Retriever>(graph, *encoder, options.retrieval);
-      if (options.llm) llm = std::make_unique<LlmPlanner>(*options.llm, retriever->vocabulary());
-    } catch (const std::exception& e) {
-      retriever.reset();
-      encoder.reset();
-      query_off = e.what();
-    }
-  }
-
-  void setUpPlanner() {
-    if (!options.enable_plan) {
-      plan_off = "planning is off";
-      return;
-    }
-    if (graph.nodes.empty()) {
-      plan_off = "the graph has no nodes";
-      return;
-    }
-    try {
-      planner = std::make_unique<GridPlanner>(GridPlanner::fromGraph(graph, options.planner));
-    } catch (const std::exception& e) {
-      plan_off = e.what();
-    }
-  }
 
   void setUpCloud() {
     if (!options.cloud.empty()) {
@@ -152,7 +107,7 @@ struct SceneService::Impl {
       cloud.colours.assign(n, Rgb8{128, 128, 128});
       cloud.node_ids.assign(n, -1);
       std::unordered_map<std::uint32_t, std::size_t> index_of;  // node id → node index
-      for (std::size_t k = 0; k < graph.nodes.size(); ++k) index_of.emplace(graph.nodes[k].id, k);
+      for (std::size_t k = 0; k < g().nodes.size(); ++k) index_of.emplace(g().nodes[k].id, k);
       for (std::size_t v = 0; v < n; ++v) {
         if (mesh.cloud.hasColors()) cloud.colours[v] = mesh.cloud.colors[v];
         if (instances == mesh.vertex_labels.end()) continue;
@@ -167,11 +122,11 @@ struct SceneService::Impl {
     }
     // Without a cloud: an m×m×m lattice of points inside every occupied leaf.
     std::size_t leaves = 0;
-    for (const auto& node : graph.nodes) leaves += node.octree.leafCount();
+    for (const auto& node : g().nodes) leaves += node.octree.leafCount();
     if (leaves == 0) return;
     const int m = std::clamp(static_cast<int>(std::cbrt(kLeafCloudTarget / double(leaves))), 1, 4);
-    for (std::size_t k = 0; k < graph.nodes.size(); ++k) {
-      const GraphNode& node = graph.nodes[k];
+    for (std::size_t k = 0; k < g().nodes.size(); ++k) {
+      const GraphNode& node = g().nodes[k];
       const Rgb8 colour = nodeColour(k);
       for (std::size_t l = 0; l < node.octree.leafCount(); ++l) {
         const Box3f box = node.octree.leafBox(l);
@@ -189,7 +144,7 @@ struct SceneService::Impl {
 
   void setUpGraphJson() {
     json nodes = json::array();
-    for (const GraphNode& n : graph.nodes)
+    for (const GraphNode& n : g().nodes)
       nodes.push_back({{"id", n.id},
                        {"label", n.label},
                        {"caption", n.caption},
@@ -199,20 +154,20 @@ struct SceneService::Impl {
                        {"leaves", n.octree.leafCount()},
                        {"points", n.vertex_count}});
     json edges = json::array();
-    for (const GraphEdge& e : graph.edges)
-      edges.push_back({{"a", graph.nodes[e.i].id},
-                       {"b", graph.nodes[e.j].id},
+    for (const GraphEdge& e : g().edges)
+      edges.push_back({{"a", g().nodes[e.i].id},
+                       {"b", g().nodes[e.j].id},
                        {"distance", num(e.distance)},
                        {"relations", e.relation.words()}});
     std::string encoder_field = encoder_name;
-    if (encoder_field.empty()) encoder_field = recordedEncoderName(graph);
+    if (encoder_field.empty()) encoder_field = recordedEncoderName(g());
     graph_json = {{"scene", options.name},
                   {"encoder", encoder_field},
-                  {"bounds", boxJson(graph.nodes.empty() ? Box3f(Eigen::Vector3f::Zero(), Eigen::Vector3f::Zero())
-                                                         : graph.bounds())},
+                  {"bounds", boxJson(g().nodes.empty() ? Box3f(Eigen::Vector3f::Zero(), Eigen::Vector3f::Zero())
+                                                         : g().bounds())},
                   {"nodes", std::move(nodes)},
                   {"edges", std::move(edges)},
-                  {"capabilities", {{"query", retriever != nullptr}, {"plan", planner != nullptr}}}};
+                  {"capabilities", {{"query", session->canQuery()}, {"plan", session->canPlan()}}}};
     graph_body = graph_json.dump();
   }
 
@@ -238,7 +193,7 @@ struct SceneService::Impl {
   Answer answer(const std::string& text, std::string* source) const {
     AskResult asked;
     try {
-      asked = ask(*retriever, text, llm.get());
+      asked = session->ask(text);
     } catch (const InputError& e) {
       throw RequestError(422, e.what());
     }
@@ -250,16 +205,25 @@ struct SceneService::Impl {
 
 SceneService::SceneService(OctreeGraph graph, SceneOptions options) : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
-  s.graph = std::move(graph);
   s.options = std::move(options);
-  if (!s.graph.nodes.empty()) {
-    const Box3f b = s.graph.bounds();
+  SessionOptions session;
+  session.enable_query = s.options.enable_query;
+  session.enable_plan = s.options.enable_plan;
+  session.strict_capabilities = true;
+  session.encoder = s.options.encoder;
+  session.data_dir = s.options.data_dir;
+  session.retrieval = s.options.retrieval;
+  session.planner = s.options.planner;
+  session.llm = s.options.llm;
+  s.session = std::make_unique<SceneSession>(std::move(graph), std::move(session));
+  s.session->buildPlanner();  // at start-up: plans answer at once, a failing grid turns planning off
+  s.encoder_name = s.session->encoderName();
+  if (!s.g().nodes.empty()) {
+    const Box3f b = s.g().bounds();
     const Eigen::Vector3f margin = Eigen::Vector3f::Constant(float(kPlanBoundsMargin));
     s.plan_bounds = Box3f(b.min() - margin, b.max() + margin);
   }
   s.setUpCloud();
-  s.setUpQuery();
-  s.setUpPlanner();
   s.setUpGraphJson();
 }
 
@@ -272,19 +236,19 @@ SceneService::SceneService(SceneService&&) noexcept = default;
 SceneService& SceneService::operator=(SceneService&&) noexcept = default;
 SceneService::~SceneService() = default;
 
-const OctreeGraph& SceneService::graph() const noexcept { return impl_->graph; }
-bool SceneService::canQuery() const noexcept { return impl_->retriever != nullptr; }
-bool SceneService::canPlan() const noexcept { return impl_->planner != nullptr; }
-const std::string& SceneService::queryUnavailable() const noexcept { return impl_->query_off; }
-const std::string& SceneService::planUnavailable() const noexcept { return impl_->plan_off; }
+const OctreeGraph& SceneService::graph() const noexcept { return impl_->g(); }
+bool SceneService::canQuery() const noexcept { return impl_->session->canQuery(); }
+bool SceneService::canPlan() const noexcept { return impl_->session->canPlan(); }
+const std::string& SceneService::queryUnavailable() const noexcept { return impl_->session->queryUnavailable(); }
+const std::string& SceneService::planUnavailable() const noexcept { return impl_->session->planUnavailable(); }
 const std::string& SceneService::encoderName() const noexcept { return impl_->encoder_name; }
-const std::string& SceneService::encoderReason() const noexcept { return impl_->encoder_reason; }
+const std::string& SceneService::encoderReason() const noexcept { return impl_->session->encoderReason(); }
 const json& SceneService::graphJson() const noexcept { return impl_->graph_json; }
 const std::string& SceneService::graphBody() const noexcept { return impl_->graph_body; }
 const SceneCloud& SceneService::cloud() const noexcept { return impl_->cloud; }
 
 std::vector<float> SceneService::leafBoxes(std::uint32_t index) const {
-  const Octree& octree = impl_->graph.nodes.at(index).octree;
+  const Octree& octree = impl_->g().nodes.at(index).octree;
   std::vector<float> boxes;
   boxes.reserve(octree.leafCount() * 6);
   for (std::size_t l = 0; l < octree.leafCount(); ++l) {
@@ -295,7 +259,7 @@ std::vector<float> SceneService::leafBoxes(std::uint32_t index) const {
 }
 
 std::optional<json> SceneService::leavesJson(std::uint32_t id) const {
-  const auto index = impl_->graph.findNode(id);
+  const auto index = impl_->g().findNode(id);
   if (!index) return std::nullopt;
   json boxes = json::array();
   for (float v : leafBoxes(*index)) boxes.push_back(num(v));
@@ -379,7 +343,8 @@ json SceneService::query(const json& request) const {
   if (!request.contains("text")) bad("text is required");
   const std::string text = textField(request, "text");
   const int top_k = request.contains("top_k") ? static_cast<int>(intField(request, "top_k", 1, kMaxTopK)) : 5;
-  if (!s.retriever) throw RequestError(503, "queries are unavailable: " + s.query_off);
+  if (!s.session->canQuery())
+    throw RequestError(503, "queries are unavailable: " + s.session->queryUnavailable());
   std::string source;
   const Answer a = s.answer(text, &source);
   json j = toJson(a, static_cast<std::size_t>(top_k));
@@ -406,34 +371,38 @@ json SceneService::plan(const json& request) const {
     if (!v.is_string() || (v != "astar" && v != "jps")) bad("algorithm must be \"astar\" or \"jps\"");
     algorithm = v.get<std::string>();
   }
-  if (!s.planner) throw RequestError(503, "planning is unavailable: " + s.plan_off);
+  SceneSession& session = *s.session;
+  if (!session.canPlan()) throw RequestError(503, "planning is unavailable: " + session.planUnavailable());
   const Eigen::Vector3d from = s.point(request, "from");
-  std::optional<Eigen::Vector3d> to;
-  std::optional<std::uint32_t> node;
+  PlanGoal goal;
+  if (request.contains("to")) {
+    goal.point = s.point(request, "to");
+  } else if (request.contains("to_node")) {
+    goal.node_id = static_cast<std::uint32_t>(intField(request, "to_node", 0, std::numeric_limits<std::uint32_t>::max()));
+  } else {
+    goal.text = textField(request, "to_query");
+    if (!session.canQuery()) throw RequestError(503, "queries are unavailable: " + session.queryUnavailable());
+  }
+  ResolvedGoal resolved;
+  try {
+    resolved = session.resolveGoal(goal);
+  } catch (const InputError& e) {
+    throw RequestError(422, e.what());
+  }
+  using F = ResolvedGoal::Failure;
+  if (resolved.failure == F::UnknownNode) throw RequestError(404, resolved.message);
+  if (resolved.failure == F::NotUnderstood) throw RequestError(422, resolved.message);
   PlanResult r;
   r.algorithm = algorithm;
   r.start = from;
-  if (request.contains("to")) {
-    to = s.point(request, "to");
-  } else if (request.contains("to_node")) {
-    const auto id = static_cast<std::uint32_t>(intField(request, "to_node", 0, std::numeric_limits<std::uint32_t>::max()));
-    node = s.graph.findNode(id);
-    if (!node) throw RequestError(404, fmt::format("no node with id {}", id));
-  } else {
-    const std::string text = textField(request, "to_query");
-    if (!s.retriever) throw RequestError(503, "queries are unavailable: " + s.query_off);
-    const Answer a = s.answer(text, nullptr);
-    if (a.empty()) {
-      r.reason = fmt::format("no object answers \"{}\"", text);
-      return planJson(r, *s.planner, s.graph, std::nullopt);
-    }
-    node = a.best().index;
+  if (resolved.failure == F::NoAnswer) {  // not an error: nothing found
+    r.reason = resolved.message;
+    return session.planJson(r, resolved);
   }
   const SearchAlgorithm search = algorithm == "jps" ? SearchAlgorithm::Jps : SearchAlgorithm::AStar;
-  const std::lock_guard lock(s.planner_mutex);
-  r = node ? planToNode(*s.planner, s.graph, from, *node, search) : s.planner->plan(from, *to, search);
+  r = session.plan(from, resolved, search);
   if (r.algorithm.empty()) r.algorithm = algorithm;
-  return planJson(r, *s.planner, s.graph, node);
+  return session.planJson(r, resolved);
 }
 
 }  // namespace og
