@@ -130,6 +130,8 @@ SceneGroundTruth fromBenchmarkFile(const fs::path& file, const std::string& scen
 
 }  // namespace
 
+std::vector<std::uint32_t> readPerVertexIds(const fs::path& file) { return toIds(readPerVertexValues(file), file); }
+
 std::size_t SceneGroundTruth::vertexCount() const {
   if (!instance.empty()) return instance.size();
   if (!semantic.empty()) return semantic.size();

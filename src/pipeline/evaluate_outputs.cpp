@@ -27,16 +27,6 @@ ClassTable pickClassTable(const std::string& spec, const SceneGroundTruth& gt, c
   return builtinClassTable(fallback);
 }
 
-std::vector<std::uint32_t> idsFrom(const std::vector<std::int64_t>& values, const fs::path& file) {
-  std::vector<std::uint32_t> ids(values.size());
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    if (values[i] > static_cast<std::int64_t>(UINT32_MAX))
-      throw InputError(file, "id " + std::to_string(values[i]) + " is too large");
-    ids[i] = values[i] < 0 ? 0u : static_cast<std::uint32_t>(values[i]);
-  }
-  return ids;
-}
-
 /// Ground truth of one scene of a dataset, named as its predictions.
 SceneGroundTruth datasetGroundTruth(const GroundTruthLocation& where, const std::string& scene) {
   SceneGroundTruth gt = loadSceneGroundTruth(where.path, where.scene.empty() ? "" : scene);
@@ -170,7 +160,7 @@ EvalOutcome evaluateSemanticPredictions(const SemanticEvalRequest& r) {
   if (!r.gt_semantic.empty()) {
     gt.source = r.gt_semantic;
     gt.scene = r.scene;
-    gt.semantic = idsFrom(readPerVertexValues(r.gt_semantic), r.gt_semantic);
+    gt.semantic = readPerVertexIds(r.gt_semantic);
   } else if (!r.gt.empty()) {
     gt = loadSceneGroundTruth(r.gt, r.scene);
   } else {
@@ -223,9 +213,9 @@ EvalOutcome evaluateInstancePredictions(const InstanceEvalRequest& r) {
   if (!r.gt_instance.empty()) {
     SceneGroundTruth gt;
     gt.source = r.gt_instance;
-    gt.instance = idsFrom(readPerVertexValues(r.gt_instance), r.gt_instance);
+    gt.instance = readPerVertexIds(r.gt_instance);
     if (!r.gt_semantic.empty())
-      gt.semantic = idsFrom(readPerVertexValues(r.gt_semantic), r.gt_semantic);
+      gt.semantic = readPerVertexIds(r.gt_semantic);
     else if (!config.class_agnostic)
       throw InputError("--gt-instance needs --gt-semantic (or --class-agnostic)");
     if (!gt.semantic.empty() && gt.semantic.size() != gt.instance.size())

@@ -14,6 +14,9 @@ namespace og {
 /// when integral) or text (.txt: one integer per line, the ScanNet benchmark format).
 /// Throws InputError for a missing file, another shape, a non-integral value or another type.
 std::vector<std::int64_t> readPerVertexValues(const std::filesystem::path& file);
+/// readPerVertexValues as ids: negative values are 0 (none); InputError naming the file for
+/// values beyond uint32.
+std::vector<std::uint32_t> readPerVertexIds(const std::filesystem::path& file);
 
 /// One integer per line (the ScanNet benchmark's text format; surrounding blanks and a final
 /// empty line allowed). Throws InputError naming the file and line for an empty line or a
