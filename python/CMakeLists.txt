@@ -6,6 +6,7 @@ find_package(pybind11 2.10 CONFIG REQUIRED)
 
 file(GLOB _py_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 pybind11_add_module(_octree_graph MODULE ${_py_srcs})
+og_unity_build(_octree_graph)  # the pybind11 headers parsed once, not once per file
 target_link_libraries(_octree_graph PRIVATE octree_graph og_options)
 target_compile_definitions(_octree_graph PRIVATE OG_VERSION="${PROJECT_VERSION}")
 

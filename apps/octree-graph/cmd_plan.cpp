@@ -72,9 +72,9 @@ PlannerConfig plannerConfig(const PlanArgs& a) {
 }
 
 /// The goal of the options, resolved on the session; InputError when it names nothing.
-ResolvedGoal resolveGoal(const PlanArgs& a, const SceneSession& session) {
+ResolvedGoal resolveGoal(const PlanArgs& a, std::optional<Eigen::Vector3d> to, const SceneSession& session) {
   PlanGoal goal;
-  if (!a.to.empty()) goal.point = parsePoint(a.to, "--to");
+  goal.point = to;
   if (a.to_node) goal.node_id = *a.to_node;
   if (!a.to_query.empty()) {
     goal.text = a.to_query;
@@ -98,13 +98,14 @@ ResolvedGoal resolveGoal(const PlanArgs& a, const SceneSession& session) {
 int runPlan(const PlanArgs& a) {
   const PlannerConfig cfg = plannerConfig(a);
   const Eigen::Vector3d from = parsePoint(a.from, "--from");
-  if (!a.to.empty()) parsePoint(a.to, "--to");  // a malformed point before the graph is read
+  std::optional<Eigen::Vector3d> to;  // a malformed point fails before the graph is read
+  if (!a.to.empty()) to = parsePoint(a.to, "--to");
   SceneSession session(OctreeGraph::load(a.scene), {.enable_query = !a.to_query.empty(),
                                                     .encoder = TextEncoderKind::Auto,
                                                     .data_dir = a.data,
                                                     .planner = cfg,
                                                     .llm = resolveLlmConfig(a.llm_config)});
-  const ResolvedGoal goal = resolveGoal(a, session);
+  const ResolvedGoal goal = resolveGoal(a, to, session);
   const std::optional<std::uint32_t> node = goal.node_index;
   const OctreeGraph& graph = session.graph();
   GridPlanner& planner = session.planner();

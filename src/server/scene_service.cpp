@@ -89,7 +89,6 @@ std::string notUnderstood(const std::string& reason) {
 struct SceneService::Impl {
   std::unique_ptr<SceneSession> session;  ///< the graph, queries and plans
   SceneOptions options;
-  std::string encoder_name;
   const OctreeGraph& g() const { return session->graph(); }
   json graph_json;
   std::string graph_body;
@@ -159,7 +158,7 @@ struct SceneService::Impl {
                        {"b", g().nodes[e.j].id},
                        {"distance", num(e.distance)},
                        {"relations", e.relation.words()}});
-    std::string encoder_field = encoder_name;
+    std::string encoder_field = session->encoderName();
     if (encoder_field.empty()) encoder_field = recordedEncoderName(g());
     graph_json = {{"scene", options.name},
                   {"encoder", encoder_field},
@@ -217,7 +216,6 @@ SceneService::SceneService(OctreeGraph graph, SceneOptions options) : impl_(std:
   session.llm = s.options.llm;
   s.session = std::make_unique<SceneSession>(std::move(graph), std::move(session));
   s.session->buildPlanner();  // at start-up: plans answer at once, a failing grid turns planning off
-  s.encoder_name = s.session->encoderName();
   if (!s.g().nodes.empty()) {
     const Box3f b = s.g().bounds();
     const Eigen::Vector3f margin = Eigen::Vector3f::Constant(float(kPlanBoundsMargin));
@@ -241,7 +239,7 @@ bool SceneService::canQuery() const noexcept { return impl_->session->canQuery()
 bool SceneService::canPlan() const noexcept { return impl_->session->canPlan(); }
 const std::string& SceneService::queryUnavailable() const noexcept { return impl_->session->queryUnavailable(); }
 const std::string& SceneService::planUnavailable() const noexcept { return impl_->session->planUnavailable(); }
-const std::string& SceneService::encoderName() const noexcept { return impl_->encoder_name; }
+const std::string& SceneService::encoderName() const noexcept { return impl_->session->encoderName(); }
 const std::string& SceneService::encoderReason() const noexcept { return impl_->session->encoderReason(); }
 const json& SceneService::graphJson() const noexcept { return impl_->graph_json; }
 const std::string& SceneService::graphBody() const noexcept { return impl_->graph_body; }
@@ -381,7 +379,6 @@ json SceneService::plan(const json& request) const {
     goal.node_id = static_cast<std::uint32_t>(intField(request, "to_node", 0, std::numeric_limits<std::uint32_t>::max()));
   } else {
     goal.text = textField(request, "to_query");
-    if (!session.canQuery()) throw RequestError(503, "queries are unavailable: " + session.queryUnavailable());
   }
   ResolvedGoal resolved;
   try {
@@ -390,6 +387,7 @@ json SceneService::plan(const json& request) const {
     throw RequestError(422, e.what());
   }
   using F = ResolvedGoal::Failure;
+  if (resolved.failure == F::QueryUnavailable) throw RequestError(503, "queries are unavailable: " + resolved.message);
   if (resolved.failure == F::UnknownNode) throw RequestError(404, resolved.message);
   if (resolved.failure == F::NotUnderstood) throw RequestError(422, resolved.message);
   PlanResult r;

@@ -19,11 +19,14 @@ SceneSession::SceneSession(OctreeGraph graph, SessionOptions options)
       GraphEncoder chosen = textEncoderForGraph(graph_, options_.encoder, options_.data_dir);
       encoder_ = std::move(chosen.encoder);
       encoder_reason_ = chosen.reason;
+      encoder_name_ = encoder_->name();
       retriever_ = std::make_unique<Retriever>(graph_, *encoder_, options_.retrieval);
       if (options_.llm) llm_ = std::make_unique<LlmPlanner>(*options_.llm, retriever_->vocabulary());
     } catch (const std::exception& e) {
       retriever_.reset();
       encoder_.reset();
+      encoder_name_.clear();
+      encoder_reason_.clear();
       query_off_ = e.what();
     }
   }
@@ -32,8 +35,6 @@ SceneSession::SceneSession(OctreeGraph graph, SessionOptions options)
   else if (options_.strict_capabilities && graph_.nodes.empty())
     plan_off_ = "the graph has no nodes";
 }
-
-std::string SceneSession::encoderName() const { return encoder_ ? encoder_->name() : std::string(); }
 
 const Retriever& SceneSession::retriever() const {
   if (!retriever_) throw InputError(query_off_);

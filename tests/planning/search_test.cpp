@@ -148,47 +148,47 @@ void randomTrials(bool planar, int trials, std::uint64_t seed) {
   EXPECT_GT(unsolved, 0);
 }
 
+/// JPS with workspace `w` finds a path of A*'s cost (a fresh workspace); returns that cost.
+double jpsCostAsAStar(const OccupancyGrid& g, const Eigen::Vector3i& s, const Eigen::Vector3i& e,
+                      SearchWorkspace& w, double tolerance) {
+  SearchWorkspace fresh;
+  const auto j = searchJps(g, s, e, w);
+  const auto a = searchAStar(g, s, e, fresh);
+  EXPECT_TRUE(j && a) << e.transpose();
+  if (!j || !a) return -1.0;
+  EXPECT_NEAR(j->cost, a->cost, tolerance) << e.transpose();
+  expectValidPath(g, *j, s, e);
+  return j->cost;
+}
+
 // 3D JPS keeps its straight-scan tables in the workspace: a grid changed in place (same size,
 // same storage) must not be searched with the old grid's tables, and goals on a scanned ray
 // are found whatever the table says beyond them.
 TEST(Search, JpsTablesFollowTheGrid) {
   OccupancyGrid g = OccupancyGrid::make(Eigen::Vector3d::Zero(), 1.0, {12, 12, 6}, false);
-  SearchWorkspace w, fresh;
+  SearchWorkspace w;
   const Eigen::Vector3i s(0, 5, 2), e(11, 5, 2);
   const auto open = searchJps(g, s, e, w);
   ASSERT_TRUE(open);
   EXPECT_NEAR(open->cost, 11.0, 1e-9);
   for (int y = 0; y < 12; ++y)  // a wall at x = 6 with one hole at (6, 1, 4)
     for (int z = 0; z < 6; ++z) g.blocked[g.index({6, y, z})] = !(y == 1 && z == 4);
-  const auto walled = searchJps(g, s, e, w);
-  const auto truth = searchAStar(g, s, e, fresh);
-  ASSERT_TRUE(walled && truth);
-  EXPECT_NEAR(walled->cost, truth->cost, 1e-9);
-  EXPECT_GT(walled->cost, 11.5);
-  expectValidPath(g, *walled, s, e);
-  for (const Eigen::Vector3i& goal : {Eigen::Vector3i(3, 5, 2), Eigen::Vector3i(0, 5, 5), Eigen::Vector3i(5, 11, 2)}) {
-    const auto j = searchJps(g, s, goal, w);
-    const auto a = searchAStar(g, s, goal, fresh);
-    ASSERT_TRUE(j && a);
-    EXPECT_NEAR(j->cost, a->cost, 1e-9) << goal.transpose();
-  }
+  EXPECT_GT(jpsCostAsAStar(g, s, e, w, 1e-9), 11.5);
+  for (const Eigen::Vector3i& goal : {Eigen::Vector3i(3, 5, 2), Eigen::Vector3i(0, 5, 5), Eigen::Vector3i(5, 11, 2)})
+    jpsCostAsAStar(g, s, goal, w, 1e-9);
 }
 
 // Straight-scan table entries hold runs up to 32 767 cells and chain beyond: a 40 000-cell
 // line, with an obstacle 35 000 cells on whose forced neighbours end a scan.
 TEST(Search, JpsTablesChainLongRuns) {
   OccupancyGrid g = OccupancyGrid::make(Eigen::Vector3d::Zero(), 1.0, {40000, 3, 3}, false);
-  SearchWorkspace w, fresh;
+  SearchWorkspace w;
   const Eigen::Vector3i s(0, 1, 1), e(39999, 1, 1);
   const auto straight = searchJps(g, s, e, w);
   ASSERT_TRUE(straight);
   EXPECT_NEAR(straight->cost, 39999.0, 1e-6);
   g.blocked[g.index({35000, 1, 1})] = 1;
-  const auto around = searchJps(g, s, e, w);
-  const auto truth = searchAStar(g, s, e, fresh);
-  ASSERT_TRUE(around && truth);
-  EXPECT_NEAR(around->cost, truth->cost, 1e-6);
-  expectValidPath(g, *around, s, e);
+  jpsCostAsAStar(g, s, e, w, 1e-6);
 }
 
 TEST(Search, RandomPlanarGridsJpsCostEqualsAStar) { randomTrials(true, 1500, 7); }

@@ -70,7 +70,7 @@ class SceneSession {
   const std::string& queryUnavailable() const noexcept { return query_off_; }
   const std::string& planUnavailable() const noexcept { return plan_off_; }
   /// The text encoder queries use and why it was chosen (empty when query is off).
-  std::string encoderName() const;
+  const std::string& encoderName() const noexcept { return encoder_name_; }
   const std::string& encoderReason() const noexcept { return encoder_reason_; }
   /// The retrieval engine; InputError with queryUnavailable() when off.
   const Retriever& retriever() const;
@@ -97,7 +97,7 @@ class SceneSession {
   OctreeGraph graph_;
   SessionOptions options_;
   std::unique_ptr<TextEncoder> encoder_;
-  std::string encoder_reason_, query_off_, plan_off_;
+  std::string encoder_name_, encoder_reason_, query_off_, plan_off_;
   std::unique_ptr<Retriever> retriever_;
   std::unique_ptr<LlmPlanner> llm_;
   std::unique_ptr<GridPlanner> planner_;
