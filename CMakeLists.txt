@@ -26,6 +26,9 @@ include(cmake/Stage.cmake)
 og_add_stage(core   DEPS Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt nanoflann::nanoflann)
 og_add_stage(io     DEPS og_core PNG::PNG JPEG::JPEG ZLIB::ZLIB PkgConfig::LIBDEFLATE)
 og_add_stage(perception DEPS og_io ${CMAKE_DL_LIBS})
+# Where og::defaultDataDir looks last for the shared data ($OG_DATA_DIR and an installed copy first).
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/perception/default_text_encoder.cpp PROPERTIES
+  COMPILE_DEFINITIONS "OG_DEFAULT_DATA_DIR=\"${OG_DATA_DIR}\"")
 # CLIP's BPE vocabulary (OpenAI CLIP, MIT) compiled in: the tokenizer's default.
 set(OG_CLIP_VOCABULARY ${CMAKE_SOURCE_DIR}/third_party/clip/bpe_simple_vocab_16e6.txt.gz)
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/perception/clip_vocabulary.cpp PROPERTIES
@@ -61,9 +64,9 @@ add_custom_target(og_viewer_files
 add_dependencies(og_server og_viewer_files)
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/server/viewer_assets.cpp PROPERTIES
   OBJECT_DEPENDS "${OG_VIEWER_COPY}/index.html;${OG_VIEWER_COPY}/viewer.js"
-  COMPILE_DEFINITIONS "OG_VIEWER_DIR=\"${OG_VIEWER_COPY}\""
+  COMPILE_DEFINITIONS "OG_VIEWER_DIR=\"${OG_VIEWER_COPY}\";OG_SOURCE_WEB_DIR=\"${CMAKE_SOURCE_DIR}/web/dist\""
   SKIP_UNITY_BUILD_INCLUSION ON)
-og_add_stage(pipeline DEPS og_eval og_mapping og_graph og_io)
+og_add_stage(pipeline DEPS og_eval og_mapping og_synth og_session og_graph og_io)
 
 og_check_stage_layers()
 

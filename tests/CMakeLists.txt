@@ -26,6 +26,14 @@ foreach(stage core io perception synth mapping eval octree graph query planning 
   endif()
 endforeach()
 
+# Every command file stays a thin layer over the library (docs/architecture.md).
+og_suite_enabled(cli _cli_enabled)
+if(_cli_enabled)
+  add_test(NAME cli.CommandFilesStayThin
+           COMMAND ${CMAKE_COMMAND} -DDIR=${CMAKE_SOURCE_DIR}/apps/octree-graph -DMAX_LINES=150
+                   -P ${CMAKE_SOURCE_DIR}/cmake/CheckCommandSizes.cmake)
+endif()
+
 # The Python module (python/, docs/python.md): pytest over tests/python with the package from the
 # build tree, the program beside it (OG_CLI) and the shared data.
 og_suite_enabled(python _python_enabled)

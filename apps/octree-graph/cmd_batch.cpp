@@ -33,15 +33,6 @@ fs::path selfPath() {
   return p;
 }
 
-/// The figures a reader looks for first, when the scan was evaluated.
-std::string headlines(const ScanRecord& r) {
-  std::string out;
-  for (const char* key : {"ap50", "agnostic_ap50", "miou", "retrieval_acc@0.25", "planning_sr@0.25"})
-    if (r.metrics.contains(key) && r.metrics[key].is_number())
-      out += fmt::format("  {} {:.3f}", key, r.metrics[key].get<double>());
-  return out;
-}
-
 int runBatchCommand(const BatchArgs& a, bool quiet) {
   const BatchManifest manifest = readBatchManifest(a.sources);
   BatchOptions o;
@@ -68,25 +59,10 @@ int runBatchCommand(const BatchArgs& a, bool quiet) {
                              o.report_only ? ", report only" : "", o.jobs)
               << std::flush;
   const BatchSummary summary = runBatch(manifest, o, [&](const ScanRecord& r, std::size_t done, std::size_t total) {
-    if (quiet) return;
-    if (r.status == "ok")
-      std::cout << fmt::format("[{}/{}] {:<24} built   {:7.1f} s  {:6.0f} MB{}\n", done, total, r.name,
-                               r.build_seconds + r.eval_seconds, double(r.peak_rss_bytes) / (1 << 20),
-                               headlines(r));
-    else
-      std::cout << fmt::format("[{}/{}] {:<24} FAILED  at {} (exit {}): {}\n        log: {}\n", done, total,
-                               r.name, r.failed_step, r.exit_code, r.error, r.log.string());
-    std::cout << std::flush;
+    if (!quiet) std::cout << scanRecordLine(r, done, total) << std::flush;
   });
   const bool all = o.report_only ? summary.failed == 0 && summary.pending == 0 : summary.shardSucceeded();
-  if (!quiet) {
-    std::cout << fmt::format(
-        "{} ok, {} failed, {} pending of {} scans; this run: {} built, {} skipped (complete) in {:.1f} s\n",
-        summary.ok, summary.failed, summary.pending, summary.scans.size(), summary.built, summary.skipped,
-        summary.wall_seconds);
-    std::cout << "wrote " << (fs::path(a.out) / "summary.json").string() << " and summary.csv\n";
-    if (!all) std::cout << "not every scan " << (o.report_only ? "of the batch" : "of this shard") << " succeeded\n";
-  }
+  if (!quiet) std::cout << summary.text(a.out, o.report_only, all);
   return all ? 0 : 1;
 }
 

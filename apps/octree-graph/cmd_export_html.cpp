@@ -7,7 +7,7 @@
 #include "command.hpp"
 #include "og/core/error.hpp"
 #include "og/server/export_html.hpp"
-#include "web_dir.hpp"
+#include "og/server/viewer_assets.hpp"
 
 namespace og::cli {
 namespace {
@@ -18,20 +18,19 @@ struct ExportHtmlOptions {
 };
 
 int runExportHtml(const ExportHtmlOptions& o, const GlobalOptions& global) {
-  fs::path dir = requestedWebDir(o.static_dir);
-  std::optional<ViewerFiles> viewer = dir.empty() ? embeddedViewer() : std::nullopt;
-  if (!viewer) viewer = readViewerFiles(dir.empty() ? sourceWebDir() : dir);
+  ViewerSource source = chooseViewer(o.static_dir);
+  const ViewerFiles viewer = source.embedded ? std::move(*source.embedded) : readViewerFiles(source.folder);
   SceneOptions options;
   options.cloud = o.cloud;
   options.enable_query = false;
   options.enable_plan = false;
   const SceneService service = SceneService::load(o.file, options);
-  writeHtmlExport(service, *viewer, o.out, o.max_points);
+  writeHtmlExport(service, viewer, o.out, o.max_points);
   if (!global.quiet)
     std::cout << fmt::format("wrote {}: {} nodes, {} edges, {} cloud points ({} bytes; viewer from {})\n",
                              o.out, service.graph().nodes.size(), service.graph().edges.size(),
-                             std::min(o.max_points, service.cloud().size()), fs::file_size(o.out),
-                             viewer->origin);
+                             std::min(o.max_points, service.cloud().size()), std::filesystem::file_size(o.out),
+                             viewer.origin);
   return 0;
 }
 
@@ -47,7 +46,7 @@ Registrar export_html_command{{"export-html", "Write the viewer and a graph as o
                      ->check(CLI::Range(std::size_t{1}, kMaxCloudPoints))
                      ->capture_default_str();
                  app.add_option("--static", o->static_dir,
-                                "The built viewer (index.html, viewer.js); default " + webDirDefaultText());
+                                "The built viewer (index.html, viewer.js); default " + viewerDefaultText());
                  app.footer(
                      "The page opens from disk with no server: the graph, leaf boxes and cloud are inlined\n"
                      "(docs/server.md); queries and paths need `octree-graph serve`. Exit codes: 0 written,\n"

@@ -1,99 +1,17 @@
 // octree-graph perceive DATASET --out DIR: class-agnostic masks (+ CLIP features) per frame.
-#include <fmt/format.h>
-
-#include <algorithm>
-#include <filesystem>
 #include <iostream>
-#include <memory>
-#include <thread>
 
 #include "command.hpp"
-#include "og/core/config.hpp"
-#include "og/core/error.hpp"
 #include "og/core/progress.hpp"
-#include "og/io/dataset.hpp"
-#include "og/perception/clip_model.hpp"
 #include "og/perception/segmenter_perception.hpp"
-
-namespace fs = std::filesystem;
 
 namespace og::cli {
 namespace {
 
-struct PerceiveRequest {
-  std::string dataset;
-  std::string segmenter = "builtin";
-  std::string segmenter_config;
-  std::string clip;
-  int stride = 1;
-  int threads = 0;
-  int width = 0, height = 0;
-  std::string overlays;
-  bool float32 = false, unpacked = false;
-  std::string out;
-};
-
 int runPerceive(const PerceiveRequest& r, const GlobalOptions& global) {
-  if (r.stride < 1) throw InputError("--stride must be >= 1");
-  if (r.threads < 0) throw InputError("--threads must be >= 0 (0 = all cores)");
-  if ((r.width == 0) != (r.height == 0) || r.width < 0 || r.height < 0)
-    throw InputError("--width and --height must be given together and be positive");
-  if (!isSegmenterSpec(r.segmenter))
-    throw InputError("unknown segmenter '" + r.segmenter + "' (use builtin or torchscript:FILE)");
-  if (!fs::is_directory(r.dataset)) throw InputError(r.dataset, "dataset folder not found");
-  const bool builtin = r.segmenter == "builtin";
-  if (!r.segmenter_config.empty() && !builtin)
-    throw InputError("--segmenter-config applies to --segmenter builtin only");
-  RgbdSegmenterConfig seg_config;
-  if (!r.segmenter_config.empty())
-    seg_config = loadConfig<RgbdSegmenterConfig>(loadJsonFile(r.segmenter_config),
-                                                 r.segmenter_config);
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int threads = r.threads == 0 ? cores : r.threads;
-
-  DatasetOptions dopt;
-  dopt.stride = r.stride;
-  dopt.width = r.width;
-  dopt.height = r.height;
-  const std::unique_ptr<Dataset> dataset = openDataset(r.dataset, dopt);
-  if (dataset->frameCount() == 0) throw InputError(r.dataset, "the dataset has no frames");
-
-  std::shared_ptr<const ClipImageEncoder> encoder;
-  if (!r.clip.empty()) {
-    loadClipModelInfo(r.clip);  // names a missing folder or clip.json, with or without libtorch
-    ClipRuntimeConfig clip_config;
-    clip_config.threads = threads;
-    encoder = std::make_shared<ClipImageEncoder>(r.clip, clip_config);
-  }
-  PerceiveOptions options;
-  options.workers = builtin ? threads : 1;
-  options.write.packed_masks = !r.unpacked;
-  options.write.float16 = !r.float32;
-  options.overlays = r.overlays;
-  options.metadata = {{"dataset", fs::absolute(r.dataset).lexically_normal().string()},
-                      {"stride", r.stride},
-                      {"segmenter_spec", r.segmenter},
-                      {"clip_model_dir", r.clip.empty() ? nlohmann::json()
-                                                        : nlohmann::json(fs::absolute(r.clip)
-                                                                             .lexically_normal()
-                                                                             .string())}};
-  if (builtin) options.metadata["segmenter_config"] = toJson(seg_config);
   Progress progress(Progress::Options{.quiet = global.quiet});
-  const std::string spec = r.segmenter;
-  const PerceiveSummary s = writeSegmenterPerception(
-      *dataset, [&] { return makeSegmenter(spec, seg_config, threads); }, encoder, r.out, options,
-      &progress);
-  if (!global.quiet) {
-    std::cout << fmt::format(
-        "perceive: {} frames (stride {}), {} masks ({:.1f} per frame, {}..{}), {}\n"
-        "segment {:.2f} s, encode {:.2f} s, write {:.2f} s\nwrote {}{}\n",
-        s.frames, r.stride, s.masks, static_cast<double>(s.masks) / s.frames, s.min_masks,
-        s.max_masks,
-        encoder ? fmt::format("{}-d CLIP features ({})", s.dim, encoder->info().name)
-                : std::string("no features (give --clip MODEL_DIR for CLIP features)"),
-        s.seconds_segment, s.seconds_encode, s.seconds_write, r.out,
-        r.overlays.empty() ? std::string() : ", overlays in " + r.overlays);
-  }
+  const PerceiveSummary s = perceiveDataset(r, &progress);
+  if (!global.quiet) std::cout << describePerceive(r, s);
   return 0;
 }
 

@@ -2,8 +2,6 @@
 // octree-graph perception-info PATH: check and summarise perception .npz files.
 #include <fmt/format.h>
 
-#include <algorithm>
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -15,6 +13,7 @@
 #include "og/perception/default_text_encoder.hpp"
 #include "og/perception/oracle.hpp"
 #include "og/perception/perception_format.hpp"
+#include "og/perception/perception_summary.hpp"
 
 namespace fs = std::filesystem;
 
@@ -28,9 +27,7 @@ struct OracleOptions {
 };
 
 int runOracle(const OracleOptions& o, const GlobalOptions& global) {
-  OracleConfig config;
-  if (!o.config_file.empty())
-    config = loadConfig<OracleConfig>(loadJsonFile(o.config_file), o.config_file);
+  OracleConfig config = configFromFile<OracleConfig>(o.config_file);
   if (o.seed) config.seed = *o.seed;
   const auto encoder = makeTextEncoder(parseTextEncoderKind(o.encoder), o.data_dir);
   Progress progress(Progress::Options{.quiet = global.quiet});
@@ -87,45 +84,7 @@ struct InfoOptions {
 };
 
 int runInfo(const InfoOptions& o) {
-  std::vector<fs::path> files;
-  if (fs::is_directory(o.path)) {
-    for (const auto& e : fs::directory_iterator(o.path))
-      if (e.is_regular_file() && e.path().extension() == ".npz") files.push_back(e.path());
-    std::sort(files.begin(), files.end());
-    if (files.empty()) throw InputError(o.path, "no .npz files");
-  } else if (fs::is_regular_file(o.path)) {
-    files.push_back(o.path);
-  } else {
-    throw InputError(o.path, "no such file or folder");
-  }
-  std::size_t masks = 0, empty = 0, low = 0, captions = 0;
-  std::size_t min_m = SIZE_MAX, max_m = 0, dim = 0, caption_dim = 0;
-  int w = 0, h = 0;
-  for (const auto& f : files) {
-    const FrameDetections d = readPerceptionFrame(f, o.width, o.height);
-    masks += d.size();
-    empty += d.size() == 0;
-    min_m = std::min(min_m, d.size());
-    max_m = std::max(max_m, d.size());
-    low += static_cast<std::size_t>(
-        std::count_if(d.scores.begin(), d.scores.end(), [](float s) { return s < 0.5f; }));
-    captions += d.captions.size();
-    if (d.size() == 0) continue;
-    if (w == 0) {
-      w = d.masks[0].width();
-      h = d.masks[0].height();
-    } else if (d.masks[0].width() != w || d.masks[0].height() != h) {
-      throw InputError(f, fmt::format("masks are {}×{}, earlier files have {}×{}",
-                                      d.masks[0].width(), d.masks[0].height(), w, h));
-    }
-    if (d.features.rows()) dim = d.features.dim();
-    if (d.caption_features.rows()) caption_dim = d.caption_features.dim();
-  }
-  std::cout << fmt::format(
-      "{} file(s) valid: {} masks ({:.1f} per frame, {}..{}), {} frame(s) without masks, "
-      "{} scores < 0.5\nmasks {}×{}, features {}-d, {} captions, caption features {}-d\n",
-      files.size(), masks, static_cast<double>(masks) / files.size(), min_m, max_m, empty, low,
-      w, h, dim, captions, caption_dim);
+  std::cout << summarizePerceptionFiles(o.path, o.width, o.height).text();
   return 0;
 }
 

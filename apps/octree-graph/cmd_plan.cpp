@@ -4,22 +4,18 @@
 
 #include <filesystem>
 #include <iostream>
-#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <sstream>
 
 #include "command.hpp"
-#include "og/core/config.hpp"
 #include "og/core/error.hpp"
 #include "og/graph/octree_graph.hpp"
-#include "og/io/atomic_output.hpp"
 #include "og/io/image_io.hpp"
 #include "og/planning/path_file.hpp"
+#include "og/planning/plan_json.hpp"
 #include "og/planning/planner.hpp"
 #include "og/session/scene_session.hpp"
 
-namespace fs = std::filesystem;
 
 namespace og::cli {
 namespace {
@@ -32,42 +28,15 @@ struct PlanArgs {
   bool json = false, no_shorten = false;
 };
 
-Eigen::Vector3d parsePoint(const std::string& text, const std::string& option) {
-  Eigen::Vector3d p;
-  std::stringstream in(text);
-  std::string part;
-  int n = 0;
-  while (std::getline(in, part, ',')) {
-    if (n == 3) break;
-    try {
-      std::size_t used = 0;
-      p[n] = std::stod(part, &used);
-      while (used < part.size() && part[used] == ' ') ++used;
-      if (used != part.size()) throw std::invalid_argument(part);
-    } catch (const std::exception&) {
-      throw InputError(fmt::format("{} must be X,Y,Z in metres (got '{}')", option, text));
-    }
-    ++n;
-  }
-  if (n != 3 || std::count(text.begin(), text.end(), ',') != 2 || !p.allFinite())
-    throw InputError(fmt::format("{} must be X,Y,Z in metres (got '{}')", option, text));
-  return p;
-}
-
 PlannerConfig plannerConfig(const PlanArgs& a) {
-  PlannerConfig cfg = a.config_file.empty() ? PlannerConfig{}
-                                            : loadConfig<PlannerConfig>(loadJsonFile(a.config_file), a.config_file);
+  PlannerConfig cfg = configFromFile<PlannerConfig>(a.config_file);
   if (!a.agent.empty()) cfg.agent = a.agent;
   if (!a.algo.empty()) cfg.algorithm = a.algo;
   if (a.resolution) cfg.resolution = *a.resolution;
   if (a.radius) cfg.agent_radius = *a.radius;
   if (a.snap) cfg.snap_limit = *a.snap;
   if (a.no_shorten) cfg.shorten = false;
-  try {
-    cfg.validate();
-  } catch (const ConfigError& e) {
-    throw InputError(e.what());
-  }
+  checkOptions(cfg);
   return cfg;
 }
 
@@ -106,34 +75,11 @@ int runPlan(const PlanArgs& a) {
                                                     .planner = cfg,
                                                     .llm = resolveLlmConfig(a.llm_config)});
   const ResolvedGoal goal = resolveGoal(a, to, session);
-  const std::optional<std::uint32_t> node = goal.node_index;
-  const OctreeGraph& graph = session.graph();
   GridPlanner& planner = session.planner();
   const PlanResult r = session.plan(from, goal);
-  const OccupancyGrid& grid = planner.grid();
-
-  if (a.json) {
-    std::cout << session.planJson(r, goal).dump(2) << "\n";
-  } else {
-    std::cout << fmt::format("grid: {} x {} x {} cells at {} m ({} free), built in {:.3f} s\n", grid.size.x(),
-                             grid.size.y(), grid.size.z(), grid.resolution, grid.freeCount(), planner.buildSeconds());
-    if (node)
-      std::cout << fmt::format("goal: next to node {} ({})\n", graph.nodes[*node].id, graph.nodes[*node].label);
-    if (!r.success) {
-      std::cout << "no path: " << r.reason << "\n";
-    } else {
-      std::cout << fmt::format("path: {:.3f} m, {} waypoints, {} expanded {} nodes in {:.6f} s{}{}\n", r.length,
-                               r.waypoints.size(), r.algorithm == "jps" ? "JPS" : "A*", r.nodes_expanded, r.seconds,
-                               r.start_snapped ? ", start snapped to free space" : "",
-                               r.goal_snapped ? ", goal snapped to free space" : "");
-      for (const auto& w : r.waypoints) std::cout << fmt::format("  {:.3f} {:.3f} {:.3f}\n", w.x(), w.y(), w.z());
-    }
-  }
-  if (!a.grid_png.empty()) {
-    const std::vector<Eigen::Vector3d> none;
-    const ColorImage picture = planarGridImage(grid, r.success ? r.waypoints : none);
-    writePng(a.grid_png, picture);
-  }
+  std::cout << (a.json ? session.planJson(r, goal).dump(2) + "\n" : planText(r, planner, session.graph(), goal.node_index));
+  if (!a.grid_png.empty())
+    writePng(a.grid_png, planarGridImage(planner.grid(), r.success ? r.waypoints : std::vector<Eigen::Vector3d>{}));
   if (!a.ply.empty() && r.success) writePathPly(a.ply, r.waypoints);
   if (!a.ply.empty() && !r.success) std::cerr << "no path, so " << a.ply << " was not written\n";
   return r.success ? 0 : 3;

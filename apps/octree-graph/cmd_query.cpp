@@ -20,22 +20,10 @@ namespace og::cli {
 namespace {
 
 struct QueryOptions {
-  std::string file;
-  std::string utterance;
-  std::string plan_file;
-  std::string encoder = "auto";
-  std::string data = defaultDataDir();
-  std::string config_file;
-  std::string llm_config;
+  std::string file, utterance, plan_file, encoder = "auto", data = defaultDataDir(), config_file, llm_config;
   std::size_t top = 5;
-  bool json = false;
-  bool explain = false;
+  bool json = false, explain = false;
 };
-
-std::string box(const Box3f& b) {
-  return fmt::format("({:.2f}, {:.2f}, {:.2f}) – ({:.2f}, {:.2f}, {:.2f})", b.min().x(), b.min().y(),
-                     b.min().z(), b.max().x(), b.max().y(), b.max().z());
-}
 
 int notUnderstood(const QueryOptions& o, const std::string& reason) {
   if (o.json)
@@ -48,9 +36,7 @@ int notUnderstood(const QueryOptions& o, const std::string& reason) {
 int runQuery(const QueryOptions& o) {
   if (o.utterance.empty() == o.plan_file.empty())
     throw InputError("give either an utterance or --plan FILE");
-  const RetrievalConfig config =
-      o.config_file.empty() ? RetrievalConfig{}
-                            : loadConfig<RetrievalConfig>(loadJsonFile(o.config_file), o.config_file);
+  const RetrievalConfig config = configFromFile<RetrievalConfig>(o.config_file);
   // The deterministic parser first; what it does not understand goes to the LLM planner when
   // one is configured (--llm-config or OG_LLM_* / OPENAI_* variables). A noun the text encoder
   // cannot encode is not understood either (exit 1, as the parser's).
@@ -87,23 +73,7 @@ int runQuery(const QueryOptions& o) {
   std::cout << "plan: " << formatPlan(answer.plan) << "\n"
             << fmt::format("encoder: {} ({}); scores: {}\n", encoder_name, encoder_reason,
                            answer.features);
-  if (o.explain) {
-    std::cout << "steps:\n";
-    for (const auto& s : answer.steps) std::cout << "  " << s << "\n";
-  }
-  if (answer.empty()) {
-    std::cout << "no answer\n";
-  } else {
-    std::cout << "rank    id  label                 score    fit  holds  bbox min – max (m)\n";
-    const std::size_t n = o.top == 0 ? answer.ranked.size() : std::min(o.top, answer.ranked.size());
-    for (std::size_t k = 0; k < n; ++k) {
-      const RankedNode& r = answer.ranked[k];
-      std::cout << fmt::format("{:4} {:5}  {:<20} {:6.3f} {:6.3f}  {:<5}  {}\n", k + 1, r.id,
-                               r.label.empty() ? "?" : r.label, r.score, r.fit,
-                               r.holds ? "yes" : "no", box(r.bbox));
-    }
-  }
-  for (const auto& note : answer.notes) std::cout << "note: " << note << "\n";
+  std::cout << answerText(answer, o.top, o.explain);
   return 0;
 }
 

@@ -27,11 +27,7 @@ int runRenderCloud(const RenderCloudOptions& o, const GlobalOptions& global) {
   if (o.seed) config.seed = *o.seed;
   if (o.frames) config.max_frames = *o.frames;
   if (o.noise) config.noise.enabled = true;
-  try {
-    validateConfig(config);
-  } catch (const ConfigError& e) {
-    throw InputError(o.config_file.empty() ? std::string("render-cloud options") : o.config_file, e.what());
-  }
+  checkOptions(config, o.config_file.empty() ? std::string("render-cloud options") : o.config_file);
   const LabelledCloud cloud = readLabelledCloud(o.cloud);
   const std::string scene = sceneNameOf(o.out);
   const auto encoder = scanEncoder(o);

@@ -10,7 +10,7 @@
 #include "og/core/error.hpp"
 #include "og/query/llm_config.hpp"
 #include "og/server/server.hpp"
-#include "web_dir.hpp"
+#include "og/server/viewer_assets.hpp"
 
 namespace og::cli {
 namespace {
@@ -34,16 +34,10 @@ int runServe(const ServeOptions& o, const GlobalOptions& global) {
   config.host = o.host;
   config.port = o.port;
   config.threads = o.threads;
-  config.static_dir = requestedWebDir(o.static_dir);
-  if (config.static_dir.empty()) {
-    config.viewer = embeddedViewer();
-    if (!config.viewer) config.static_dir = sourceWebDir();
-  }
-  try {
-    config.validate();
-  } catch (const ConfigError& e) {
-    throw InputError(e.what());
-  }
+  ViewerSource viewer = chooseViewer(o.static_dir);
+  config.viewer = std::move(viewer.embedded);
+  config.static_dir = viewer.folder;
+  checkOptions(config);
   SceneOptions options;
   options.cloud = o.cloud;
   options.encoder = parseTextEncoderKind(o.encoder);
@@ -54,23 +48,7 @@ int runServe(const ServeOptions& o, const GlobalOptions& global) {
 
   Server server(service, config);
   server.start();
-  if (!global.quiet) {
-    std::cerr << "scene: " << service.graph().nodes.size() << " nodes, " << service.graph().edges.size()
-              << " edges, " << service.cloud().size() << " cloud points\n"
-              << "query: "
-              << (service.canQuery() ? "on, text encoder " + service.encoderName() + " (" +
-                                           service.encoderReason() + ")"
-                                     : "off (" + service.queryUnavailable() + ")")
-              << "\n"
-              << "plan: " << (service.canPlan() ? "on" : "off (" + service.planUnavailable() + ")") << "\n";
-    if (config.viewer)
-      std::cerr << "viewer: compiled into the program\n";
-    else if (!fs::exists(config.static_dir / "index.html"))
-      std::cerr << "viewer: not built (no " << (config.static_dir / "index.html").string()
-                << "): run scripts/build-web; the API still answers\n";
-    else
-      std::cerr << "viewer: " << config.static_dir.string() << "\n";
-  }
+  if (!global.quiet) std::cerr << describeServer(service, config);
   std::cout << "serving " << server.url() << std::endl;
   int signal = 0;
   sigwait(&stop_signals, &signal);
@@ -91,7 +69,7 @@ Registrar serve_command{{"serve", "Serve the browser viewer and the JSON API of 
                      ->check(CLI::Range(0, 65535))
                      ->capture_default_str();
                  app.add_option("--static", o->static_dir,
-                                "The viewer folder (index.html, viewer.js); default " + webDirDefaultText());
+                                "The viewer folder (index.html, viewer.js); default " + viewerDefaultText());
                  app.add_option("--encoder", o->encoder, "Text encoder for queries: auto, clip, hash")
                      ->capture_default_str();
                  app.add_option("--data", o->data, "Shared data folder with the CLIP table");

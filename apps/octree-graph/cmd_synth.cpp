@@ -28,11 +28,7 @@ int runSynth(const SynthOptions& o, const GlobalOptions& global) {
   if (o.seed) config.scene.seed = *o.seed;
   if (o.frames) config.max_frames = *o.frames;
   if (o.noise) config.noise.enabled = true;
-  try {
-    validateConfig(config);
-  } catch (const ConfigError& e) {
-    throw InputError(o.config_file.empty() ? std::string("synth options") : o.config_file, e.what());
-  }
+  checkOptions(config, o.config_file.empty() ? std::string("synth options") : o.config_file);
   const std::string scene = sceneNameOf(o.out);
   const auto encoder = scanEncoder(o);
   Progress progress(Progress::Options{.quiet = global.quiet});

@@ -1,9 +1,14 @@
 #pragma once
 // Subcommands register themselves here; main.cpp builds the CLI from the registry.
 #include <CLI/CLI.hpp>
+#include <Eigen/Core>
 #include <functional>
 #include <string>
 #include <vector>
+
+#include "og/core/config.hpp"
+#include "og/core/error.hpp"
+#include "og/pipeline/evaluate_outputs.hpp"
 
 namespace og::cli {
 
@@ -23,10 +28,11 @@ struct Command {
 
 std::vector<Command>& registry();
 
-/// The shared data folder (CLIP table, ScanNet samples) when --data is not given: $OG_DATA_DIR,
-/// else <prefix>/share/octree-graph/data of an installed program when it exists, else the one
-/// the program was built with (the source tree's ../shared/data).
+/// The shared data folder when --data is not given (og::defaultDataDir).
 std::string defaultDataDir();
+
+/// "X,Y,Z" in metres; InputError naming `option` for anything else (also non-finite values).
+Eigen::Vector3d parsePoint(const std::string& text, const std::string& option);
 
 /// One protocol of `octree-graph eval <kind>`, registered like a command:
 /// `static EvalRegistrar reg{{"planning", "summary", order, setup}};`.
@@ -38,6 +44,33 @@ struct EvalKind {
 };
 
 std::vector<EvalKind>& evalRegistry();
+
+/// A config struct from a JSON file, defaults when `file` is empty; InputError naming the file.
+template <class Config>
+Config configFromFile(const std::string& file) {
+  return file.empty() ? Config{} : loadConfig<Config>(loadJsonFile(file), file);
+}
+
+/// validateConfig(config) with a ConfigError as bad input (exit code 2), naming `where` (the
+/// config file, else what the options are) when it is not empty.
+template <class Config>
+void checkOptions(const Config& config, const std::string& where = {}) {
+  try {
+    validateConfig(config);
+  } catch (const ConfigError& e) {
+    if (where.empty()) throw InputError(e.what());
+    throw InputError(where, e.what());
+  }
+}
+
+/// Prints an evaluation's table and writes its --json and --csv (the CSV only for a folder of
+/// build outputs); returns 0.
+int reportOutcome(const EvalOutcome& outcome, const std::string& json, const std::string& csv);
+
+/// The help of `eval`'s --protocol option.
+inline constexpr const char* kEvalProtocolHelp =
+    "Evaluation protocol: paper (the authors' evaluation scripts, default) or benchmark "
+    "(ScanNet-benchmark conventions); see docs/evaluation.md#protocols";
 
 struct EvalRegistrar {
   explicit EvalRegistrar(EvalKind kind) { evalRegistry().push_back(std::move(kind)); }

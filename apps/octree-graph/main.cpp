@@ -6,26 +6,39 @@
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "command.hpp"
 #include "og/core/resources.hpp"
 #include "og/core/error.hpp"
+#include "og/perception/default_text_encoder.hpp"
 
 namespace og::cli {
 std::vector<Command>& registry() {
   static std::vector<Command> commands;
   return commands;
 }
-std::string defaultDataDir() {
-  if (const char* env = std::getenv("OG_DATA_DIR"); env && *env) return env;
-  // An installed program: <prefix>/share/octree-graph/data beside <prefix>/bin.
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const auto installed = exe.parent_path().parent_path() / "share/octree-graph/data";
-    if (std::filesystem::is_directory(installed, ec)) return installed.string();
+std::string defaultDataDir() { return og::defaultDataDir().string(); }
+Eigen::Vector3d parsePoint(const std::string& text, const std::string& option) {
+  Eigen::Vector3d p;
+  std::stringstream in(text);
+  std::string part;
+  int n = 0;
+  while (std::getline(in, part, ',')) {
+    if (n == 3) break;
+    try {
+      std::size_t used = 0;
+      p[n] = std::stod(part, &used);
+      while (used < part.size() && part[used] == ' ') ++used;
+      if (used != part.size()) throw std::invalid_argument(part);
+    } catch (const std::exception&) {
+      throw InputError(fmt::format("{} must be X,Y,Z in metres (got '{}')", option, text));
+    }
+    ++n;
   }
-  return OG_DEFAULT_DATA_DIR;
+  if (n != 3 || std::count(text.begin(), text.end(), ',') != 2 || !p.allFinite())
+    throw InputError(fmt::format("{} must be X,Y,Z in metres (got '{}')", option, text));
+  return p;
 }
 std::vector<EvalKind>& evalRegistry() {
   static std::vector<EvalKind> kinds;

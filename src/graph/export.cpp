@@ -6,6 +6,7 @@
 #include <string>
 
 #include "og/graph/glb.hpp"
+#include "og/graph/ogx.hpp"
 #include "og/io/atomic_output.hpp"
 #include "og/io/ply.hpp"
 
@@ -190,6 +191,58 @@ void writeLeafBoxesGlb(const OctreeGraph& graph, const std::filesystem::path& fi
     out.write(reinterpret_cast<const char*>(bytes.data()),
               static_cast<std::streamsize>(bytes.size()));
   });
+}
+
+namespace {
+
+std::string joinWords(const std::vector<std::string>& words) {
+  std::string s;
+  for (const auto& w : words) s += (s.empty() ? "" : ",") + w;
+  return s.empty() ? "-" : s;
+}
+
+}  // namespace
+
+std::string graphSummaryText(const OctreeGraph& graph, const std::string& name, bool edges) {
+  const OgxStorage storage = ogxStorage(graph);
+  std::string out;
+  const Box3f b = graph.bounds();
+  out += fmt::format("{}: {} nodes, {} edges, features {}-d visual / {}-d caption\n", name,
+                           graph.nodes.size(), graph.edges.size(), graph.visualDim(),
+                           graph.captionDim());
+  if (!b.isEmpty())
+    out += fmt::format("bounds  [{:.2f}, {:.2f}, {:.2f}] – [{:.2f}, {:.2f}, {:.2f}] m\n",
+                             b.min().x(), b.min().y(), b.min().z(), b.max().x(), b.max().y(),
+                             b.max().z());
+  out += "\n  id  label                 conf  points  leaves  octree B  centre\n";
+  for (const GraphNode& n : graph.nodes)
+    out += fmt::format("{:4}  {:<20} {:5.2f} {:7} {:7} {:9}  ({:.2f}, {:.2f}, {:.2f})\n", n.id,
+                             n.label.empty() ? "?" : n.label, n.confidence, n.vertex_count,
+                             n.octree.leafCount(), n.octree.encodedSize(), n.centre.x(),
+                             n.centre.y(), n.centre.z());
+  if (edges) {
+    out += "\n   i    j  dist m  surface m  relation (i → j)\n";
+    for (const GraphEdge& e : graph.edges)
+      out += fmt::format("{:4} {:4}  {:6.2f}  {:9.2f}  {}\n", graph.nodes[e.i].id,
+                               graph.nodes[e.j].id, e.distance, e.surface_distance,
+                               joinWords(e.relation.words()));
+  }
+  out += fmt::format(
+      "\nstorage  total {} B: header {}, metadata {}, nodes {}, text {}, octrees {}, visual "
+      "features {}, caption features {}, edges {}, floor layer {}, volume layer {}\n",
+      storage.total(), storage.header, storage.metadata, storage.node_records, storage.text,
+      storage.octrees, storage.visual_features, storage.caption_features, storage.edges,
+      storage.floor_layer, storage.volume_layer);
+  if (const auto& f = graph.floor_layer)
+    out += fmt::format(
+        "floor layer  {} x {} cells at {} m, floor at z = {:.3f} m: {} observed floor, {} "
+        "traversed, {} occupied, {} unknown\n",
+        f->width, f->height, f->resolution, f->floor_z, f->count(FloorCell::Observed),
+        f->count(FloorCell::Traversed), f->count(FloorCell::Occupied), f->count(FloorCell::Unknown));
+  if (const auto& v = graph.volume_layer)
+    out += fmt::format("volume layer  {} x {} x {} voxels at {} m: {} occupied\n", v->size.x(), v->size.y(),
+                             v->size.z(), v->resolution, v->count());
+  return out;
 }
 
 }  // namespace og

@@ -1,12 +1,30 @@
 #include "og/perception/default_text_encoder.hpp"
 
+#include <cstdlib>
+
 #include "og/core/error.hpp"
 #include "og/perception/clip_model.hpp"
 #include "og/perception/hash_text_encoder.hpp"
 #include "og/perception/table_text_encoder.hpp"
 #include "text_normalize.hpp"
 
+// OG_DEFAULT_DATA_DIR (CMake): the shared data folder beside the source tree.
+#ifndef OG_DEFAULT_DATA_DIR
+#define OG_DEFAULT_DATA_DIR ""
+#endif
+
 namespace og {
+
+std::filesystem::path defaultDataDir() {
+  if (const char* env = std::getenv("OG_DATA_DIR"); env && *env) return env;
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto installed = exe.parent_path().parent_path() / "share/octree-graph/data";
+    if (std::filesystem::is_directory(installed, ec)) return installed;
+  }
+  return OG_DEFAULT_DATA_DIR;
+}
 
 TextEncoderKind parseTextEncoderKind(const std::string& text) {
   const std::string t = detail::normalizeText(text);

@@ -205,3 +205,66 @@ PerceiveSummary writeSegmenterPerception(
 }
 
 }  // namespace og
+
+namespace og {
+
+PerceiveSummary perceiveDataset(const PerceiveRequest& r, Progress* progress) {
+  namespace fs = std::filesystem;
+  if (r.stride < 1) throw InputError("--stride must be >= 1");
+  if (r.threads < 0) throw InputError("--threads must be >= 0 (0 = all cores)");
+  if ((r.width == 0) != (r.height == 0) || r.width < 0 || r.height < 0)
+    throw InputError("--width and --height must be given together and be positive");
+  if (!isSegmenterSpec(r.segmenter))
+    throw InputError("unknown segmenter '" + r.segmenter + "' (use builtin or torchscript:FILE)");
+  if (!fs::is_directory(r.dataset)) throw InputError(r.dataset, "dataset folder not found");
+  const bool builtin = r.segmenter == "builtin";
+  if (!r.segmenter_config.empty() && !builtin)
+    throw InputError("--segmenter-config applies to --segmenter builtin only");
+  RgbdSegmenterConfig seg_config;
+  if (!r.segmenter_config.empty())
+    seg_config = loadConfig<RgbdSegmenterConfig>(loadJsonFile(r.segmenter_config), r.segmenter_config.string());
+  const int threads = r.threads == 0 ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : r.threads;
+
+  DatasetOptions dopt;
+  dopt.stride = r.stride;
+  dopt.width = r.width;
+  dopt.height = r.height;
+  const std::unique_ptr<Dataset> dataset = openDataset(r.dataset, dopt);
+  if (dataset->frameCount() == 0) throw InputError(r.dataset, "the dataset has no frames");
+
+  std::shared_ptr<const ClipImageEncoder> encoder;
+  if (!r.clip.empty()) {
+    loadClipModelInfo(r.clip);  // names a missing folder or clip.json, with or without libtorch
+    ClipRuntimeConfig clip_config;
+    clip_config.threads = threads;
+    encoder = std::make_shared<ClipImageEncoder>(r.clip, clip_config);
+  }
+  PerceiveOptions options;
+  options.workers = builtin ? threads : 1;
+  options.write.packed_masks = !r.unpacked;
+  options.write.float16 = !r.float32;
+  options.overlays = r.overlays;
+  const auto absolute = [](const fs::path& p) { return fs::absolute(p).lexically_normal().string(); };
+  options.metadata = {{"dataset", absolute(r.dataset)},
+                      {"stride", r.stride},
+                      {"segmenter_spec", r.segmenter},
+                      {"clip_model_dir", r.clip.empty() ? nlohmann::json() : nlohmann::json(absolute(r.clip))}};
+  if (builtin) options.metadata["segmenter_config"] = toJson(seg_config);
+  PerceiveSummary s = writeSegmenterPerception(
+      *dataset, [&] { return makeSegmenter(r.segmenter, seg_config, threads); }, encoder, r.out, options, progress);
+  if (encoder) s.encoder = encoder->info().name;
+  return s;
+}
+
+std::string describePerceive(const PerceiveRequest& r, const PerceiveSummary& s) {
+  return fmt::format(
+      "perceive: {} frames (stride {}), {} masks ({:.1f} per frame, {}..{}), {}\n"
+      "segment {:.2f} s, encode {:.2f} s, write {:.2f} s\nwrote {}{}\n",
+      s.frames, r.stride, s.masks, static_cast<double>(s.masks) / double(s.frames), s.min_masks, s.max_masks,
+      s.encoder.empty() ? std::string("no features (give --clip MODEL_DIR for CLIP features)")
+                        : fmt::format("{}-d CLIP features ({})", s.dim, s.encoder),
+      s.seconds_segment, s.seconds_encode, s.seconds_write, r.out.string(),
+      r.overlays.empty() ? std::string() : ", overlays in " + r.overlays.string());
+}
+
+}  // namespace og

@@ -778,4 +778,25 @@ GroundTruthLocation sceneGroundTruth(const SceneOutput& scene, const fs::path& g
   return at(gt);
 }
 
+std::string scanRecordLine(const ScanRecord& r, std::size_t done, std::size_t total) {
+  if (r.status != "ok")
+    return fmt::format("[{}/{}] {:<24} FAILED  at {} (exit {}): {}\n        log: {}\n", done, total, r.name,
+                       r.failed_step, r.exit_code, r.error, r.log.string());
+  std::string headlines;  // the figures a reader looks for first, when the scan was evaluated
+  for (const char* key : {"ap50", "agnostic_ap50", "miou", "retrieval_acc@0.25", "planning_sr@0.25"})
+    if (r.metrics.contains(key) && r.metrics[key].is_number())
+      headlines += fmt::format("  {} {:.3f}", key, r.metrics[key].get<double>());
+  return fmt::format("[{}/{}] {:<24} built   {:7.1f} s  {:6.0f} MB{}\n", done, total, r.name,
+                     r.build_seconds + r.eval_seconds, double(r.peak_rss_bytes) / (1 << 20), headlines);
+}
+
+std::string BatchSummary::text(const std::filesystem::path& out, bool report_only, bool all) const {
+  std::string t = fmt::format(
+      "{} ok, {} failed, {} pending of {} scans; this run: {} built, {} skipped (complete) in {:.1f} s\n", ok, failed,
+      pending, scans.size(), built, skipped, wall_seconds);
+  t += "wrote " + (out / "summary.json").string() + " and summary.csv\n";
+  if (!all) t += std::string("not every scan ") + (report_only ? "of the batch" : "of this shard") + " succeeded\n";
+  return t;
+}
+
 }  // namespace og

@@ -47,4 +47,21 @@ nlohmann::json planJson(const PlanResult& r, const GridPlanner& planner, const O
                     {"build_seconds", planner.buildSeconds()}}}};
 }
 
+std::string planText(const PlanResult& r, const GridPlanner& planner, const OctreeGraph& graph,
+                     std::optional<std::uint32_t> goal_node_index) {
+  const OccupancyGrid& grid = planner.grid();
+  std::string out = fmt::format("grid: {} x {} x {} cells at {} m ({} free), built in {:.3f} s\n", grid.size.x(),
+                                grid.size.y(), grid.size.z(), grid.resolution, grid.freeCount(), planner.buildSeconds());
+  if (goal_node_index && *goal_node_index < graph.nodes.size())
+    out += fmt::format("goal: next to node {} ({})\n", graph.nodes[*goal_node_index].id,
+                       graph.nodes[*goal_node_index].label);
+  if (!r.success) return out + "no path: " + r.reason + "\n";
+  out += fmt::format("path: {:.3f} m, {} waypoints, {} expanded {} nodes in {:.6f} s{}{}\n", r.length,
+                     r.waypoints.size(), r.algorithm == "jps" ? "JPS" : "A*", r.nodes_expanded, r.seconds,
+                     r.start_snapped ? ", start snapped to free space" : "",
+                     r.goal_snapped ? ", goal snapped to free space" : "");
+  for (const auto& w : r.waypoints) out += fmt::format("  {:.3f} {:.3f} {:.3f}\n", w.x(), w.y(), w.z());
+  return out;
+}
+
 }  // namespace og

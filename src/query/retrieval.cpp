@@ -129,6 +129,29 @@ const ParseFailure& QueryOutcome::failure() const {
   return std::get<ParseFailure>(value_);
 }
 
+std::string answerText(const Answer& answer, std::size_t top, bool explain) {
+  std::string out;
+  if (explain) {
+    out += "steps:\n";
+    for (const auto& s : answer.steps) out += "  " + s + "\n";
+  }
+  if (answer.empty()) {
+    out += "no answer\n";
+  } else {
+    out += "rank    id  label                 score    fit  holds  bbox min – max (m)\n";
+    const std::size_t n = top == 0 ? answer.ranked.size() : std::min(top, answer.ranked.size());
+    for (std::size_t k = 0; k < n; ++k) {
+      const RankedNode& r = answer.ranked[k];
+      const Box3f& b = r.bbox;
+      out += fmt::format("{:4} {:5}  {:<20} {:6.3f} {:6.3f}  {:<5}  ({:.2f}, {:.2f}, {:.2f}) – ({:.2f}, {:.2f}, {:.2f})\n",
+                         k + 1, r.id, r.label.empty() ? "?" : r.label, r.score, r.fit, r.holds ? "yes" : "no",
+                         b.min().x(), b.min().y(), b.min().z(), b.max().x(), b.max().y(), b.max().z());
+    }
+  }
+  for (const auto& note : answer.notes) out += "note: " + note + "\n";
+  return out;
+}
+
 nlohmann::json toJson(const Answer& answer, std::size_t top) {
   nlohmann::json j;
   j["plan"] = toJson(answer.plan);

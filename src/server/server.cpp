@@ -332,4 +332,18 @@ std::string Server::url() const {
 }
 const ServerConfig& Server::config() const noexcept { return impl_->config; }
 
+std::string describeServer(const SceneService& service, const ServerConfig& config) {
+  std::string out = fmt::format("scene: {} nodes, {} edges, {} cloud points\n", service.graph().nodes.size(),
+                                service.graph().edges.size(), service.cloud().size());
+  out += "query: " +
+         (service.canQuery() ? "on, text encoder " + service.encoderName() + " (" + service.encoderReason() + ")"
+                             : "off (" + service.queryUnavailable() + ")") +
+         "\nplan: " + (service.canPlan() ? "on" : "off (" + service.planUnavailable() + ")") + "\n";
+  const std::filesystem::path index = config.static_dir / "index.html";
+  if (config.viewer) return out + "viewer: compiled into the program\n";
+  if (!std::filesystem::exists(index))
+    return out + "viewer: not built (no " + index.string() + "): run scripts/build-web; the API still answers\n";
+  return out + "viewer: " + config.static_dir.string() + "\n";
+}
+
 }  // namespace og

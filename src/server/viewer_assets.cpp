@@ -1,5 +1,6 @@
 #include "og/server/viewer_assets.hpp"
 
+#include <cstdlib>
 
 #include "og/core/embedded_file.hpp"
 #include "og/core/error.hpp"
@@ -9,6 +10,11 @@
 // not built (cmake/CopyViewer.cmake). The assembler includes them byte for byte.
 #ifndef OG_VIEWER_DIR
 #error "OG_VIEWER_DIR must name the folder of the viewer files to compile in"
+#endif
+
+// OG_SOURCE_WEB_DIR (CMake): the source tree's web/dist, for a program built before the viewer.
+#ifndef OG_SOURCE_WEB_DIR
+#define OG_SOURCE_WEB_DIR "web/dist"
 #endif
 
 OG_EMBED_FILE(og_viewer_index_html, OG_VIEWER_DIR "/index.html");
@@ -47,6 +53,18 @@ ViewerFiles readViewerFiles(const fs::path& folder) {
   files.viewer_js = readViewerFile(folder / "viewer.js");
   files.origin = folder.string();
   return files;
+}
+
+ViewerSource chooseViewer(const std::string& static_dir) {
+  if (!static_dir.empty()) return {std::nullopt, static_dir};
+  if (const char* env = std::getenv("OG_WEB_DIR"); env && *env) return {std::nullopt, env};
+  if (auto viewer = embeddedViewer()) return {std::move(viewer), {}};
+  return {std::nullopt, OG_SOURCE_WEB_DIR};
+}
+
+std::string viewerDefaultText() {
+  return "$OG_WEB_DIR, else the viewer compiled into the program" +
+         std::string(hasEmbeddedViewer() ? "" : " (none in this build), else " OG_SOURCE_WEB_DIR);
 }
 
 }  // namespace og

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 
 #include "og/core/error.hpp"
@@ -276,3 +278,17 @@ TEST(DefaultTextEncoder, RecordedNamesComeFromTheRegistry) {
 
 }  // namespace
 }  // namespace og
+
+// The lookup order of the shared data folder: $OG_DATA_DIR first, else (no installed copy beside
+// a test executable) the folder the library was built with.
+TEST(DefaultDataDir, EnvironmentFirstThenTheBuildsFolder) {
+  const char* saved = std::getenv("OG_DATA_DIR");
+  const std::string restore = saved ? saved : "";
+  ::setenv("OG_DATA_DIR", "/somewhere/data", 1);
+  EXPECT_EQ(og::defaultDataDir(), std::filesystem::path("/somewhere/data"));
+  ::setenv("OG_DATA_DIR", "", 1);  // empty counts as unset
+  EXPECT_EQ(og::defaultDataDir(), std::filesystem::path(OG_DATA_DIR));
+  ::unsetenv("OG_DATA_DIR");
+  EXPECT_EQ(og::defaultDataDir(), std::filesystem::path(OG_DATA_DIR));
+  if (saved) ::setenv("OG_DATA_DIR", restore.c_str(), 1);
+}

@@ -3,6 +3,7 @@
 // boxes.
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 #include <nlohmann/json.hpp>
 
@@ -23,6 +24,11 @@ nlohmann::json graphToJson(const OctreeGraph& graph, const GraphJsonOptions& opt
 /// Writes graphToJson atomically (indented).
 void writeGraphJson(const OctreeGraph& graph, const std::filesystem::path& file,
                     const GraphJsonOptions& options = {});
+
+/// What `octree-graph inspect` prints for a graph read from `name`: counts and bounds, a row per
+/// node, with `edges` a row per edge and its relation words, the storage of each part and the
+/// floor and volume layers.
+std::string graphSummaryText(const OctreeGraph& graph, const std::string& name, bool edges = false);
 
 /// Colour of node `index` in exports (a fixed, well-spread palette).
 Rgb8 nodeColour(std::size_t index);

@@ -24,6 +24,12 @@ TextEncoderKind parseTextEncoderKind(const std::string& text);
 std::unique_ptr<TextEncoder> makeTextEncoder(TextEncoderKind kind,
                                              const std::filesystem::path& data_dir);
 
+/// The shared data folder (the CLIP table, ScanNet class tables) when none is given: $OG_DATA_DIR,
+/// else <prefix>/share/octree-graph/data beside the running program's <prefix>/bin when it
+/// exists (an installed program), else the folder the library was built with (the source
+/// tree's ../shared/data), which may not exist.
+std::filesystem::path defaultDataDir();
+
 /// Why makeTextEncoder(kind, data_dir) builds the encoder it does, for a command's output:
 /// "asked for", "the CLIP table under DIR", or, when Auto finds no table, that the hash encoder
 /// is used instead and where the table was looked for.

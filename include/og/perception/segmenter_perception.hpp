@@ -87,6 +87,7 @@ struct PerceiveSummary {
   std::size_t min_masks = 0, max_masks = 0;
   std::size_t dim = 0;  ///< feature dimension (0 without an encoder)
   std::string source;   ///< the SegmenterPerception name
+  std::string encoder;  ///< the CLIP model's name (empty without one)
   double seconds_segment = 0, seconds_encode = 0, seconds_write = 0;
 };
 
@@ -97,5 +98,26 @@ PerceiveSummary writeSegmenterPerception(
     const Dataset& dataset, const std::function<std::unique_ptr<Segmenter>()>& make_segmenter,
     std::shared_ptr<const ClipImageEncoder> encoder, const std::filesystem::path& out,
     const PerceiveOptions& options = {}, Progress* progress = nullptr);
+
+/// `octree-graph perceive` (the options of the same names).
+struct PerceiveRequest {
+  std::filesystem::path dataset;  ///< a scan folder in any layout openDataset reads
+  std::string segmenter = "builtin";     ///< a segmenters() spec
+  std::filesystem::path segmenter_config;  ///< JSON RgbdSegmenterConfig (builtin only)
+  std::filesystem::path clip;  ///< CLIP model folder: a visual feature per mask; empty = none
+  int stride = 1;
+  int threads = 0;             ///< frames segmented at once (builtin) and model threads; 0 = all cores
+  int width = 0, height = 0;   ///< read frames at this size; 0 = their own
+  std::filesystem::path overlays;
+  bool float32 = false, unpacked = false;
+  std::filesystem::path out;
+};
+
+/// Checks the request (InputError naming the option or file), opens the dataset, makes the
+/// segmenter and encoder and runs writeSegmenterPerception, recording the request in
+/// perception.json.
+PerceiveSummary perceiveDataset(const PerceiveRequest& request, Progress* progress = nullptr);
+/// The summary line `perceive` prints.
+std::string describePerceive(const PerceiveRequest& request, const PerceiveSummary& summary);
 
 }  // namespace og

@@ -122,7 +122,14 @@ struct BatchSummary {
   nlohmann::json toJson() const;
   /// One row per scan: scene, status, times, memory, counts, then every metric column.
   std::string csv() const;
+  /// The closing lines `batch` prints: counts, where the summary went, and a warning when not
+  /// every scan succeeded (`all`).
+  std::string text(const std::filesystem::path& out, bool report_only, bool all) const;
 };
+
+/// The line `batch` prints as scan `done` of `total` finishes: built with its time, memory and
+/// headline metrics, or failed with the step, exit code, error and log.
+std::string scanRecordLine(const ScanRecord& record, std::size_t done, std::size_t total);
 
 /// The config hash of a scan: FNV-1a over the program version, the scan and ground-truth
 /// paths, the build arguments, the contents of the build config they name and the

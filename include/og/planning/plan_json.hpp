@@ -1,5 +1,5 @@
 #pragma once
-// A plan as JSON: the one schema `octree-graph plan --json` prints and `POST /api/plan` returns
+// A plan as JSON and as text: the one schema `octree-graph plan --json` prints and `POST /api/plan` returns
 // (docs/planning.md#json).
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -17,6 +17,11 @@ namespace og {
 /// length and waypoints (and any snapping) or the reason. Lengths are 0 when nothing was found.
 nlohmann::json planJson(const PlanResult& result, const GridPlanner& planner,
                         const OctreeGraph& graph, std::optional<std::uint32_t> goal_node_index);
+
+/// What `octree-graph plan` prints: the grid, the goal node, the path's length, search and
+/// waypoints (or the reason there is none).
+std::string planText(const PlanResult& result, const GridPlanner& planner, const OctreeGraph& graph,
+                     std::optional<std::uint32_t> goal_node_index);
 
 /// The message planJson gives `result`.
 std::string planMessage(const PlanResult& result);

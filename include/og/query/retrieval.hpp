@@ -95,6 +95,10 @@ struct Answer {
 /// candidate, anchors (indices), anchor_ids, bbox: {min, max}}], "steps", "notes"}; at most
 /// `top` answers (0 = all).
 nlohmann::json toJson(const Answer& answer, std::size_t top = 0);
+/// What `octree-graph query` prints after the plan and encoder lines: with `explain` the steps,
+/// then a table of at most `top` answers (0 = all; rank, id, label, score, fit, holds, box) or
+/// "no answer", then the notes.
+std::string answerText(const Answer& answer, std::size_t top = 5, bool explain = false);
 
 /// An Answer, or why the utterance was not understood.
 class QueryOutcome {

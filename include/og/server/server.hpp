@@ -44,6 +44,10 @@ struct ServerConfig {
   void validate() const;
 };
 
+/// What `serve` says at start-up: the scene's size, whether queries and plans are on (and why
+/// not), and where the viewer comes from.
+std::string describeServer(const SceneService& service, const ServerConfig& config);
+
 /// Serves one SceneService (which must outlive the server). Request handling is concurrent.
 class Server {
  public:

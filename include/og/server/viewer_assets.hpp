@@ -25,4 +25,15 @@ bool hasEmbeddedViewer();
 /// scripts/build-web" naming the missing file.
 ViewerFiles readViewerFiles(const std::filesystem::path& folder);
 
+/// Where `serve` and `export-html` take the viewer from, in this order: the folder `static_dir`
+/// names (--static), the folder $OG_WEB_DIR, the viewer compiled into the program, the web/dist
+/// folder of the source tree the program was built from. Either `embedded` or `folder` is set.
+struct ViewerSource {
+  std::optional<ViewerFiles> embedded;
+  std::filesystem::path folder;
+};
+ViewerSource chooseViewer(const std::string& static_dir);
+/// What --static's help says the default is.
+std::string viewerDefaultText();
+
 }  // namespace og
