@@ -376,189 +376,271 @@ FrameDetections OraclePerception::detect(const LabelImage16& instances,
   return detectImpl(instances, frame_key, truth, "frame " + frame_key);
 }
 
-FrameDetections OraclePerception::detectImpl(const LabelImage16& image,
-                                             const std::string& frame_key,
-                                             std::vector<OracleTruth>* truth,
-                                             const std::string& source) const {
-  const int W = image.width(), H = image.height();
-  const std::uint64_t frame_seed = combine(config_.seed, detail::hashString(frame_key));
+namespace {
 
-  // Visible pixels per object and shared boundary lengths between objects.
-  std::map<std::uint32_t, std::vector<int>> pixels;
+// The objects an instance image shows.
+struct VisibleObjects {
+  std::map<std::uint32_t, std::vector<int>> pixels;  // id → pixel indices (row-major)
+  // (smaller id, larger id) → shared boundary length
   std::map<std::pair<std::uint32_t, std::uint32_t>, int> contact;
+};
+
+// Visible pixels per object and shared boundary lengths (4-adjacent pixel pairs) between objects.
+VisibleObjects visibleObjects(const LabelImage16& image) {
+  const int W = image.width(), H = image.height();
+  VisibleObjects v;
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
       const std::uint32_t id = image(x, y);
       if (id == 0) continue;
-      pixels[id].push_back(y * W + x);
+      v.pixels[id].push_back(y * W + x);
       const auto touch = [&](std::uint32_t other) {
-        if (other != 0 && other != id) ++contact[{std::min(id, other), std::max(id, other)}];
+        if (other != 0 && other != id) ++v.contact[{std::min(id, other), std::max(id, other)}];
       };
       if (x + 1 < W) touch(image(x + 1, y));
       if (y + 1 < H) touch(image(x, y + 1));
     }
-  for (const auto& [id, px] : pixels)
-    if (!label_class_.count(id))
-      throw InputError(source + ": instance id " + std::to_string(id) +
-                       " has no class label (not in the oracle's label table)");
+  return v;
+}
 
-  // Detectable objects that are not missed.
-  std::vector<std::uint32_t> detected;
-  for (const auto& [id, px] : pixels) {
-    if (static_cast<int>(px.size()) < config_.min_object_pixels) continue;
-    if (Rng(combine(frame_seed, kMiss, id)).chance(config_.miss_rate)) continue;
-    detected.push_back(id);
+MaskImage maskOf(const std::vector<int>& px, int W, int H) {
+  MaskImage m(W, H);
+  for (int p : px) m.data()[p] = 1;
+  return m;
+}
+
+// A mask before boundary noise and scoring.
+struct Candidate {
+  MaskImage mask;
+  OracleTruth truth;
+  std::uint64_t key = 0;        // seeds boundary, score and feature noise
+  std::vector<double> base;     // feature before per-detection noise
+  std::size_t shown = 0;        // vocabulary index shown by the caption
+  std::uint64_t attribute_key = 0;
+  bool spurious = false;
+};
+
+// A candidate with its final mask, score, features and caption.
+struct ScoredDetection {
+  MaskImage mask;
+  float score;
+  std::vector<float> feature, caption_feature;
+  std::string caption;
+  OracleTruth truth;
+};
+
+}  // namespace
+
+// The steps of one detectImpl call; each knows the oracle, the frame's size and its seed. A
+// nested class, so that it may use the oracle's private helpers.
+class OraclePerception::FrameDetector {
+ public:
+  FrameDetector(const OraclePerception& oracle, int W, int H, std::uint64_t frame_seed)
+      : o_(oracle), config_(oracle.config_), W_(W), H_(H), frame_seed_(frame_seed) {}
+
+  void requireClassLabels(const VisibleObjects& visible, const std::string& source) const {
+    for (const auto& [id, px] : visible.pixels)
+      if (!o_.label_class_.count(id))
+        throw InputError(source + ": instance id " + std::to_string(id) +
+                         " has no class label (not in the oracle's label table)");
   }
-  const auto isDetected = [&](std::uint32_t id) {
-    return std::binary_search(detected.begin(), detected.end(), id);
-  };
 
-  // Under-segmentation: touching pairs, longest shared boundary first, each object at most once.
-  std::vector<std::pair<std::pair<std::uint32_t, std::uint32_t>, int>> pairs;
-  for (const auto& [ab, n] : contact)
-    if (n >= config_.touch_min_pixels && isDetected(ab.first) && isDetected(ab.second))
-      pairs.emplace_back(ab, n);
-  std::stable_sort(pairs.begin(), pairs.end(),
-                   [](const auto& a, const auto& b) { return a.second > b.second; });
-  std::map<std::uint32_t, std::uint32_t> merged_with;
-  for (const auto& [ab, n] : pairs) {
-    if (merged_with.count(ab.first) || merged_with.count(ab.second)) continue;
-    if (!Rng(combine(frame_seed, kMerge, ab.first, ab.second)).chance(config_.merge_rate)) continue;
-    merged_with[ab.first] = ab.second;
-    merged_with[ab.second] = ab.first;
+  // Detectable objects that are not missed, in id order.
+  std::vector<std::uint32_t> detectedObjects(const VisibleObjects& visible) const {
+    std::vector<std::uint32_t> detected;
+    for (const auto& [id, px] : visible.pixels) {
+      if (static_cast<int>(px.size()) < config_.min_object_pixels) continue;
+      if (Rng(combine(frame_seed_, kMiss, id)).chance(config_.miss_rate)) continue;
+      detected.push_back(id);
+    }
+    return detected;
   }
 
-  struct Candidate {
-    MaskImage mask;
-    OracleTruth truth;
-    std::uint64_t key = 0;        // seeds boundary, score and feature noise
-    std::vector<double> base;     // feature before per-detection noise
-    std::size_t shown = 0;        // vocabulary index shown by the caption
-    std::uint64_t attribute_key = 0;
-    bool spurious = false;
-  };
-  std::vector<Candidate> cands;
-  const auto maskOf = [&](const std::vector<int>& px) {
-    MaskImage m(W, H);
-    for (int p : px) m.data()[p] = 1;
-    return m;
-  };
+  // Under-segmentation: touching detected pairs, longest shared boundary first, each object at
+  // most once; each merged object maps to its partner.
+  std::map<std::uint32_t, std::uint32_t> mergedPartners(
+      const VisibleObjects& visible, const std::vector<std::uint32_t>& detected) const {
+    const auto isDetected = [&](std::uint32_t id) {
+      return std::binary_search(detected.begin(), detected.end(), id);
+    };
+    std::vector<std::pair<std::pair<std::uint32_t, std::uint32_t>, int>> pairs;
+    for (const auto& [ab, n] : visible.contact)
+      if (n >= config_.touch_min_pixels && isDetected(ab.first) && isDetected(ab.second))
+        pairs.emplace_back(ab, n);
+    std::stable_sort(pairs.begin(), pairs.end(),
+                     [](const auto& a, const auto& b) { return a.second > b.second; });
+    std::map<std::uint32_t, std::uint32_t> merged_with;
+    for (const auto& [ab, n] : pairs) {
+      if (merged_with.count(ab.first) || merged_with.count(ab.second)) continue;
+      if (!Rng(combine(frame_seed_, kMerge, ab.first, ab.second)).chance(config_.merge_rate))
+        continue;
+      merged_with[ab.first] = ab.second;
+      merged_with[ab.second] = ab.first;
+    }
+    return merged_with;
+  }
 
-  for (std::uint32_t id : detected) {
-    if (auto it = merged_with.find(id); it != merged_with.end()) {
-      const std::uint32_t other = it->second;
-      if (other < id) continue;  // the pair is emitted once, from its smaller id
-      Candidate c;
-      c.key = combine(frame_seed, kMerge, id, other);
-      std::vector<int> px = pixels[id];
-      px.insert(px.end(), pixels[other].begin(), pixels[other].end());
-      c.mask = maskOf(px);
-      c.truth.kind = OracleTruth::Kind::Merged;
-      c.truth.instances = {id, other};
-      // A region holding two objects looks like their area-weighted mixture.
-      const double na = static_cast<double>(pixels[id].size());
-      const double nb = static_cast<double>(pixels[other].size());
-      const auto ba = objectBase(label_class_.at(id), id);
-      const auto bb = objectBase(label_class_.at(other), other);
-      c.base.resize(ba.size());
-      for (std::size_t k = 0; k < ba.size(); ++k) c.base[k] = (na * ba[k] + nb * bb[k]) / (na + nb);
-      const std::uint32_t larger = na >= nb ? id : other;
-      c.shown = label_class_.at(larger);
-      c.attribute_key = larger;
-      c.truth.shown_class = vocabulary_[c.shown];
-      cands.push_back(std::move(c));
-      continue;
+  // The detected objects' candidates in id order: a merged pair once (from its smaller id),
+  // any other object whole or split into parts.
+  std::vector<Candidate> objectCandidates(
+      const VisibleObjects& visible, const std::vector<std::uint32_t>& detected,
+      const std::map<std::uint32_t, std::uint32_t>& merged_with) const {
+    std::vector<Candidate> cands;
+    for (std::uint32_t id : detected) {
+      if (auto it = merged_with.find(id); it != merged_with.end()) {
+        const std::uint32_t other = it->second;
+        if (other > id) cands.push_back(mergedCandidate(visible, id, other));
+        continue;
+      }
+      appendPartCandidates(visible, id, cands);
     }
-    const auto& px = pixels[id];
-    std::vector<std::vector<int>> parts{px};
-    if (static_cast<int>(px.size()) >= config_.split_min_pixels) {
-      Rng rng(combine(frame_seed, kSplit, id));
-      if (rng.chance(config_.split_rate))
-        parts = splitAlongMajorAxis(px, W, rng.chance(0.5) ? 2 : 3, rng);
-    }
-    for (std::size_t k = 0; k < parts.size(); ++k) {
-      Candidate c;
-      c.key = combine(frame_seed, kFeature, id, k);
-      c.mask = maskOf(parts[k]);
-      c.truth.kind = parts.size() > 1 ? OracleTruth::Kind::Part : OracleTruth::Kind::Object;
-      c.truth.instances = {id};
-      c.shown = shownClass(id, c.key, &c.truth.confused);
-      c.truth.shown_class = vocabulary_[c.shown];
-      c.base = objectBase(c.shown, id);
-      c.attribute_key = id;
-      cands.push_back(std::move(c));
-    }
+    return cands;
   }
 
   // Spurious masks: background clutter showing some vocabulary class.
-  {
-    Rng rng(combine(frame_seed, kSpurious));
-    const int n = vocabulary_.empty() ? 0 : rng.poisson(config_.spurious_rate);
+  void appendSpuriousCandidates(std::vector<Candidate>& cands) const {
+    Rng rng(combine(frame_seed_, kSpurious));
+    const int n = o_.vocabulary_.empty() ? 0 : rng.poisson(config_.spurious_rate);
     for (int j = 0; j < n; ++j) {
       Candidate c;
-      c.key = combine(frame_seed, kSpurious, j + 1);
+      c.key = combine(frame_seed_, kSpurious, j + 1);
       Rng blob(c.key);
       const double area = std::exp(blob.uniform(std::log(config_.spurious_min_pixels),
                                                 std::log(config_.spurious_max_pixels + 1.0)));
-      c.mask = spuriousBlob(W, H, area, blob);
+      c.mask = spuriousBlob(W_, H_, area, blob);
       c.truth.kind = OracleTruth::Kind::Spurious;
-      c.shown = blob.below(vocabulary_.size());
-      c.truth.shown_class = vocabulary_[c.shown];
-      c.base = objectBase(c.shown, c.key);
+      c.shown = blob.below(o_.vocabulary_.size());
+      c.truth.shown_class = o_.vocabulary_[c.shown];
+      c.base = o_.objectBase(c.shown, c.key);
       c.attribute_key = c.key;
       c.spurious = true;
       cands.push_back(std::move(c));
     }
   }
 
-  // Boundaries, scores, features, captions.
-  struct Out {
-    MaskImage mask;
-    float score;
-    std::vector<float> feature, caption_feature;
-    std::string caption;
-    OracleTruth truth;
-  };
-  std::vector<Out> outs;
-  for (auto& c : cands) {
-    Rng rng(combine(c.key, kBoundary));
-    const int r = config_.max_boundary_shift > 0
-                      ? rng.between(-config_.max_boundary_shift, config_.max_boundary_shift)
-                      : 0;
-    morph(c.mask, std::abs(r), r > 0);
-    jitter(c.mask, config_.boundary_jitter, rng);
-    if (countPixels(c.mask) < static_cast<std::size_t>(kMinMaskPixels)) continue;
-    Out o;
-    Rng score(combine(c.key, kScore));
-    if (c.spurious)
-      o.score = static_cast<float>(score.uniform(0.3, 0.9));
-    else if (score.chance(config_.low_score_rate))
-      o.score = static_cast<float>(score.uniform(0.1, 0.5));
-    else
-      o.score = static_cast<float>(score.uniform(config_.min_score, 1.0));
-    o.feature = visualFeature(c.base, c.key);
-    o.caption = caption(c.shown, c.attribute_key, c.key);
-    o.caption_feature = captionFeature(o.caption, c.key);
-    o.mask = std::move(c.mask);
-    o.truth = std::move(c.truth);
-    outs.push_back(std::move(o));
+  // Boundaries, scores, features, captions; masks left too small are dropped. Highest score
+  // first (stable).
+  std::vector<ScoredDetection> scoreCandidates(std::vector<Candidate>& cands) const {
+    std::vector<ScoredDetection> outs;
+    for (auto& c : cands) {
+      Rng rng(combine(c.key, kBoundary));
+      const int r = config_.max_boundary_shift > 0
+                        ? rng.between(-config_.max_boundary_shift, config_.max_boundary_shift)
+                        : 0;
+      morph(c.mask, std::abs(r), r > 0);
+      jitter(c.mask, config_.boundary_jitter, rng);
+      if (countPixels(c.mask) < static_cast<std::size_t>(kMinMaskPixels)) continue;
+      ScoredDetection o;
+      Rng score(combine(c.key, kScore));
+      if (c.spurious)
+        o.score = static_cast<float>(score.uniform(0.3, 0.9));
+      else if (score.chance(config_.low_score_rate))
+        o.score = static_cast<float>(score.uniform(0.1, 0.5));
+      else
+        o.score = static_cast<float>(score.uniform(config_.min_score, 1.0));
+      o.feature = o_.visualFeature(c.base, c.key);
+      o.caption = o_.caption(c.shown, c.attribute_key, c.key);
+      o.caption_feature = o_.captionFeature(o.caption, c.key);
+      o.mask = std::move(c.mask);
+      o.truth = std::move(c.truth);
+      outs.push_back(std::move(o));
+    }
+    std::stable_sort(outs.begin(), outs.end(), [](const ScoredDetection& a,
+                                                  const ScoredDetection& b) {
+      return a.score > b.score;
+    });
+    return outs;
   }
-  std::stable_sort(outs.begin(), outs.end(),
-                   [](const Out& a, const Out& b) { return a.score > b.score; });
 
-  FrameDetections d;
-  d.features = FeatureMatrix(0, encoder_->dim());
-  d.caption_features = FeatureMatrix(0, encoder_->dim());
-  if (truth) truth->clear();
-  for (auto& o : outs) {
-    d.masks.push_back(std::move(o.mask));
-    d.scores.push_back(o.score);
-    d.features.appendRow(o.feature);
-    d.captions.push_back(std::move(o.caption));
-    d.caption_features.appendRow(o.caption_feature);
-    if (truth) truth->push_back(std::move(o.truth));
+  // The detections in order; truth, when given, gets one entry per detection.
+  FrameDetections frameDetections(std::vector<ScoredDetection>& outs,
+                                  std::vector<OracleTruth>* truth) const {
+    FrameDetections d;
+    d.features = FeatureMatrix(0, o_.encoder_->dim());
+    d.caption_features = FeatureMatrix(0, o_.encoder_->dim());
+    if (truth) truth->clear();
+    for (auto& o : outs) {
+      d.masks.push_back(std::move(o.mask));
+      d.scores.push_back(o.score);
+      d.features.appendRow(o.feature);
+      d.captions.push_back(std::move(o.caption));
+      d.caption_features.appendRow(o.caption_feature);
+      if (truth) truth->push_back(std::move(o.truth));
+    }
+    return d;
   }
-  return d;
+
+ private:
+  // Two touching objects as one mask (id < other).
+  Candidate mergedCandidate(const VisibleObjects& visible, std::uint32_t id,
+                            std::uint32_t other) const {
+    const std::vector<int>& pa = visible.pixels.at(id);
+    const std::vector<int>& pb = visible.pixels.at(other);
+    Candidate c;
+    c.key = combine(frame_seed_, kMerge, id, other);
+    std::vector<int> px = pa;
+    px.insert(px.end(), pb.begin(), pb.end());
+    c.mask = maskOf(px, W_, H_);
+    c.truth.kind = OracleTruth::Kind::Merged;
+    c.truth.instances = {id, other};
+    // A region holding two objects looks like their area-weighted mixture.
+    const double na = static_cast<double>(pa.size());
+    const double nb = static_cast<double>(pb.size());
+    const auto ba = o_.objectBase(o_.label_class_.at(id), id);
+    const auto bb = o_.objectBase(o_.label_class_.at(other), other);
+    c.base.resize(ba.size());
+    for (std::size_t k = 0; k < ba.size(); ++k) c.base[k] = (na * ba[k] + nb * bb[k]) / (na + nb);
+    const std::uint32_t larger = na >= nb ? id : other;
+    c.shown = o_.label_class_.at(larger);
+    c.attribute_key = larger;
+    c.truth.shown_class = o_.vocabulary_[c.shown];
+    return c;
+  }
+
+  // One object whole, or split along its major axis into 2 or 3 parts at the split rate.
+  void appendPartCandidates(const VisibleObjects& visible, std::uint32_t id,
+                            std::vector<Candidate>& cands) const {
+    const auto& px = visible.pixels.at(id);
+    std::vector<std::vector<int>> parts{px};
+    if (static_cast<int>(px.size()) >= config_.split_min_pixels) {
+      Rng rng(combine(frame_seed_, kSplit, id));
+      if (rng.chance(config_.split_rate))
+        parts = splitAlongMajorAxis(px, W_, rng.chance(0.5) ? 2 : 3, rng);
+    }
+    for (std::size_t k = 0; k < parts.size(); ++k) {
+      Candidate c;
+      c.key = combine(frame_seed_, kFeature, id, k);
+      c.mask = maskOf(parts[k], W_, H_);
+      c.truth.kind = parts.size() > 1 ? OracleTruth::Kind::Part : OracleTruth::Kind::Object;
+      c.truth.instances = {id};
+      c.shown = o_.shownClass(id, c.key, &c.truth.confused);
+      c.truth.shown_class = o_.vocabulary_[c.shown];
+      c.base = o_.objectBase(c.shown, id);
+      c.attribute_key = id;
+      cands.push_back(std::move(c));
+    }
+  }
+
+  const OraclePerception& o_;
+  const OracleConfig& config_;
+  int W_, H_;
+  std::uint64_t frame_seed_;
+};
+
+FrameDetections OraclePerception::detectImpl(const LabelImage16& image,
+                                             const std::string& frame_key,
+                                             std::vector<OracleTruth>* truth,
+                                             const std::string& source) const {
+  const FrameDetector detector(*this, image.width(), image.height(),
+                               combine(config_.seed, detail::hashString(frame_key)));
+  const VisibleObjects visible = visibleObjects(image);
+  detector.requireClassLabels(visible, source);
+  const std::vector<std::uint32_t> detected = detector.detectedObjects(visible);
+  const auto merged_with = detector.mergedPartners(visible, detected);
+  std::vector<Candidate> cands = detector.objectCandidates(visible, detected, merged_with);
+  detector.appendSpuriousCandidates(cands);
+  std::vector<ScoredDetection> outs = detector.scoreCandidates(cands);
+  return detector.frameDetections(outs, truth);
 }
 
 std::optional<RegionFeatures> OraclePerception::extract(const Frame& frame, const MaskImage& mask) {

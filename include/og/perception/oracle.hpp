@@ -143,6 +143,7 @@ class OraclePerception : public PerceptionSource {
 
  private:
   LabelImage16 instanceImage(const Frame& frame) const;
+  class FrameDetector;  ///< detectImpl's steps (oracle.cpp)
   FrameDetections detectImpl(const LabelImage16& instances, const std::string& frame_key,
                              std::vector<OracleTruth>* truth, const std::string& source) const;
   friend OracleSummary writeOraclePerception(const std::filesystem::path&, const OracleConfig&,
