@@ -397,6 +397,198 @@ void mergeSimilarRegions(Components& comp, const std::vector<Edge>& edges, const
   }
 }
 
+/// Throws when the colour image's size or the intrinsics do not fit the depth image.
+void checkFrame(const Frame& frame, bool colour) {
+  const int W = frame.depth.width(), H = frame.depth.height();
+  if (colour && (frame.color.width() != W || frame.color.height() != H))
+    throw InputError("frame " + frame.id, "colour and depth images differ in size");
+  if (!(frame.K.fx > 0 && frame.K.fy > 0 && std::isfinite(frame.K.fx) &&
+        std::isfinite(frame.K.fy) && std::isfinite(frame.K.cx) && std::isfinite(frame.K.cy)))
+    throw InputError("frame " + frame.id, "intrinsics are not valid");
+}
+
+/// Edges by weight (cut edges last), ties by their pixels, so that merging is deterministic.
+void sortEdges(std::vector<Edge>& edges) {
+  std::sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) {
+    if (x.w != y.w) return x.w < y.w;
+    if (x.a != y.a) return x.a < y.a;
+    return x.b < y.b;
+  });
+}
+
+/// Felzenszwalb–Huttenlocher: in weight order, joins two components through an edge no heavier
+/// than either's internal difference plus k / size.
+void felzenszwalbHuttenlocher(Components& comp, const std::vector<Edge>& edges, float k) {
+  for (const Edge& e : edges) {
+    if (e.cut) break;  // sorted last (infinite weight)
+    const std::uint32_t a = comp.find(e.a), b = comp.find(e.b);
+    if (a == b) continue;
+    const float ta = comp.internal[a] + k / static_cast<float>(comp.size[a]);
+    const float tb = comp.internal[b] + k / static_cast<float>(comp.size[b]);
+    if (e.w <= std::min(ta, tb)) comp.unite(a, b, e.w);
+  }
+}
+
+/// Working-resolution region ids (dense, in pixel order of first appearance; 0 = none).
+struct Regions {
+  std::vector<std::uint32_t> id;  ///< per working pixel
+  std::uint32_t count = 0;
+};
+
+Regions denseRegions(Components& comp, const Work& wk) {
+  const std::size_t n = wk.depth.size();
+  Regions regions;
+  regions.id.assign(n, 0);
+  std::vector<std::uint32_t> root_to_region(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (wk.depth[i] <= 0) continue;
+    const std::uint32_t r = comp.find(static_cast<std::uint32_t>(i));
+    if (root_to_region[r] == 0) root_to_region[r] = ++regions.count;
+    regions.id[i] = root_to_region[r];
+  }
+  return regions;
+}
+
+/// The region of full-resolution pixel (u, v) of depth d: its cell's; on region boundaries, the
+/// region of the 3×3 neighbouring cell most like the pixel (depth and colour). 0 = none.
+std::uint32_t pixelRegion(const Frame& frame, const Work& wk,
+                          const std::vector<std::uint32_t>& region, int u, int v, float d,
+                          bool colour, const RgbdSegmenterConfig& c) {
+  const int cx = u / wk.ds, cy = v / wk.ds;
+  std::uint32_t label = region[wk.idx(cx, cy)];
+  bool boundary = label == 0;
+  if (wk.ds > 1) {
+    for (int dy = -1; dy <= 1 && !boundary; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int qx = cx + dx, qy = cy + dy;
+        if (qx < 0 || qy < 0 || qx >= wk.w || qy >= wk.h) continue;
+        if (region[wk.idx(qx, qy)] != label) {
+          boundary = true;
+          break;
+        }
+      }
+  }
+  if (!boundary) return label;
+  const float jump = static_cast<float>(c.depth_jump);
+  const float cs = static_cast<float>(c.colour_scale), dsc = static_cast<float>(c.depth_scale);
+  const Vec3 lab = colour ? labOf(frame.color(u, v)) : Vec3::Zero();
+  float best = std::numeric_limits<float>::infinity();
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int qx = cx + dx, qy = cy + dy;
+      if (qx < 0 || qy < 0 || qx >= wk.w || qy >= wk.h) continue;
+      const std::size_t q = wk.idx(qx, qy);
+      if (region[q] == 0) continue;
+      const float dq = wk.depth[q];
+      if (std::abs(dq - d) > jump * std::min(dq, d) * 2.0f) continue;
+      const float cost = std::abs(dq - d) / (d * dsc) +
+                         (colour ? (wk.lab[q] - lab).norm() / cs : 0.0f) +
+                         0.25f * static_cast<float>(dx * dx + dy * dy);
+      if (cost < best) {
+        best = cost;
+        label = region[q];
+      }
+    }
+  return label;
+}
+
+/// Pixels per region (index 0 unused) and the number of valid-depth pixels.
+struct RegionAreas {
+  std::vector<std::size_t> area;
+  std::size_t valid_pixels = 0;
+};
+
+/// Labels every valid full-resolution pixel with its region (pixelRegion).
+RegionAreas labelFullResolution(const Frame& frame, const Work& wk, const Regions& regions,
+                                bool colour, const RgbdSegmenterConfig& c, LabelImage& labels) {
+  RegionAreas out;
+  out.area.assign(regions.count + 1, 0);
+  for (int v = 0; v < frame.depth.height(); ++v)
+    for (int u = 0; u < frame.depth.width(); ++u) {
+      const float d = frame.depth(u, v);
+      if (!validDepth(d, c.max_depth)) continue;
+      ++out.valid_pixels;
+      const std::uint32_t label = pixelRegion(frame, wk, regions.id, u, v, d, colour, c);
+      if (label == 0) continue;
+      labels(u, v) = label;
+      ++out.area[label];
+    }
+  return out;
+}
+
+/// The regions within the mask area limits, by descending area (ties: region id).
+std::vector<std::uint32_t> keptRegions(const RegionAreas& areas, std::uint32_t regions,
+                                       const RgbdSegmenterConfig& c) {
+  const std::vector<std::size_t>& area = areas.area;
+  const double max_area = c.max_mask_fraction * static_cast<double>(areas.valid_pixels);
+  std::vector<std::uint32_t> kept;
+  for (std::uint32_t r = 1; r <= regions; ++r)
+    if (area[r] >= static_cast<std::size_t>(c.min_mask_area) &&
+        static_cast<double>(area[r]) <= max_area)
+      kept.push_back(r);
+  std::sort(kept.begin(), kept.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return area[a] != area[b] ? area[a] > area[b] : a < b;
+  });
+  return kept;
+}
+
+/// Renumbers the labels 1..kept.size() in kept order; dropped regions become 0.
+void renumberRegions(LabelImage& labels, const std::vector<std::uint32_t>& kept,
+                     std::uint32_t regions) {
+  std::vector<std::uint32_t> final_id(regions + 1, 0);
+  for (std::size_t i = 0; i < kept.size(); ++i)
+    final_id[kept[i]] = static_cast<std::uint32_t>(i + 1);
+  for (auto& l : labels.pixels()) l = final_id[l];
+}
+
+/// A score per kept region: boundary contrast (mean edge weight leaving the region vs inside
+/// it, cut edges = 4) and compactness (4πA/P² relative to a square's), at working resolution.
+std::vector<float> regionScores(const std::vector<Edge>& edges, const Work& wk,
+                                const Regions& regions, const std::vector<std::uint32_t>& kept) {
+  const std::vector<std::uint32_t>& region = regions.id;
+  const std::size_t slots = regions.count + 1;
+  std::vector<double> in_sum(slots, 0), out_sum(slots, 0);
+  std::vector<std::size_t> in_n(slots, 0), out_n(slots, 0), perim(slots, 0), cells(slots, 0);
+  constexpr float cut_weight = 4.0f;
+  for (const Edge& e : edges) {
+    const std::uint32_t ra = region[e.a], rb = region[e.b];
+    const double w = e.cut ? cut_weight : std::min(e.w, cut_weight);
+    if (ra == rb) {
+      in_sum[ra] += w;
+      ++in_n[ra];
+    } else {
+      for (std::uint32_t r : {ra, rb}) {
+        out_sum[r] += w;
+        ++out_n[r];
+      }
+    }
+  }
+  for (int y = 0; y < wk.h; ++y)
+    for (int x = 0; x < wk.w; ++x) {
+      const std::uint32_t r = region[wk.idx(x, y)];
+      if (r == 0) continue;
+      ++cells[r];
+      constexpr std::array<std::array<int, 2>, 4> nb{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
+      for (const auto& o : nb) {
+        const int qx = x + o[0], qy = y + o[1];
+        if (qx < 0 || qy < 0 || qx >= wk.w || qy >= wk.h || region[wk.idx(qx, qy)] != r)
+          ++perim[r];
+      }
+    }
+  std::vector<float> scores(kept.size());
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    const std::uint32_t r = kept[i];
+    const double inside = in_n[r] ? in_sum[r] / static_cast<double>(in_n[r]) : 0.0;
+    const double boundary = out_n[r] ? out_sum[r] / static_cast<double>(out_n[r]) : cut_weight;
+    const double contrast = boundary / (boundary + inside + 0.05);
+    const double a = static_cast<double>(cells[r]), p = static_cast<double>(perim[r]);
+    const double compact = p > 0 ? std::min(1.0, 16.0 * a / (p * p)) : 1.0;
+    scores[i] =
+        static_cast<float>(std::clamp(contrast * (0.6 + 0.4 * std::sqrt(compact)), 0.0, 1.0));
+  }
+  return scores;
+}
+
 }  // namespace
 
 RgbdSegmenter::RgbdSegmenter(RgbdSegmenterConfig config) : config_(config) {
@@ -411,164 +603,30 @@ RegionLabels RgbdSegmenter::label(const Frame& frame, std::vector<float>* scores
   const RgbdSegmenterConfig& c = config_;
   RegionLabels out;
   if (scores) scores->clear();
-  const int W = frame.depth.width(), H = frame.depth.height();
-  out.labels = LabelImage(W, H, 0u);
+  out.labels = LabelImage(frame.depth.width(), frame.depth.height(), 0u);
   if (frame.depth.empty()) return out;
   const bool colour = !frame.color.empty();
-  if (colour && (frame.color.width() != W || frame.color.height() != H))
-    throw InputError("frame " + frame.id, "colour and depth images differ in size");
-  if (!(frame.K.fx > 0 && frame.K.fy > 0 && std::isfinite(frame.K.fx) &&
-        std::isfinite(frame.K.fy) && std::isfinite(frame.K.cx) && std::isfinite(frame.K.cy)))
-    throw InputError("frame " + frame.id, "intrinsics are not valid");
+  checkFrame(frame, colour);
 
+  // Graph segmentation at working resolution, then small and similar regions merged.
   Work wk = downsample(frame, c);
   computeNormals(wk, c);
   std::vector<Edge> edges = buildEdges(wk, c, colour);
-  std::sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) {
-    if (x.w != y.w) return x.w < y.w;
-    if (x.a != y.a) return x.a < y.a;
-    return x.b < y.b;
-  });
-
-  // Felzenszwalb–Huttenlocher.
-  const std::size_t n = wk.depth.size();
-  Components comp(n);
-  const float k = static_cast<float>(c.k);
-  for (const Edge& e : edges) {
-    if (e.cut) break;  // sorted last (infinite weight)
-    const std::uint32_t a = comp.find(e.a), b = comp.find(e.b);
-    if (a == b) continue;
-    const float ta = comp.internal[a] + k / static_cast<float>(comp.size[a]);
-    const float tb = comp.internal[b] + k / static_cast<float>(comp.size[b]);
-    if (e.w <= std::min(ta, tb)) comp.unite(a, b, e.w);
-  }
+  sortEdges(edges);
+  Components comp(wk.depth.size());
+  felzenszwalbHuttenlocher(comp, edges, static_cast<float>(c.k));
   const std::size_t ds2 = static_cast<std::size_t>(wk.ds) * wk.ds;
   mergeSmallRegions(comp, edges, (static_cast<std::size_t>(c.min_region_area) + ds2 - 1) / ds2);
   if (colour) mergeSimilarRegions(comp, edges, wk, c);
 
-  // Working-resolution region ids (dense, in pixel order of first appearance).
-  std::vector<std::uint32_t> region(n, 0);
-  std::vector<std::uint32_t> root_to_region(n, 0);
-  std::uint32_t regions = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (wk.depth[i] <= 0) continue;
-    const std::uint32_t r = comp.find(static_cast<std::uint32_t>(i));
-    if (root_to_region[r] == 0) root_to_region[r] = ++regions;
-    region[i] = root_to_region[r];
-  }
-  if (regions == 0) return out;
-
-  // Full resolution: a pixel takes its cell's region; on region boundaries, the region of the
-  // 3×3 neighbouring cell most like the pixel (depth and colour).
-  std::vector<std::size_t> area(regions + 1, 0);
-  std::size_t valid_pixels = 0;
-  const float jump = static_cast<float>(c.depth_jump);
-  const float cs = static_cast<float>(c.colour_scale), dsc = static_cast<float>(c.depth_scale);
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
-      const float d = frame.depth(u, v);
-      if (!validDepth(d, c.max_depth)) continue;
-      ++valid_pixels;
-      const int cx = u / wk.ds, cy = v / wk.ds;
-      const std::size_t ci = wk.idx(cx, cy);
-      std::uint32_t label = region[ci];
-      bool boundary = label == 0;
-      if (wk.ds > 1) {
-        for (int dy = -1; dy <= 1 && !boundary; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int qx = cx + dx, qy = cy + dy;
-            if (qx < 0 || qy < 0 || qx >= wk.w || qy >= wk.h) continue;
-            if (region[wk.idx(qx, qy)] != label) {
-              boundary = true;
-              break;
-            }
-          }
-      }
-      if (boundary) {
-        const Vec3 lab = colour ? labOf(frame.color(u, v)) : Vec3::Zero();
-        float best = std::numeric_limits<float>::infinity();
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int qx = cx + dx, qy = cy + dy;
-            if (qx < 0 || qy < 0 || qx >= wk.w || qy >= wk.h) continue;
-            const std::size_t q = wk.idx(qx, qy);
-            if (region[q] == 0) continue;
-            const float dq = wk.depth[q];
-            if (std::abs(dq - d) > jump * std::min(dq, d) * 2.0f) continue;
-            const float cost = std::abs(dq - d) / (d * dsc) +
-                               (colour ? (wk.lab[q] - lab).norm() / cs : 0.0f) +
-                               0.25f * static_cast<float>(dx * dx + dy * dy);
-            if (cost < best) {
-              best = cost;
-              label = region[q];
-            }
-          }
-      }
-      if (label == 0) continue;
-      out.labels(u, v) = label;
-      ++area[label];
-    }
-
-  // Keep regions by area; order by descending area (ties: region id).
-  const double max_area = c.max_mask_fraction * static_cast<double>(valid_pixels);
-  std::vector<std::uint32_t> kept;
-  for (std::uint32_t r = 1; r <= regions; ++r)
-    if (area[r] >= static_cast<std::size_t>(c.min_mask_area) &&
-        static_cast<double>(area[r]) <= max_area)
-      kept.push_back(r);
-  std::sort(kept.begin(), kept.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return area[a] != area[b] ? area[a] > area[b] : a < b;
-  });
-  std::vector<std::uint32_t> final_id(regions + 1, 0);
-  for (std::size_t i = 0; i < kept.size(); ++i)
-    final_id[kept[i]] = static_cast<std::uint32_t>(i + 1);
-  for (auto& l : out.labels.pixels()) l = final_id[l];
+  // Full-resolution labels of the regions kept, numbered by descending area.
+  const Regions regions = denseRegions(comp, wk);
+  if (regions.count == 0) return out;
+  const RegionAreas areas = labelFullResolution(frame, wk, regions, colour, c, out.labels);
+  const std::vector<std::uint32_t> kept = keptRegions(areas, regions.count, c);
+  renumberRegions(out.labels, kept, regions.count);
   out.count = kept.size();
-
-  if (scores) {
-    // Boundary contrast (mean edge weight leaving the region vs inside it, cut edges = 4) and
-    // compactness (4πA/P² relative to a square's), at working resolution.
-    std::vector<double> in_sum(regions + 1, 0), out_sum(regions + 1, 0);
-    std::vector<std::size_t> in_n(regions + 1, 0), out_n(regions + 1, 0), perim(regions + 1, 0),
-        cells(regions + 1, 0);
-    constexpr float cut_weight = 4.0f;
-    for (const Edge& e : edges) {
-      const std::uint32_t ra = region[e.a], rb = region[e.b];
-      const double w = e.cut ? cut_weight : std::min(e.w, cut_weight);
-      if (ra == rb) {
-        in_sum[ra] += w;
-        ++in_n[ra];
-      } else {
-        for (std::uint32_t r : {ra, rb}) {
-          out_sum[r] += w;
-          ++out_n[r];
-        }
-      }
-    }
-    for (int y = 0; y < wk.h; ++y)
-      for (int x = 0; x < wk.w; ++x) {
-        const std::uint32_t r = region[wk.idx(x, y)];
-        if (r == 0) continue;
-        ++cells[r];
-        constexpr std::array<std::array<int, 2>, 4> nb{{{1, 0}, {-1, 0}, {0, 1}, {0, -1}}};
-        for (const auto& o : nb) {
-          const int qx = x + o[0], qy = y + o[1];
-          if (qx < 0 || qy < 0 || qx >= wk.w || qy >= wk.h || region[wk.idx(qx, qy)] != r)
-            ++perim[r];
-        }
-      }
-    scores->resize(kept.size());
-    for (std::size_t i = 0; i < kept.size(); ++i) {
-      const std::uint32_t r = kept[i];
-      const double inside = in_n[r] ? in_sum[r] / static_cast<double>(in_n[r]) : 0.0;
-      const double boundary = out_n[r] ? out_sum[r] / static_cast<double>(out_n[r]) : cut_weight;
-      const double contrast = boundary / (boundary + inside + 0.05);
-      const double a = static_cast<double>(cells[r]), p = static_cast<double>(perim[r]);
-      const double compact = p > 0 ? std::min(1.0, 16.0 * a / (p * p)) : 1.0;
-      (*scores)[i] =
-          static_cast<float>(std::clamp(contrast * (0.6 + 0.4 * std::sqrt(compact)), 0.0, 1.0));
-    }
-  }
+  if (scores) *scores = regionScores(edges, wk, regions, kept);
   return out;
 }
 
