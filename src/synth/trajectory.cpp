@@ -134,122 +134,184 @@ std::vector<std::size_t> evenSubset(std::size_t count, std::size_t n) {
   return out;
 }
 
-std::vector<Pose> planTrajectory(const FloorGrid& g, const std::vector<TrajectoryRegion>& regions,
-                                 const TrajectoryConfig& c, std::uint64_t seed) {
-  validateConfig(c);
-  const auto cl = clearance(g);
-  Rng rng(seed);
-  std::vector<int> cells;       // path cells
-  std::vector<Tag> tags;        // one per path cell
-  std::vector<Eigen::Vector2d> centres(regions.size());
-  int current = -1;
-  for (std::size_t r = 0; r < regions.size(); ++r) {
-    const auto& reg = regions[r];
-    std::vector<std::uint8_t> walk;
-    std::vector<int> region_cells;
-    for (double radius : {c.clearance, 0.25, 0.15, 0.0}) {
-      walk.assign(g.cells.size(), 0);
-      region_cells.clear();
-      for (int y = 0; y < g.height; ++y)
-        for (int x = 0; x < g.width; ++x) {
-          const std::size_t i = g.index(x, y);
-          if (!g.cells[i] || cl[i] < radius) continue;
-          walk[i] = 1;
-          const Eigen::Vector2d p = g.center(x, y);
-          if (p.x() >= reg.min.x() && p.y() >= reg.min.y() && p.x() <= reg.max.x() && p.y() <= reg.max.y())
-            region_cells.push_back(static_cast<int>(i));
-        }
-      // Keep this radius when the previous position can reach the region (through a doorway
-      // the larger clearance may close); only the reachable cells of the region are visited.
-      if (current >= 0 && walk[static_cast<std::size_t>(current)]) {
-        const std::vector<std::uint8_t> seen = reachable(g, walk, current);
-        std::erase_if(region_cells, [&](int i) { return !seen[static_cast<std::size_t>(i)]; });
-      } else if (current >= 0) {
-        region_cells.clear();
-      }
-      if (!region_cells.empty()) break;
-    }
-    if (region_cells.empty()) continue;
-    if (current >= 0 && !walk[static_cast<std::size_t>(current)]) walk[static_cast<std::size_t>(current)] = 1;
-    Eigen::Vector2d centre(0, 0), lo(1e9, 1e9), hi(-1e9, -1e9);
-    for (int i : region_cells) {
-      const Eigen::Vector2d p = g.center(i % g.width, i / g.width);
-      centre += p;
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
-    centre /= static_cast<double>(region_cells.size());
-    centres[r] = centre;
-    const Eigen::Vector2d half = 0.5 * (hi - lo);
-    for (int loop = 0; loop < c.loops; ++loop) {
-      const double frac = c.ring_fraction * (loop % 2 == 0 ? 1.0 : 0.6);
-      const double phase = rng.uniform(0.0, 2 * kPi), dir = loop % 2 == 0 ? 1.0 : -1.0;
-      const double height = c.loops > 1 ? c.height_min + (c.height_max - c.height_min) * loop / (c.loops - 1)
-                                        : 0.5 * (c.height_min + c.height_max);
-      std::vector<int> wps;
-      for (int k = 0; k < c.waypoints; ++k) {
-        const double th = phase + dir * 2 * kPi * k / c.waypoints;
-        const Eigen::Vector2d want = centre + frac * Eigen::Vector2d(half.x() * std::cos(th), half.y() * std::sin(th));
-        int best = region_cells.front();
-        double best_d = 1e18;
-        for (int i : region_cells) {
-          const double d = (g.center(i % g.width, i / g.width) - want).squaredNorm();
-          if (d < best_d) best_d = d, best = i;
-        }
-        if (wps.empty() || wps.back() != best) wps.push_back(best);
-      }
-      if (wps.size() > 1 && wps.back() == wps.front()) wps.pop_back();
-      wps.push_back(wps.front());  // close the loop
-      for (std::size_t k = 0; k < wps.size(); ++k) {
-        const Look look = (current < 0 || (k == 0 && loop == 0)) ? Look::Transfer
-                          : (loop % 2 == 0 ? Look::Outward : Look::Inward);
-        if (current < 0) {
-          current = wps[k];
-          cells.push_back(current);
-          tags.push_back({look, static_cast<int>(r), height});
-          continue;
-        }
-        const auto seg = astar(g, walk, current, wps[k]);
-        if (seg.empty() && current != wps[k]) continue;
-        for (int i : seg) {
-          cells.push_back(i);
-          tags.push_back({look, static_cast<int>(r), height});
-        }
-        current = wps[k];
-      }
-    }
-  }
-  if (cells.empty()) return {};
+namespace {
 
-  // Resample the cell path at one sample per 1/rate_hz seconds of walking.
-  const double ds = c.speed / c.rate_hz;
+// The path through the rooms as grid cells, one tag per cell.
+struct CellPath {
+  std::vector<int> cells;
+  std::vector<Tag> tags;
+  int current = -1;  // the cell walked to last; -1 before the first
+  void add(int cell, const Tag& tag) {
+    cells.push_back(cell);
+    tags.push_back(tag);
+  }
+};
+
+// A room's cells to visit and the walkable cells to reach them.
+struct RoomCells {
+  std::vector<std::uint8_t> walk;
+  std::vector<int> cells;
+};
+
+// The walkable cells at the largest clearance radius for which `current` (-1: none yet) can
+// reach some of the room, and those reachable cells of the room (none: the room is skipped).
+RoomCells reachableRoomCells(const FloorGrid& g, const std::vector<float>& cl,
+                             const TrajectoryRegion& reg, double clearance, int current) {
+  RoomCells room;
+  for (double radius : {clearance, 0.25, 0.15, 0.0}) {
+    room.walk.assign(g.cells.size(), 0);
+    room.cells.clear();
+    for (int y = 0; y < g.height; ++y)
+      for (int x = 0; x < g.width; ++x) {
+        const std::size_t i = g.index(x, y);
+        if (!g.cells[i] || cl[i] < radius) continue;
+        room.walk[i] = 1;
+        const Eigen::Vector2d p = g.center(x, y);
+        if (p.x() >= reg.min.x() && p.y() >= reg.min.y() && p.x() <= reg.max.x() && p.y() <= reg.max.y())
+          room.cells.push_back(static_cast<int>(i));
+      }
+    // Keep this radius when the previous position can reach the region (through a doorway
+    // the larger clearance may close); only the reachable cells of the region are visited.
+    if (current >= 0 && room.walk[static_cast<std::size_t>(current)]) {
+      const std::vector<std::uint8_t> seen = reachable(g, room.walk, current);
+      std::erase_if(room.cells, [&](int i) { return !seen[static_cast<std::size_t>(i)]; });
+    } else if (current >= 0) {
+      room.cells.clear();
+    }
+    if (!room.cells.empty()) break;
+  }
+  return room;
+}
+
+// The centre of a room's cells and half the extent of their bounding box.
+struct RoomExtent {
+  Eigen::Vector2d centre, half;
+};
+
+RoomExtent roomExtent(const FloorGrid& g, const std::vector<int>& cells) {
+  Eigen::Vector2d centre(0, 0), lo(1e9, 1e9), hi(-1e9, -1e9);
+  for (int i : cells) {
+    const Eigen::Vector2d p = g.center(i % g.width, i / g.width);
+    centre += p;
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  centre /= static_cast<double>(cells.size());
+  const Eigen::Vector2d half = 0.5 * (hi - lo);
+  return {centre, half};
+}
+
+// A loop's waypoints: the room cells nearest to `count` points on an ellipse around the
+// centre (frac of the way to the extent), consecutive repeats dropped, closed.
+std::vector<int> loopWaypoints(const FloorGrid& g, const std::vector<int>& cells,
+                               const RoomExtent& extent, double frac, double phase, double dir,
+                               int count) {
+  const Eigen::Vector2d& centre = extent.centre;
+  const Eigen::Vector2d& half = extent.half;
+  std::vector<int> wps;
+  for (int k = 0; k < count; ++k) {
+    const double th = phase + dir * 2 * kPi * k / count;
+    const Eigen::Vector2d want = centre + frac * Eigen::Vector2d(half.x() * std::cos(th), half.y() * std::sin(th));
+    int best = cells.front();
+    double best_d = 1e18;
+    for (int i : cells) {
+      const double d = (g.center(i % g.width, i / g.width) - want).squaredNorm();
+      if (d < best_d) best_d = d, best = i;
+    }
+    if (wps.empty() || wps.back() != best) wps.push_back(best);
+  }
+  if (wps.size() > 1 && wps.back() == wps.front()) wps.pop_back();
+  wps.push_back(wps.front());  // close the loop
+  return wps;
+}
+
+// Walks from waypoint to waypoint (A* between them; an unreachable one is skipped). The path's
+// first cell and the way into a room's first loop are transfers.
+void walkLoop(const FloorGrid& g, const std::vector<std::uint8_t>& walk,
+              const std::vector<int>& wps, int loop, int region, double height, CellPath& path) {
+  for (std::size_t k = 0; k < wps.size(); ++k) {
+    const Look look = (path.current < 0 || (k == 0 && loop == 0)) ? Look::Transfer
+                      : (loop % 2 == 0 ? Look::Outward : Look::Inward);
+    if (path.current < 0) {
+      path.current = wps[k];
+      path.add(path.current, {look, region, height});
+      continue;
+    }
+    const auto seg = astar(g, walk, path.current, wps[k]);
+    if (seg.empty() && path.current != wps[k]) continue;
+    for (int i : seg) path.add(i, {look, region, height});
+    path.current = wps[k];
+  }
+}
+
+// Walks c.loops loops through a room (outwards, inwards, ...: one random phase each, heights
+// from height_min to height_max). False when no cell of the room can be reached.
+bool visitRoom(const FloorGrid& g, const std::vector<float>& cl, const TrajectoryRegion& reg,
+               int region, const TrajectoryConfig& c, Rng& rng, CellPath& path,
+               Eigen::Vector2d& centre) {
+  RoomCells room = reachableRoomCells(g, cl, reg, c.clearance, path.current);
+  if (room.cells.empty()) return false;
+  const int current = path.current;
+  if (current >= 0 && !room.walk[static_cast<std::size_t>(current)]) room.walk[static_cast<std::size_t>(current)] = 1;
+  const RoomExtent extent = roomExtent(g, room.cells);
+  centre = extent.centre;
+  for (int loop = 0; loop < c.loops; ++loop) {
+    const double frac = c.ring_fraction * (loop % 2 == 0 ? 1.0 : 0.6);
+    const double phase = rng.uniform(0.0, 2 * kPi), dir = loop % 2 == 0 ? 1.0 : -1.0;
+    const double height = c.loops > 1 ? c.height_min + (c.height_max - c.height_min) * loop / (c.loops - 1)
+                                      : 0.5 * (c.height_min + c.height_max);
+    const std::vector<int> wps = loopWaypoints(g, room.cells, extent, frac, phase, dir, c.waypoints);
+    walkLoop(g, room.walk, wps, loop, region, height, path);
+  }
+  return true;
+}
+
+// The cell path through every reachable room, in the given order; centres[r] is room r's
+// centre (unset for a room not visited).
+CellPath planCellPath(const FloorGrid& g, const std::vector<TrajectoryRegion>& regions,
+                      const TrajectoryConfig& c, Rng& rng, std::vector<Eigen::Vector2d>& centres) {
+  const auto cl = clearance(g);
+  CellPath path;
+  for (std::size_t r = 0; r < regions.size(); ++r)
+    visitRoom(g, cl, regions[r], static_cast<int>(r), c, rng, path, centres[r]);
+  return path;
+}
+
+// Points along the path, each with the tag of the cell it was taken towards.
+struct Samples {
+  std::vector<Eigen::Vector2d> pos;
+  std::vector<Tag> tags;
+};
+
+// Resamples the cell path at one sample per ds metres of walking.
+Samples resamplePath(const FloorGrid& g, const CellPath& path, double ds) {
   std::vector<Eigen::Vector2d> pts;
   std::vector<Tag> ptag;
-  for (std::size_t i = 0; i < cells.size(); ++i) {
-    pts.push_back(g.center(cells[i] % g.width, cells[i] / g.width));
-    ptag.push_back(tags[i]);
+  for (std::size_t i = 0; i < path.cells.size(); ++i) {
+    pts.push_back(g.center(path.cells[i] % g.width, path.cells[i] / g.width));
+    ptag.push_back(path.tags[i]);
   }
-  std::vector<Eigen::Vector2d> samples;
-  std::vector<Tag> stag;
-  samples.push_back(pts.front());
-  stag.push_back(ptag.front());
+  Samples s;
+  s.pos.push_back(pts.front());
+  s.tags.push_back(ptag.front());
   double carry = 0;
   for (std::size_t i = 1; i < pts.size(); ++i) {
     const Eigen::Vector2d a = pts[i - 1], b = pts[i];
     const double len = (b - a).norm();
-    double s = ds - carry;
-    while (s <= len) {
-      samples.push_back(a + (b - a) * (s / len));
-      stag.push_back(ptag[i]);
-      s += ds;
+    double s_at = ds - carry;
+    while (s_at <= len) {
+      s.pos.push_back(a + (b - a) * (s_at / len));
+      s.tags.push_back(ptag[i]);
+      s_at += ds;
     }
-    carry = len - (s - ds);
+    carry = len - (s_at - ds);
   }
+  return s;
+}
+
+// Moving average of positions and heights over ±m samples, twice.
+void smoothPath(std::vector<Eigen::Vector2d>& samples, std::vector<double>& height, int m) {
   const std::size_t n = samples.size();
-  // Smooth positions and heights (moving average over ±0.3 m, twice).
-  std::vector<double> height(n);
-  for (std::size_t i = 0; i < n; ++i) height[i] = stag[i].height;
-  const int m = std::max(1, static_cast<int>(std::lround(0.3 / ds)));
   for (int pass = 0; pass < 2; ++pass) {
     std::vector<Eigen::Vector2d> sp(n);
     std::vector<double> sh(n);
@@ -265,7 +327,15 @@ std::vector<Pose> planTrajectory(const FloorGrid& g, const std::vector<Trajector
     samples.swap(sp);
     height.swap(sh);
   }
-  // Head orientation: targets by look mode plus look-around, yaw rate limited.
+}
+
+// Head orientation along the smoothed path: targets by look mode plus look-around, yaw rate
+// limited; every frame_stride-th sample becomes a pose. A single sample spins on the spot.
+std::vector<Pose> headPoses(const FloorGrid& g, const TrajectoryConfig& c,
+                            const std::vector<Eigen::Vector2d>& samples,
+                            const std::vector<Tag>& stag, const std::vector<double>& height,
+                            const std::vector<Eigen::Vector2d>& centres, int m) {
+  const std::size_t n = samples.size();
   std::vector<Pose> poses;
   double yaw = 0;
   const double max_step = rad(c.max_turn_rate_deg) / c.rate_hz;
@@ -299,6 +369,24 @@ std::vector<Pose> planTrajectory(const FloorGrid& g, const std::vector<Trajector
       poses.push_back(lookPose(Eigen::Vector3d(samples[k].x(), samples[k].y(), g.floor_z + height[k]), yaw, pitch));
   }
   return poses;
+}
+
+}  // namespace
+
+std::vector<Pose> planTrajectory(const FloorGrid& g, const std::vector<TrajectoryRegion>& regions,
+                                 const TrajectoryConfig& c, std::uint64_t seed) {
+  validateConfig(c);
+  Rng rng(seed);
+  std::vector<Eigen::Vector2d> centres(regions.size());
+  const CellPath path = planCellPath(g, regions, c, rng, centres);
+  if (path.cells.empty()) return {};
+  const double ds = c.speed / c.rate_hz;
+  Samples s = resamplePath(g, path, ds);
+  std::vector<double> height(s.pos.size());
+  for (std::size_t i = 0; i < height.size(); ++i) height[i] = s.tags[i].height;
+  const int m = std::max(1, static_cast<int>(std::lround(0.3 / ds)));
+  smoothPath(s.pos, height, m);
+  return headPoses(g, c, s.pos, s.tags, height, centres, m);
 }
 
 }  // namespace og
