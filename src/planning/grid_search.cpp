@@ -274,10 +274,8 @@ class Jumper {
 
   /// Where straight scans end on this grid (SearchWorkspace::straight_): each line is swept
   /// from its far end, so every cell takes its successor's entry. Built when the grid's
-  /// fingerprint differs from the workspace's.
-  void useStraightTables(SearchAccess& s) {
-    const std::uint64_t key = hashBytes(grid_.blocked.data(), grid_.blocked.size(),
-                                        hashBytes(grid_.size.data(), sizeof(int) * 3));
+  /// fingerprint `key` differs from the workspace's.
+  void useStraightTables(SearchAccess& s, std::uint64_t key) {
     auto& tables = s.straight();
     if (s.straightKey() != key || tables[0].size() != grid_.cellCount()) {
       const auto n = static_cast<std::ptrdiff_t>(grid_.cellCount());
@@ -399,8 +397,15 @@ class Jumper {
 
 }  // namespace
 
+std::uint64_t gridFingerprint(const OccupancyGrid& grid) {
+  const std::uint64_t key =
+      hashBytes(grid.blocked.data(), grid.blocked.size(), hashBytes(grid.size.data(), sizeof(int) * 3));
+  return key == 0 ? 1 : key;  // 0 means "not computed"
+}
+
 std::optional<GridPath> searchJps(const OccupancyGrid& grid, const Eigen::Vector3i& start,
-                                  const Eigen::Vector3i& goal, SearchWorkspace& workspace) {
+                                  const Eigen::Vector3i& goal, SearchWorkspace& workspace,
+                                  std::uint64_t grid_key) {
   if (!endpointsUsable(grid, start, goal)) return std::nullopt;
   workspace.prepare(grid.cellCount());
   SearchAccess s{workspace};
@@ -408,7 +413,7 @@ std::optional<GridPath> searchJps(const OccupancyGrid& grid, const Eigen::Vector
   Jumper jumper(grid, moves, static_cast<std::uint32_t>(grid.index(goal)));
   // In 3D a diagonal scan runs a straight scan from every cell it passes: from the tables,
   // each is one lookup (planar grids scan; their scans are short).
-  if (!grid.planar) jumper.useStraightTables(s);
+  if (!grid.planar) jumper.useStraightTables(s, grid_key != 0 ? grid_key : gridFingerprint(grid));
   return bestFirst(grid, start, goal, s,
                    [&](const Eigen::Vector3i& c, std::uint32_t index, double g, auto&& relax) {
                      int incoming = -1;
@@ -429,8 +434,8 @@ std::optional<GridPath> searchJps(const OccupancyGrid& grid, const Eigen::Vector
 
 std::optional<GridPath> searchGrid(SearchAlgorithm algorithm, const OccupancyGrid& grid,
                                    const Eigen::Vector3i& start, const Eigen::Vector3i& goal,
-                                   SearchWorkspace& workspace) {
-  return algorithm == SearchAlgorithm::Jps ? searchJps(grid, start, goal, workspace)
+                                   SearchWorkspace& workspace, std::uint64_t grid_key) {
+  return algorithm == SearchAlgorithm::Jps ? searchJps(grid, start, goal, workspace, grid_key)
                                            : searchAStar(grid, start, goal, workspace);
 }
 

@@ -178,6 +178,31 @@ TEST(Search, JpsTablesFollowTheGrid) {
     jpsCostAsAStar(g, s, goal, w, 1e-9);
 }
 
+// A planner passes its grid's fingerprint, computed once: the tables of the grid it names are
+// used, and another grid's key builds that grid's.
+TEST(Search, JpsTablesFollowTheCallersKey) {
+  const OccupancyGrid open = OccupancyGrid::make(Eigen::Vector3d::Zero(), 1.0, {12, 12, 6}, false);
+  OccupancyGrid walled = open;
+  for (int y = 0; y < 12; ++y)
+    for (int z = 0; z < 6; ++z) walled.blocked[walled.index({6, y, z})] = !(y == 1 && z == 4);
+  const std::uint64_t open_key = gridFingerprint(open), walled_key = gridFingerprint(walled);
+  EXPECT_NE(open_key, 0u);
+  EXPECT_NE(open_key, walled_key);
+  EXPECT_EQ(open_key, gridFingerprint(OccupancyGrid(open)));
+  SearchWorkspace w, reference;
+  const Eigen::Vector3i s(0, 5, 2), e(11, 5, 2);
+  for (int round = 0; round < 2; ++round) {
+    const auto a = searchJps(open, s, e, w, open_key);
+    ASSERT_TRUE(a);
+    EXPECT_NEAR(a->cost, 11.0, 1e-9);
+    const auto b = searchJps(walled, s, e, w, walled_key);
+    const auto astar = searchAStar(walled, s, e, reference);
+    ASSERT_TRUE(b && astar);
+    EXPECT_NEAR(b->cost, astar->cost, 1e-9);
+    EXPECT_GT(b->cost, 11.5);
+  }
+}
+
 // Straight-scan table entries hold runs up to 32 767 cells and chain beyond: a 40 000-cell
 // line, with an obstacle 35 000 cells on whose forced neighbours end a scan.
 TEST(Search, JpsTablesChainLongRuns) {

@@ -57,13 +57,20 @@ std::optional<GridPath> searchAStar(const OccupancyGrid& grid, const Eigen::Vect
 /// predecessor in one allowed move) or, for diagonal scans, where a scan along one of its
 /// component directions finds a jump point. Same path cost as searchAStar; `expanded` counts
 /// jump points. The returned cells are the full path (jumps filled in).
+/// On 3D grids the workspace keeps per-grid scan tables, found by `grid_key`
+/// (gridFingerprint(grid)); 0 computes it here (a pass over the grid), so a caller planning many
+/// times on one grid passes the key it computed once.
 std::optional<GridPath> searchJps(const OccupancyGrid& grid, const Eigen::Vector3i& start,
-                                  const Eigen::Vector3i& goal, SearchWorkspace& workspace);
+                                  const Eigen::Vector3i& goal, SearchWorkspace& workspace,
+                                  std::uint64_t grid_key = 0);
 
-/// Either search.
+/// Either search (`grid_key` as for searchJps).
 std::optional<GridPath> searchGrid(SearchAlgorithm algorithm, const OccupancyGrid& grid,
                                    const Eigen::Vector3i& start, const Eigen::Vector3i& goal,
-                                   SearchWorkspace& workspace);
+                                   SearchWorkspace& workspace, std::uint64_t grid_key = 0);
+
+/// A hash of the grid's size and cells (never 0): what identifies its JPS tables.
+std::uint64_t gridFingerprint(const OccupancyGrid& grid);
 
 /// Cost (cell units) of a cell path: the sum of its step lengths.
 double gridPathCost(const std::vector<Eigen::Vector3i>& cells);
