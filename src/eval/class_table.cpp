@@ -5,8 +5,8 @@
 #include <fstream>
 #include <unordered_set>
 
-#include "builtin_tables.hpp"
 #include "og/core/error.hpp"
+#include "og/io/class_tables.hpp"
 
 namespace og {
 
@@ -32,39 +32,41 @@ bool parseId(std::string_view text, std::uint32_t& id) {
 
 struct Builtin {
   ClassTable table;
-  std::vector<std::string> splits;  // ScanNet200 only, parallel to the table
+  std::vector<ScanNet200Split> splits;  // ScanNet200 only, parallel to the table
 };
 
-// Packed "id:name" / "id:split:name" / "name" lists → tables.
-Builtin unpack(const std::string& name, const char* packed, int fields) {
+Builtin fromList(const std::string& name, std::span<const BenchmarkClass> list) {
   std::vector<ClassInfo> classes;
-  std::vector<std::string> splits;
-  std::uint32_t next = 0;
-  for (const std::string& item : split(packed, '|')) {
-    const auto parts = split(item, ':');
-    ClassInfo info;
-    if (fields == 1) {
-      info.id = next++;
-      info.name = parts.at(0);
-    } else {
-      parseId(parts.at(0), info.id);
-      info.name = parts.at(static_cast<std::size_t>(fields - 1));
-      if (fields == 3) splits.push_back(parts.at(1));
-    }
-    classes.push_back(std::move(info));
+  for (const auto& c : list) classes.push_back({c.id, std::string(c.name)});
+  return {ClassTable(name, std::move(classes)), {}};
+}
+
+Builtin scanNet200() {
+  std::vector<ClassInfo> classes;
+  std::vector<ScanNet200Split> splits;
+  for (const auto& c : scanNet200Classes()) {
+    classes.push_back({c.id, std::string(c.name)});
+    splits.push_back(c.split);
   }
-  return {ClassTable(name, std::move(classes)), std::move(splits)};
+  return {ClassTable("scannet200", std::move(classes)), std::move(splits)};
+}
+
+Builtin replica() {
+  std::vector<ClassInfo> classes;
+  std::uint32_t id = 0;
+  for (const auto name : replicaClassNames()) classes.push_back({id++, std::string(name)});
+  return {ClassTable("replica", std::move(classes)), {}};
 }
 
 const Builtin& builtin(std::string_view name) {
-  static const Builtin s20 = unpack("scannet20", detail::kScanNet20, 2);
-  static const Builtin s200 = unpack("scannet200", detail::kScanNet200, 3);
-  static const Builtin nyu40 = unpack("nyu40", detail::kNyu40, 2);
-  static const Builtin replica = unpack("replica", detail::kReplica, 1);
+  static const Builtin s20 = fromList("scannet20", scanNet20Classes());
+  static const Builtin s200 = scanNet200();
+  static const Builtin nyu40 = fromList("nyu40", nyu40Classes());
+  static const Builtin rep = replica();
   if (name == "scannet20") return s20;
   if (name == "scannet200") return s200;
   if (name == "nyu40") return nyu40;
-  if (name == "replica") return replica;
+  if (name == "replica") return rep;
   std::string known;
   for (const auto& n : builtinClassTableNames()) known += (known.empty() ? "" : ", ") + n;
   throw InputError("unknown class table '" + std::string(name) + "' (built-in: " + known +
@@ -112,8 +114,8 @@ std::string scannet200Split(std::string_view name) {
   const auto& classes = b.table.classes();
   for (std::size_t i = 0; i < classes.size(); ++i) {
     if (classes[i].name != name) continue;
-    const std::string& s = b.splits[i];
-    return s == "h" ? "head" : s == "c" ? "common" : "tail";
+    const ScanNet200Split s = b.splits[i];
+    return s == ScanNet200Split::Head ? "head" : s == ScanNet200Split::Common ? "common" : "tail";
   }
   return {};
 }

@@ -1,47 +1,39 @@
 #include "og/synth/classes.hpp"
 
-#include <array>
 #include <fmt/format.h>
+
+#include <array>
+#include <stdexcept>
+
+#include "og/io/class_tables.hpp"
 
 namespace og {
 
 namespace {
-constexpr std::array<std::string_view, 41> kNyu40 = {
-    "",          "wall",           "floor",          "cabinet",        "bed",
-    "chair",     "sofa",           "table",          "door",           "window",
-    "bookshelf", "picture",        "counter",        "blinds",         "desk",
-    "shelves",   "curtain",        "dresser",        "pillow",         "mirror",
-    "floor mat", "clothes",        "ceiling",        "books",          "refridgerator",
-    "television", "paper",         "towel",          "shower curtain", "box",
-    "whiteboard", "person",        "night stand",    "toilet",         "sink",
-    "lamp",      "bathtub",        "bag",            "otherstructure", "otherfurniture",
-    "otherprop"};
+std::uint32_t scanNet200Id(std::string_view name) {
+  for (const auto& c : scanNet200Classes())
+    if (c.name == name) return c.id;
+  throw std::logic_error("synth class '" + std::string(name) + "' is not a ScanNet200 class");
+}
 
-// ScanNet200 ids and NYU40 ids as in ScanNet's scannetv2-labels.combined.tsv.
+// NYU40 ids as in ScanNet's scannetv2-labels.combined.tsv; ids and names from og/io/class_tables.
 std::vector<SynthClass> makeClasses() {
-  auto c = [](std::string_view name, std::uint32_t id, std::uint32_t nyu) {
-    return SynthClass{name, id, nyu, kNyu40[nyu]};
+  auto c = [](std::string_view name, std::uint32_t nyu) {
+    return SynthClass{name, scanNet200Id(name), nyu, nyu40ClassName(nyu)};
   };
   return {
-      c("wall", 1, 1),           c("chair", 2, 5),           c("floor", 3, 2),
-      c("table", 4, 7),          c("door", 5, 8),            c("couch", 6, 6),
-      c("cabinet", 7, 3),        c("shelf", 8, 15),          c("desk", 9, 14),
-      c("office chair", 10, 5),  c("bed", 11, 4),            c("pillow", 13, 18),
-      c("sink", 14, 34),         c("picture", 15, 11),       c("window", 16, 9),
-      c("toilet", 17, 33),       c("bookshelf", 18, 10),     c("monitor", 19, 40),
-      c("curtain", 21, 16),      c("book", 22, 23),          c("armchair", 23, 5),
-      c("coffee table", 24, 7),  c("box", 26, 29),           c("refrigerator", 27, 24),
-      c("lamp", 28, 35),         c("kitchen cabinet", 29, 3), c("towel", 31, 27),
-      c("clothes", 32, 21),      c("tv", 33, 25),            c("nightstand", 34, 32),
-      c("counter", 35, 12),      c("dresser", 36, 17),       c("ceiling", 41, 22),
-      c("bathtub", 42, 36),      c("end table", 44, 7),      c("keyboard", 46, 40),
-      c("bag", 47, 37),          c("tv stand", 51, 39),      c("whiteboard", 52, 30),
-      c("shower curtain", 55, 28), c("trash can", 56, 39),   c("microwave", 59, 40),
-      c("laptop", 77, 40),       c("paper", 79, 26),         c("person", 80, 31),
-      c("blinds", 86, 13),       c("mirror", 71, 19),        c("cup", 130, 40),
-      c("mat", 140, 20),         c("plant", 40, 40),         c("furniture", 213, 39),
-      c("bowl", 562, 40),        c("object", 1163, 40),      c("ceiling light", 1168, 38),
-      c("structure", 1178, 38),
+      c("wall", 1), c("chair", 5), c("floor", 2), c("table", 7), c("door", 8), c("couch", 6),
+      c("cabinet", 3), c("shelf", 15), c("desk", 14), c("office chair", 5), c("bed", 4),
+      c("pillow", 18), c("sink", 34), c("picture", 11), c("window", 9), c("toilet", 33),
+      c("bookshelf", 10), c("monitor", 40), c("curtain", 16), c("book", 23), c("armchair", 5),
+      c("coffee table", 7), c("box", 29), c("refrigerator", 24), c("lamp", 35),
+      c("kitchen cabinet", 3), c("towel", 27), c("clothes", 21), c("tv", 25), c("nightstand", 32),
+      c("counter", 12), c("dresser", 17), c("ceiling", 22), c("bathtub", 36), c("end table", 7),
+      c("keyboard", 40), c("bag", 37), c("tv stand", 39), c("whiteboard", 30),
+      c("shower curtain", 28), c("trash can", 39), c("microwave", 40), c("laptop", 40),
+      c("paper", 26), c("person", 31), c("blinds", 13), c("mirror", 19), c("cup", 40), c("mat", 20),
+      c("plant", 40), c("furniture", 39), c("bowl", 40), c("object", 40), c("ceiling light", 38),
+      c("structure", 38),
   };
 }
 
@@ -73,10 +65,6 @@ std::optional<SynthClass> findSynthClass(std::uint32_t scannet200_id) {
   for (const auto& c : synthClasses())
     if (c.scannet200_id == scannet200_id) return c;
   return std::nullopt;
-}
-
-std::string_view nyu40Name(std::uint32_t nyu40_id) {
-  return nyu40_id < kNyu40.size() ? kNyu40[nyu40_id] : std::string_view{};
 }
 
 std::optional<SynthClass> classForNyu40(std::uint32_t nyu40_id) {

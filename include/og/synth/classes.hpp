@@ -1,6 +1,6 @@
 #pragma once
 // The class names synthetic and rendered scans use: ScanNet200 names with their ScanNet200 ids
-// and NYU40 ids, hard-coded so that no table file is needed at run time.
+// and NYU40 ids (ids and names from og/io/class_tables.hpp), so that no table file is needed.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -24,8 +24,6 @@ std::optional<SynthClass> findSynthClass(std::string_view name);
 /// The class with this ScanNet200 id; nullopt when it is not in synthClasses().
 std::optional<SynthClass> findSynthClass(std::uint32_t scannet200_id);
 
-/// NYU40 class name of an id 1..40 (the nyu40_classes.tsv table); empty for other ids.
-std::string_view nyu40Name(std::uint32_t nyu40_id);
 /// The ScanNet200 class a NYU40 id maps to (see docs/synth.md: sofa → couch, night stand →
 /// nightstand, television → tv, otherfurniture → furniture, otherprop → object, …); nullopt for 0
 /// and ids above 40.
