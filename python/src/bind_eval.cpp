@@ -9,6 +9,7 @@
 #include "og/eval/instance_ap.hpp"
 #include "og/eval/report.hpp"
 #include "og/eval/semantic.hpp"
+#include "og/io/ground_truth.hpp"
 #include "og/pipeline/evaluate_outputs.hpp"
 #include "og/planning/protocol.hpp"
 #include "og/query/graph_encoder.hpp"
@@ -59,7 +60,7 @@ void bindEval(py::module_& m) {
           scene.name = "arrays";
           scene.gt_instance = vector1d<std::uint32_t>(gt_instance, "gt_instance");
           if (!gt_semantic.is_none())
-            scene.gt_class = instanceClassesFromSemantic(scene.gt_instance, vector1d<std::uint32_t>(gt_semantic, "gt_semantic"));
+            scene.gt_class = majorityClassPerInstance(scene.gt_instance, vector1d<std::uint32_t>(gt_semantic, "gt_semantic"));
           else if (!c.class_agnostic)
             throw InputError("gt_semantic is needed unless the config is class_agnostic");
           const auto cls = vector1d<std::uint32_t>(classes, "classes");

@@ -67,28 +67,6 @@ const std::vector<double>& evaluatorOverlaps() {
   return overlaps;
 }
 
-std::map<std::uint32_t, std::uint32_t> instanceClassesFromSemantic(
-    std::span<const std::uint32_t> instance, std::span<const std::uint32_t> semantic) {
-  if (instance.size() != semantic.size())
-    throw InputError("instance ids have " + std::to_string(instance.size()) +
-                     " vertices but semantic ids have " + std::to_string(semantic.size()));
-  std::map<std::uint32_t, std::map<std::uint32_t, std::size_t>> votes;
-  for (std::size_t v = 0; v < instance.size(); ++v)
-    if (instance[v] != 0) ++votes[instance[v]][semantic[v]];
-  std::map<std::uint32_t, std::uint32_t> classes;
-  for (const auto& [inst, counts] : votes) {
-    std::uint32_t best = 0;
-    std::size_t best_count = 0;
-    for (const auto& [cls, count] : counts)  // ascending class id: the smallest wins a tie
-      if (count > best_count) {
-        best = cls;
-        best_count = count;
-      }
-    classes[inst] = best;
-  }
-  return classes;
-}
-
 double evaluatorAveragePrecision(std::span<const double> scores,
                                  std::span<const std::uint8_t> is_true,
                                  std::size_t hard_false_negatives) {

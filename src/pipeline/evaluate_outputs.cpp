@@ -13,6 +13,7 @@
 #include "og/eval/prediction_layout.hpp"
 #include "og/eval/report.hpp"
 #include "og/io/dataset.hpp"
+#include "og/io/ground_truth.hpp"
 #include "og/pipeline/batch.hpp"
 
 namespace fs = std::filesystem;
@@ -105,7 +106,7 @@ InstanceScene instanceScene(SceneGroundTruth& gt, const fs::path& index) {
   InstanceScene scene;
   scene.name = gt.scene;
   scene.predictions = readInstancePredictions(index, gt.instance.size());
-  if (!gt.semantic.empty()) scene.gt_class = instanceClassesFromSemantic(gt.instance, gt.semantic);
+  if (!gt.semantic.empty()) scene.gt_class = majorityClassPerInstance(gt.instance, gt.semantic);
   scene.gt_instance = std::move(gt.instance);
   return scene;
 }

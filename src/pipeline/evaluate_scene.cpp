@@ -4,6 +4,7 @@
 #include "og/eval/class_table.hpp"
 #include "og/eval/ground_truth_input.hpp"
 #include "og/eval/report.hpp"
+#include "og/io/ground_truth.hpp"
 
 namespace og {
 
@@ -25,7 +26,7 @@ InstanceApResult scoreInstances(const SceneGroundTruth& gt, std::vector<Instance
   InstanceScene scene;
   scene.name = gt.scene;
   scene.predictions = std::move(predictions);
-  scene.gt_class = instanceClassesFromSemantic(gt.instance, gt.semantic);
+  scene.gt_class = majorityClassPerInstance(gt.instance, gt.semantic);
   scene.gt_instance = gt.instance;
   config.validate();
   return evaluateInstances(std::span<const InstanceScene>(&scene, 1), table, config);

@@ -10,6 +10,7 @@
 
 #include "og/core/error.hpp"
 #include "og/io/dataset.hpp"
+#include "og/io/ground_truth.hpp"
 #include "og/planning/map_grids.hpp"
 #include "og/planning/planner.hpp"
 
@@ -163,20 +164,22 @@ OctreeGraph groundTruthGraph(const fs::path& scan_dir, const GraphConfig& config
   std::map<std::uint32_t, std::string> names;
   for (const ClassInfo& c : gt->classes) names.emplace(c.id, c.name);
   std::map<std::uint32_t, NodeInput> nodes;
-  std::map<std::uint32_t, std::map<std::uint32_t, std::size_t>> votes;
+  std::vector<std::uint8_t> finite(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const std::uint32_t id = gt->instance[i];
-    if (id == 0 || !cloud.positions[i].allFinite()) continue;
+    finite[i] = cloud.positions[i].allFinite() ? 1 : 0;
+    if (id == 0 || !finite[i]) continue;
     nodes[id].points.push_back(cloud.positions[i]);
-    if (i < gt->semantic.size()) ++votes[id][gt->semantic[i]];
   }
+  // Only vertices with a finite position and a semantic id vote.
+  const std::size_t labelled = std::min(gt->semantic.size(), cloud.size());
+  const auto classes = majorityClassPerInstance(std::span(gt->instance).first(labelled),
+                                                std::span(gt->semantic).first(labelled),
+                                                std::span(finite).first(labelled));
   std::vector<NodeInput> inputs;
   for (auto& [id, in] : nodes) {
-    std::uint32_t best = 0;
-    std::size_t best_n = 0;
-    for (const auto& [cls, n] : votes[id])
-      if (n > best_n) best = cls, best_n = n;
-    const auto it = names.find(best);
+    const auto c = classes.find(id);
+    const auto it = names.find(c != classes.end() ? c->second : 0);
     in.id = id;
     in.label = it != names.end() ? it->second : "object";
     in.confidence = 1.0f;

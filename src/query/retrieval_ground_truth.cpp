@@ -9,6 +9,7 @@
 
 #include "og/core/error.hpp"
 #include "og/graph/octree_graph.hpp"
+#include "og/io/ground_truth.hpp"
 #include "og/io/npy.hpp"
 #include "og/query/retrieval_benchmark.hpp"
 
@@ -119,8 +120,10 @@ std::vector<GroundTruthObject> objectsFromGroundTruth(std::span<const Eigen::Vec
                                  gt.semantic.size(), positions.size()));
   std::map<std::uint32_t, std::string> names;
   for (const ClassInfo& c : gt.classes) names[c.id] = c.name;
+  // Without semantic ids every object is class 0.
+  const auto classes = gt.semantic.empty() ? std::map<std::uint32_t, std::uint32_t>{}
+                                           : majorityClassPerInstance(gt.instance, gt.semantic);
   std::map<std::uint32_t, GroundTruthObject> objects;
-  std::map<std::uint32_t, std::map<std::uint32_t, std::size_t>> votes;
   for (std::size_t v = 0; v < positions.size(); ++v) {
     const std::uint32_t id = gt.instance[v];
     if (id == 0) continue;
@@ -130,14 +133,11 @@ std::vector<GroundTruthObject> objectsFromGroundTruth(std::span<const Eigen::Vec
       o.bbox = Box3f(positions[v], positions[v]);
     else
       o.bbox.extend(positions[v]);
-    if (!gt.semantic.empty()) ++votes[id][gt.semantic[v]];
   }
   std::vector<GroundTruthObject> out;
   for (auto& [id, o] : objects) {
-    std::uint32_t cls = 0;
-    std::size_t most = 0;
-    for (const auto& [c, n] : votes[id])
-      if (n > most) cls = c, most = n;
+    const auto c = classes.find(id);
+    const std::uint32_t cls = c != classes.end() ? c->second : 0;
     const auto it = names.find(cls);
     o.label = it != names.end() ? it->second : fmt::format("class {}", cls);
     out.push_back(std::move(o));

@@ -10,6 +10,7 @@
 
 #include "og/core/error.hpp"
 #include "og/io/atomic_output.hpp"
+#include "og/io/ground_truth.hpp"
 #include "og/io/image_io.hpp"
 #include "og/io/ply.hpp"
 #include "og/synth/classes.hpp"
@@ -41,22 +42,18 @@ std::vector<ScanObjectInfo> objectsFromCloud(const LabelledCloud& cloud) {
   std::uint32_t k = 0;
   for (auto id : cloud.instance) k = std::max(k, id);
   std::vector<ScanObjectInfo> out(k);
-  std::vector<std::map<std::uint32_t, std::size_t>> votes(k);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const std::uint32_t id = cloud.instance[i];
     if (!id) continue;
     auto& o = out[id - 1];
     o.bbox.extend(cloud.cloud.positions[i]);
     ++o.vertices;
-    ++votes[id - 1][cloud.class_id[i]];
   }
+  const auto classes = majorityClassPerInstance(cloud.instance, cloud.class_id);
   for (std::uint32_t i = 0; i < k; ++i) {
     out[i].id = i + 1;
-    std::uint32_t best = 0;
-    std::size_t best_n = 0;
-    for (const auto& [cls, n] : votes[i])
-      if (n > best_n) best = cls, best_n = n;
-    const auto c = findSynthClass(best);
+    const auto best = classes.find(i + 1);
+    const auto c = findSynthClass(best != classes.end() ? best->second : 0u);
     out[i].class_id = c ? c->scannet200_id : 0;
     out[i].label = c ? std::string(c->name) : "object";
     if (!c) out[i].class_id = findSynthClass("object")->scannet200_id;

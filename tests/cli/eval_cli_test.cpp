@@ -4,6 +4,7 @@
 
 #include "og/eval/ground_truth_input.hpp"
 #include "og/eval/prediction_layout.hpp"
+#include "og/io/ground_truth.hpp"
 #include "og/io/npy.hpp"
 #include "testing.hpp"
 
@@ -197,7 +198,7 @@ TEST(EvalCli, ScanNetGroundTruthAsPredictionsScoresOne) {
   OG_REQUIRE_DATA("scannet-scene0000/scene0000_00_ins_label_all.npy");
   const auto data = testing::dataDir() / "scannet-scene0000";
   const auto gt = loadSceneGroundTruth(data, "scene0000_00");
-  const auto classes = instanceClassesFromSemantic(gt.instance, gt.semantic);
+  const auto classes = majorityClassPerInstance(gt.instance, gt.semantic);
   std::map<std::uint32_t, std::vector<VertexId>> members;
   for (std::size_t v = 0; v < gt.instance.size(); ++v)
     if (gt.instance[v] != 0) members[gt.instance[v]].push_back(static_cast<VertexId>(v));

@@ -5,6 +5,7 @@
 #include "og/core/error.hpp"
 #include "og/eval/ground_truth_input.hpp"
 #include "og/eval/instance_ap.hpp"
+#include "og/io/ground_truth.hpp"
 #include "instance_fixtures.hpp"
 #include "testing.hpp"
 
@@ -176,14 +177,6 @@ TEST(InstanceAp, VertexOutsideTheSceneIsAnInputError) {
   EXPECT_THROW(testing::runScene(s), InputError);
 }
 
-TEST(InstanceAp, ClassOfAnInstanceIsItsMostFrequentId) {
-  const std::vector<std::uint32_t> inst{0, 1, 1, 1, 2, 2};
-  const std::vector<std::uint32_t> sem{9, 5, 5, 7, 4, 3};
-  const auto classes = instanceClassesFromSemantic(inst, sem);
-  EXPECT_EQ(classes, (std::map<std::uint32_t, std::uint32_t>{{1, 5}, {2, 3}}));
-  EXPECT_THROW(instanceClassesFromSemantic(inst, std::vector<std::uint32_t>{1}), InputError);
-}
-
 TEST(InstanceAp, ScanNetSceneGroundTruthAsPredictionsScoresOne) {
   OG_REQUIRE_DATA("scannet-scene0000/scene0000_00_ins_label_all.npy");
   const auto gt = loadSceneGroundTruth(testing::dataDir() / "scannet-scene0000", "scene0000_00");
@@ -191,7 +184,7 @@ TEST(InstanceAp, ScanNetSceneGroundTruthAsPredictionsScoresOne) {
   InstanceScene s;
   s.name = gt.scene;
   s.gt_instance = gt.instance;
-  s.gt_class = instanceClassesFromSemantic(gt.instance, gt.semantic);
+  s.gt_class = majorityClassPerInstance(gt.instance, gt.semantic);
   std::map<std::uint32_t, std::vector<VertexId>> members;
   for (std::size_t v = 0; v < gt.instance.size(); ++v)
     if (gt.instance[v] != 0) members[gt.instance[v]].push_back(static_cast<VertexId>(v));

@@ -28,11 +28,6 @@ struct InstanceScene {
   std::vector<InstancePrediction> predictions;      ///< in file order (matching depends on it)
 };
 
-/// Class of each instance from per-vertex semantics: the most frequent class id among its
-/// vertices (ties → smallest id). Instance 0 is skipped. Throws InputError on a size mismatch.
-std::map<std::uint32_t, std::uint32_t> instanceClassesFromSemantic(
-    std::span<const std::uint32_t> instance, std::span<const std::uint32_t> semantic);
-
 /// Tunables; defaults = the ScanNet / ScanNet200 benchmark.
 struct InstanceEvalConfig {
   int min_region_size = 100;  ///< smaller GT instances are ignored, smaller predictions dropped
