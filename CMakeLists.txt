@@ -45,11 +45,13 @@ if(OG_WITH_TORCH)
 endif()
 og_add_stage(synth  DEPS og_perception og_io)
 og_add_stage(mapping DEPS og_perception og_io)
-og_add_stage(eval   DEPS og_io)
 og_add_stage(octree DEPS og_core)
 og_add_stage(graph  DEPS og_octree og_io)
 og_add_stage(query  DEPS og_graph og_perception PkgConfig::HTTPLIB)
 og_add_stage(planning DEPS og_graph)
+# The evaluation layer: per-vertex ground truth and metrics, and the retrieval and planning
+# benchmarks with their ground truth (objects, free space) over the engines they score.
+og_add_stage(eval   DEPS og_query og_planning og_io)
 og_add_stage(session DEPS og_query og_planning)
 og_add_stage(server DEPS og_session og_query og_planning og_graph PkgConfig::HTTPLIB)
 # The built viewer (web/dist from scripts/build-web) compiled into og_server, so that serve and

@@ -16,7 +16,7 @@
 
 #include "og/io/ply.hpp"
 #include "og/planning/planner.hpp"
-#include "og/planning/protocol.hpp"
+#include "og/eval/planning_protocol.hpp"
 #include "og/synth/classes.hpp"
 #include "og/synth/free_space.hpp"
 #include "og/synth/labelled_cloud.hpp"

@@ -6,7 +6,7 @@
 #include "og/graph/octree_graph.hpp"
 #include "og/mapping/mapping_config.hpp"
 #include "og/planning/planner_config.hpp"
-#include "og/planning/protocol.hpp"
+#include "og/eval/planning_protocol.hpp"
 #include "og/query/llm_config.hpp"
 #include "og/query/parser.hpp"
 #include "og/query/retrieval.hpp"

@@ -11,9 +11,9 @@
 #include "og/eval/semantic.hpp"
 #include "og/io/ground_truth.hpp"
 #include "og/pipeline/evaluate_outputs.hpp"
-#include "og/planning/protocol.hpp"
+#include "og/eval/planning_protocol.hpp"
 #include "og/query/graph_encoder.hpp"
-#include "og/query/retrieval_benchmark.hpp"
+#include "og/eval/retrieval_benchmark.hpp"
 
 namespace og::python {
 

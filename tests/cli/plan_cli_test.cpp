@@ -9,7 +9,7 @@
 
 #include "../query/fake_llm_server.hpp"
 #include "og/graph/octree_graph.hpp"
-#include "og/planning/protocol.hpp"
+#include "og/eval/planning_protocol.hpp"
 #include "testing.hpp"
 
 namespace og {

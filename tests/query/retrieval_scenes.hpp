@@ -6,7 +6,6 @@
 #include "../graph/staged_scenes.hpp"
 #include "og/graph/octree_graph.hpp"
 #include "og/perception/text_encoder.hpp"
-#include "og/query/retrieval_benchmark.hpp"
 
 namespace og::retrieval_test {
 
@@ -55,16 +54,6 @@ inline std::vector<StagedObject> studyObjects() {
       {16, "ceiling light", V(0.4f, 0.4f, 2.3f), V(0.7f, 0.7f, 2.5f)},  // over the desk, book 10
       {17, "ceiling light", V(2.4f, 2.4f, 2.3f), V(2.6f, 2.6f, 2.5f)},
   };
-}
-
-/// The staged objects as benchmark ground truth (support from geometry).
-inline GroundTruthScene groundTruthOf(const std::vector<StagedObject>& objects,
-                                      const std::string& name = "staged") {
-  GroundTruthScene scene;
-  scene.name = name;
-  scene.source = name;
-  for (const auto& o : objects) scene.objects.push_back({o.id, o.label, Box3f(o.lo, o.hi), 0});
-  return scene;
 }
 
 }  // namespace og::retrieval_test

@@ -5,8 +5,8 @@
 
 #include "og/pipeline/evaluate_outputs.hpp"
 #include "og/perception/default_text_encoder.hpp"
-#include "og/planning/protocol.hpp"
-#include "og/query/retrieval_benchmark.hpp"
+#include "og/eval/planning_protocol.hpp"
+#include "og/eval/retrieval_benchmark.hpp"
 
 namespace og {
 

@@ -11,7 +11,7 @@
 #include "og/graph/octree_graph.hpp"
 #include "og/io/ground_truth.hpp"
 #include "og/io/npy.hpp"
-#include "og/query/retrieval_benchmark.hpp"
+#include "og/eval/retrieval_benchmark.hpp"
 
 namespace fs = std::filesystem;
 

@@ -1,4 +1,4 @@
-#include "og/query/retrieval_benchmark.hpp"
+#include "og/eval/retrieval_benchmark.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -9,16 +9,25 @@
 #include "og/core/error.hpp"
 #include "og/io/npy.hpp"
 #include "og/perception/hash_text_encoder.hpp"
-#include "retrieval_scenes.hpp"
+#include "../query/retrieval_scenes.hpp"
 #include "testing.hpp"
 
 namespace og {
 namespace {
 
-using retrieval_test::groundTruthOf;
 using retrieval_test::labelledInputs;
 using retrieval_test::studyObjects;
+using retrieval_test::StagedObject;
 using ::testing::HasSubstr;
+
+/// The staged objects as benchmark ground truth (support from geometry).
+GroundTruthScene groundTruthOf(const std::vector<StagedObject>& objects, const std::string& name = "staged") {
+  GroundTruthScene scene;
+  scene.name = name;
+  scene.source = name;
+  for (const auto& o : objects) scene.objects.push_back({o.id, o.label, Box3f(o.lo, o.hi), 0});
+  return scene;
+}
 
 std::map<std::string, int> classCounts(const GroundTruthScene& scene) {
   std::map<std::string, int> n;

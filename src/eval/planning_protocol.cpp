@@ -1,4 +1,4 @@
-#include "og/planning/protocol.hpp"
+#include "og/eval/planning_protocol.hpp"
 
 #include <fmt/format.h>
 

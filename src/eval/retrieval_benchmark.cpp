@@ -1,5 +1,5 @@
 // Sr3D-style query generation from ground truth, and Acc@IoU evaluation.
-#include "og/query/retrieval_benchmark.hpp"
+#include "og/eval/retrieval_benchmark.hpp"
 
 #include <fmt/format.h>
 

@@ -4,8 +4,8 @@
 #include <filesystem>
 
 #include "og/core/error.hpp"
-#include "og/planning/protocol.hpp"
-#include "planning_fixtures.hpp"
+#include "og/eval/planning_protocol.hpp"
+#include "../planning/planning_fixtures.hpp"
 #include "testing.hpp"
 
 namespace og {
