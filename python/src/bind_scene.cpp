@@ -95,7 +95,9 @@ void bindScene(py::module_& m) {
              o.llm = resolveLlmConfig(llm_config.value_or(""));
              auto s = std::make_shared<Scene>();
              s->graph = std::move(graph);
-             s->session = std::make_unique<SceneSession>(s->graph->graph, std::move(o));
+             // The session reads the graph object itself (kept alive with it), not a copy.
+             s->session = std::make_unique<SceneSession>(
+                 std::shared_ptr<const OctreeGraph>(s->graph, &s->graph->graph), std::move(o));
              return s;
            }),
            py::arg("graph"), py::kw_only(), py::arg("encoder") = "auto", py::arg("data_dir") = py::none(),

@@ -9,18 +9,21 @@
 namespace og {
 
 SceneSession::SceneSession(OctreeGraph graph, SessionOptions options)
+    : SceneSession(std::make_shared<const OctreeGraph>(std::move(graph)), std::move(options)) {}
+
+SceneSession::SceneSession(std::shared_ptr<const OctreeGraph> graph, SessionOptions options)
     : graph_(std::move(graph)), options_(std::move(options)) {
   if (!options_.enable_query) {
     query_off_ = "queries are off";
-  } else if (options_.strict_capabilities && (graph_.nodes.empty() || graph_.visualDim() == 0)) {
+  } else if (options_.strict_capabilities && (graph_->nodes.empty() || graph_->visualDim() == 0)) {
     query_off_ = "the graph has no node features";
   } else {
     try {
-      GraphEncoder chosen = textEncoderForGraph(graph_, options_.encoder, options_.data_dir);
+      GraphEncoder chosen = textEncoderForGraph(*graph_, options_.encoder, options_.data_dir);
       encoder_ = std::move(chosen.encoder);
       encoder_reason_ = chosen.reason;
       encoder_name_ = encoder_->name();
-      retriever_ = std::make_unique<Retriever>(graph_, *encoder_, options_.retrieval);
+      retriever_ = std::make_unique<Retriever>(*graph_, *encoder_, options_.retrieval);
       if (options_.llm) llm_ = std::make_unique<LlmPlanner>(*options_.llm, retriever_->vocabulary());
     } catch (const std::exception& e) {
       retriever_.reset();
@@ -32,7 +35,7 @@ SceneSession::SceneSession(OctreeGraph graph, SessionOptions options)
   }
   if (!options_.enable_plan)
     plan_off_ = "planning is off";
-  else if (options_.strict_capabilities && graph_.nodes.empty())
+  else if (options_.strict_capabilities && graph_->nodes.empty())
     plan_off_ = "the graph has no nodes";
 }
 
@@ -51,7 +54,7 @@ ResolvedGoal SceneSession::resolveGoal(const PlanGoal& goal) const {
   if (goal.point) {
     r.point = goal.point;
   } else if (goal.node_id) {
-    r.node_index = graph_.findNode(*goal.node_id);
+    r.node_index = graph_->findNode(*goal.node_id);
     if (!r.node_index) {
       r.failure = F::UnknownNode;
       r.message = fmt::format("no node with id {}", *goal.node_id);
@@ -81,7 +84,7 @@ ResolvedGoal SceneSession::resolveGoal(const PlanGoal& goal) const {
 
 GridPlanner& SceneSession::planner() {
   if (!plan_off_.empty()) throw InputError(plan_off_);
-  if (!planner_) planner_ = std::make_unique<GridPlanner>(GridPlanner::fromGraph(graph_, options_.planner));
+  if (!planner_) planner_ = std::make_unique<GridPlanner>(GridPlanner::fromGraph(*graph_, options_.planner));
   return *planner_;
 }
 
@@ -89,7 +92,7 @@ void SceneSession::buildPlanner() {
   const std::lock_guard lock(planner_mutex_);
   if (!plan_off_.empty() || planner_) return;
   try {
-    planner_ = std::make_unique<GridPlanner>(GridPlanner::fromGraph(graph_, options_.planner));
+    planner_ = std::make_unique<GridPlanner>(GridPlanner::fromGraph(*graph_, options_.planner));
   } catch (const std::exception& e) {
     plan_off_ = e.what();
   }
@@ -100,13 +103,13 @@ PlanResult SceneSession::plan(const Eigen::Vector3d& from, const ResolvedGoal& g
   if (!goal.ok()) throw InputError(goal.message);
   const std::lock_guard lock(planner_mutex_);
   GridPlanner& p = planner();
-  return goal.node_index ? planToNode(p, graph_, from, *goal.node_index, algorithm)
+  return goal.node_index ? planToNode(p, *graph_, from, *goal.node_index, algorithm)
                          : p.plan(from, *goal.point, algorithm);
 }
 
 nlohmann::json SceneSession::planJson(const PlanResult& result, const ResolvedGoal& goal) {
   const std::lock_guard lock(planner_mutex_);
-  return og::planJson(result, planner(), graph_, goal.node_index);
+  return og::planJson(result, planner(), *graph_, goal.node_index);
 }
 
 }  // namespace og

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
+
 #include "../query/retrieval_scenes.hpp"
 #include "og/core/error.hpp"
 #include "og/perception/hash_text_encoder.hpp"
@@ -45,6 +47,20 @@ TEST(SceneSession, ResolvesPointsNodesAndTexts) {
   EXPECT_EQ(nonsense.failure, F::NotUnderstood);
   EXPECT_TRUE(nonsense.message.starts_with("not understood")) << nonsense.message;
   EXPECT_NE(testing::inputErrorOf([&] { s.resolveGoal({}); }).find("needs a goal"), std::string::npos);
+}
+
+// A session over a shared graph reads that object (no copy) and keeps it alive.
+TEST(SceneSession, SharesAGraphItIsGiven) {
+  auto graph = std::make_shared<const OctreeGraph>(studyGraph());
+  const OctreeGraph* object = graph.get();
+  const SceneSession s(graph);
+  EXPECT_EQ(&s.graph(), object);
+  EXPECT_EQ(graph.use_count(), 2);
+  graph.reset();
+  ASSERT_TRUE(s.canQuery()) << s.queryUnavailable();
+  const ResolvedGoal door = s.resolveGoal({.node_id = 6});
+  ASSERT_TRUE(door.ok());
+  EXPECT_EQ(s.graph().nodes[*door.node_index].label, "door");
 }
 
 TEST(SceneSession, PlansAndItsJsonMatchThePlanner) {

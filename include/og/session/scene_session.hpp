@@ -59,10 +59,13 @@ class SceneSession {
   /// A capability that cannot be set up (no node features, an encoder that fails) is off, with
   /// the reason; nothing throws for it here.
   SceneSession(OctreeGraph graph, SessionOptions options = {});
+  /// The same over a graph shared with its other users (e.g. the Python module's graph object),
+  /// which must not change while the session lives.
+  SceneSession(std::shared_ptr<const OctreeGraph> graph, SessionOptions options = {});
   SceneSession(const SceneSession&) = delete;
   SceneSession& operator=(const SceneSession&) = delete;
 
-  const OctreeGraph& graph() const noexcept { return graph_; }
+  const OctreeGraph& graph() const noexcept { return *graph_; }
   const SessionOptions& options() const noexcept { return options_; }
   bool canQuery() const noexcept { return retriever_ != nullptr; }
   bool canPlan() const noexcept { return plan_off_.empty(); }
@@ -94,7 +97,7 @@ class SceneSession {
   void buildPlanner();
 
  private:
-  OctreeGraph graph_;
+  std::shared_ptr<const OctreeGraph> graph_;
   SessionOptions options_;
   std::unique_ptr<TextEncoder> encoder_;
   std::string encoder_name_, encoder_reason_, query_off_, plan_off_;
