@@ -37,7 +37,7 @@ BuildRequest settingsRequest(const std::optional<std::string>& preset, const py:
   }
   r.vocabulary = vocabulary.value_or("");
   r.encoder = encoder.value_or("");
-  r.data_dir = data_dir.value_or("");
+  r.data_dir = data_dir.value_or(defaultDataDir());
   r.protocol = protocol.value_or("");
   r.quiet = quiet && progress.is_none();
   return r;
@@ -309,7 +309,7 @@ void bindBuild(py::module_& m) {
             throw InputError("synth config", e.what());
           }
           const std::string name = sceneNameOf(out);
-          const auto text = perception ? makeTextEncoder(parseTextEncoderKind(encoder), data_dir.value_or(""))
+          const auto text = perception ? makeTextEncoder(parseTextEncoderKind(encoder), data_dir.value_or(defaultDataDir()))
                                        : nullptr;
           nlohmann::json summary;
           {

@@ -169,7 +169,7 @@ void bindEval(py::module_& m) {
           {
             py::gil_scoped_release release;
             const std::vector<BenchmarkQuery> queries = generateQueries(scene, gen);
-            const GraphEncoder chosen = textEncoderForGraph(graph->graph, parseTextEncoderKind(encoder), data_dir.value_or(""));
+            const GraphEncoder chosen = textEncoderForGraph(graph->graph, parseTextEncoderKind(encoder), data_dir.value_or(defaultDataDir()));
             const Retriever retriever(graph->graph, *chosen.encoder);
             j = toJson(evaluateRetrieval(retriever, scene, queries), queries);
             j["encoder"] = chosen.encoder->name();

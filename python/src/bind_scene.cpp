@@ -90,7 +90,7 @@ void bindScene(py::module_& m) {
              if (!graph) throw InputError("Scene needs an OctreeGraph");
              SessionOptions o;
              o.encoder = parseTextEncoderKind(encoder);
-             o.data_dir = data_dir.value_or("");
+             o.data_dir = data_dir.value_or(defaultDataDir());
              if (!planner.is_none()) o.planner = loadConfig<PlannerConfig>(toJson(planner), "planner settings");
              o.llm = resolveLlmConfig(llm_config.value_or(""));
              auto s = std::make_shared<Scene>();
