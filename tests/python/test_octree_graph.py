@@ -387,3 +387,12 @@ def test_evaluation_on_arrays(scan, data_dir):
         og.evaluate_instances(masks, b.instance_classes[:1], b.instance_scores, gt["instance"], gt_semantic=gt["semantic"])
     with pytest.raises(og.InputError, match="has vertex"):
         og.evaluate_instances([np.array([n + 5])], [1], [1.0], gt["instance"], gt_semantic=gt["semantic"])
+
+
+def test_data_dir_defaults_to_the_programs_lookup(built, data_dir, monkeypatch):
+    if not data_dir:
+        pytest.skip("no shared data")
+    monkeypatch.setenv("OG_DATA_DIR", data_dir)
+    g = og.OctreeGraph.load(built / "scene.ogx")
+    assert og.Scene(g).encoder == og.Scene(g, data_dir=data_dir).encoder
+    assert og.Scene(g).encoder.startswith("table:")  # the CLIP table, not the hash encoder
