@@ -20,10 +20,9 @@ install(FILES ${CMAKE_BINARY_DIR}/octree_graphConfig.cmake
 # pkg-config: static libraries, so every stage in link order (users before what they use) and
 # every dependency in Requires. The prefix is found from the file's own place.
 set(OG_PC_LIBS "")
-foreach(stage server session pipeline planning query graph octree eval mapping synth perception io core)
-  if(TARGET og_${stage})
-    string(APPEND OG_PC_LIBS " -log_${stage}")
-  endif()
+og_stage_link_order(_og_link_order)
+foreach(stage IN LISTS _og_link_order)
+  string(APPEND OG_PC_LIBS " -log_${stage}")
 endforeach()
 file(RELATIVE_PATH OG_PC_PREFIX ${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig ${CMAKE_INSTALL_PREFIX})
 configure_file(${CMAKE_SOURCE_DIR}/cmake/octree_graph.pc.in ${CMAKE_BINARY_DIR}/octree_graph.pc @ONLY)
