@@ -66,8 +66,7 @@ Build runBuild(BuildRequest r, const py::object& progress, F&& build) {
     b.build = std::make_shared<SceneBuild>(build(r));
   }
   if (callback_error) std::rethrow_exception(callback_error);
-  b.graph = std::make_shared<GraphHandle>();
-  b.graph->graph = b.build->graph;
+  b.graph = std::make_shared<GraphHandle>(std::shared_ptr<const OctreeGraph>(b.build, &b.build->graph));
   return b;
 }
 

@@ -53,8 +53,7 @@ void bindGraph(py::module_& m) {
       .def_static(
           "load",
           [](const std::filesystem::path& file) {
-            auto h = std::make_shared<GraphHandle>();
-            h->graph = loadOgx(file);
+            auto h = std::make_shared<GraphHandle>(std::make_shared<const OctreeGraph>(loadOgx(file)));
             return h;
           },
           py::arg("path"), "Reads an .ogx file; InputError naming the file when it is not one.")

@@ -95,9 +95,7 @@ void bindScene(py::module_& m) {
              o.llm = resolveLlmConfig(llm_config.value_or(""));
              auto s = std::make_shared<Scene>();
              s->graph = std::move(graph);
-             // The session reads the graph object itself (kept alive with it), not a copy.
-             s->session = std::make_unique<SceneSession>(
-                 std::shared_ptr<const OctreeGraph>(s->graph, &s->graph->graph), std::move(o));
+             s->session = std::make_unique<SceneSession>(s->graph->owner, std::move(o));  // no copy
              return s;
            }),
            py::arg("graph"), py::kw_only(), py::arg("encoder") = "auto", py::arg("data_dir") = py::none(),

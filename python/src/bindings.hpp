@@ -37,10 +37,13 @@ py::array_t<T> copyArray(const T* data, std::vector<py::ssize_t> shape) {
   return a;
 }
 
-/// A loaded graph with the occupancy index built on first use (shared by the arrays and scenes
-/// made from it, so they keep it alive).
+/// A graph, read-only, with the occupancy index built on first use (shared by the arrays and
+/// scenes made from it, so they keep it alive). `owner` holds the graph: a loaded one, or the
+/// graph inside a build (no copy).
 struct GraphHandle {
-  OctreeGraph graph;
+  explicit GraphHandle(std::shared_ptr<const OctreeGraph> g) : owner(std::move(g)), graph(*owner) {}
+  std::shared_ptr<const OctreeGraph> owner;
+  const OctreeGraph& graph;
   const SceneOccupancy& occupancy() const {
     std::call_once(once_, [this] { occupancy_ = std::make_unique<SceneOccupancy>(graph); });
     return *occupancy_;

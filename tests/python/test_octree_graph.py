@@ -155,6 +155,12 @@ def test_arrays_keep_their_owner_alive(built, scan, data_dir):
     instances = og.build_scene(scan, stride=4, data_dir=data_dir).instances  # the build goes with it
     gc.collect()
     assert len(instances) > 0 and len(instances.vertices(len(instances) - 1)) > 0
+    graph = og.build_scene(scan, stride=4, data_dir=data_dir).graph  # the build's own graph, no copy
+    gc.collect()
+    scene = og.Scene(graph, data_dir=data_dir)
+    del graph
+    gc.collect()
+    assert len(scene.graph) == len(instances) and scene.query("the " + scene.graph.labels[0])
 
 
 def test_query_and_plan(cli, built, data_dir):
