@@ -18,7 +18,7 @@ set(_fuzz_targets "")
 foreach(src IN LISTS _fuzz_srcs)
   get_filename_component(_name ${src} NAME_WE)
   add_executable(${_name} ${src})
-  target_link_libraries(${_name} PRIVATE og_server og_mapping og_options)
+  target_link_libraries(${_name} PRIVATE og_server og_eval og_mapping og_options)
   target_compile_options(${_name} PRIVATE -fsanitize=fuzzer,${_og_fuzz_san})
   target_link_options(${_name} PRIVATE -fsanitize=fuzzer,${_og_fuzz_san})
   set_target_properties(${_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
@@ -27,7 +27,7 @@ endforeach()
 
 # The seed-corpus generator (plain program, no libFuzzer main): scripts/fuzz --seeds.
 add_executable(fuzz_seed_writer ${CMAKE_CURRENT_SOURCE_DIR}/seeds/seed_writer.cpp)
-target_link_libraries(fuzz_seed_writer PRIVATE og_server og_mapping og_options)
+target_link_libraries(fuzz_seed_writer PRIVATE og_server og_eval og_mapping og_options)
 set_target_properties(fuzz_seed_writer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 add_custom_target(fuzz_all DEPENDS ${_fuzz_targets})
