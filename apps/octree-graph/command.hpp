@@ -8,6 +8,7 @@
 
 #include "og/core/config.hpp"
 #include "og/core/error.hpp"
+#include "og/perception/default_text_encoder.hpp"  // defaultDataDir: --data when not given
 #include "og/pipeline/evaluate_outputs.hpp"
 
 namespace og::cli {
@@ -27,9 +28,6 @@ struct Command {
 };
 
 std::vector<Command>& registry();
-
-/// The shared data folder when --data is not given (og::defaultDataDir).
-std::string defaultDataDir();
 
 /// "X,Y,Z" in metres; InputError naming `option` for anything else (also non-finite values).
 Eigen::Vector3d parsePoint(const std::string& text, const std::string& option);

@@ -11,14 +11,12 @@
 #include "command.hpp"
 #include "og/core/resources.hpp"
 #include "og/core/error.hpp"
-#include "og/perception/default_text_encoder.hpp"
 
 namespace og::cli {
 std::vector<Command>& registry() {
   static std::vector<Command> commands;
   return commands;
 }
-std::string defaultDataDir() { return og::defaultDataDir().string(); }
 Eigen::Vector3d parsePoint(const std::string& text, const std::string& option) {
   Eigen::Vector3d p;
   std::stringstream in(text);

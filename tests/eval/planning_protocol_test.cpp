@@ -11,15 +11,6 @@
 namespace og {
 namespace {
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
 using testing::contains;
 
 /// Ground truth of plantest::roomInputs(): the room interior at 5 cm minus the box footprint.
@@ -66,17 +57,17 @@ TEST(GroundTruthSpace, ReadsTheFreeVolume) {
 
   auto bad = j;
   bad["runs"] = {0, 3, 2};
-  EXPECT_TRUE(contains(errorOf([&] { freeVolumeFromJson(bad, "fv.json"); }), "fv.json: free-volume runs cover 5 of 12 voxels"));
+  EXPECT_TRUE(contains(testing::inputErrorOf([&] { freeVolumeFromJson(bad, "fv.json"); }), "fv.json: free-volume runs cover 5 of 12 voxels"));
   bad["runs"] = {0, 3, 20};
-  EXPECT_TRUE(contains(errorOf([&] { freeVolumeFromJson(bad, "fv.json"); }), "adding up to 12 voxels"));
+  EXPECT_TRUE(contains(testing::inputErrorOf([&] { freeVolumeFromJson(bad, "fv.json"); }), "adding up to 12 voxels"));
   bad["runs"] = {0, -3};
-  EXPECT_TRUE(contains(errorOf([&] { freeVolumeFromJson(bad, "fv.json"); }), "adding up to 12 voxels"));
+  EXPECT_TRUE(contains(testing::inputErrorOf([&] { freeVolumeFromJson(bad, "fv.json"); }), "adding up to 12 voxels"));
   bad = j;
   bad["size"] = {2, 2};
-  EXPECT_TRUE(contains(errorOf([&] { freeVolumeFromJson(bad, "fv.json"); }), "'size' must be [nx, ny, nz]"));
+  EXPECT_TRUE(contains(testing::inputErrorOf([&] { freeVolumeFromJson(bad, "fv.json"); }), "'size' must be [nx, ny, nz]"));
   bad = j;
   bad.erase("origin");
-  EXPECT_TRUE(contains(errorOf([&] { freeVolumeFromJson(bad, "fv.json"); }), "has no 'origin'"));
+  EXPECT_TRUE(contains(testing::inputErrorOf([&] { freeVolumeFromJson(bad, "fv.json"); }), "has no 'origin'"));
 
   // Read beside the floor grid when the scan has one; a malformed one names its file.
   testing::TempDir dir;
@@ -84,7 +75,7 @@ TEST(GroundTruthSpace, ReadsTheFreeVolume) {
   testing::writeFileBytes(dir / "gt" / "free_space.json", roomFreeSpace().dump());
   EXPECT_FALSE(loadGroundTruthSpace(dir.path()).hasVolume());
   testing::writeFileBytes(dir / "gt" / "free_volume.json", "{\"origin\": [0, 0, 0], ");
-  EXPECT_TRUE(contains(errorOf([&] { loadGroundTruthSpace(dir.path()); }), "free_volume.json"));
+  EXPECT_TRUE(contains(testing::inputErrorOf([&] { loadGroundTruthSpace(dir.path()); }), "free_volume.json"));
   testing::writeFileBytes(dir / "gt" / "free_volume.json", roomFreeVolume().dump());
   const GroundTruthSpace gt = loadGroundTruthSpace(dir.path());
   ASSERT_TRUE(gt.hasVolume());
@@ -104,22 +95,22 @@ TEST(GroundTruthSpace, ReadsTheFreeSpaceGrid) {
 
   auto bad = j;
   bad.erase("cells");
-  EXPECT_TRUE(contains(errorOf([&] { groundTruthSpaceFromJson(bad, "fs.json"); }), "fs.json: free-space grid has no 'cells'"));
+  EXPECT_TRUE(contains(testing::inputErrorOf([&] { groundTruthSpaceFromJson(bad, "fs.json"); }), "fs.json: free-space grid has no 'cells'"));
   bad = j;
   bad["cells"] = {1, 1};
-  EXPECT_TRUE(contains(errorOf([&] { groundTruthSpaceFromJson(bad, "fs.json"); }), "width x height = 6 values (has 2)"));
+  EXPECT_TRUE(contains(testing::inputErrorOf([&] { groundTruthSpaceFromJson(bad, "fs.json"); }), "width x height = 6 values (has 2)"));
   bad = j;
   bad["cells"][2] = 2;
-  EXPECT_TRUE(contains(errorOf([&] { groundTruthSpaceFromJson(bad, "fs.json"); }), "cell 2 must be 0 or 1"));
+  EXPECT_TRUE(contains(testing::inputErrorOf([&] { groundTruthSpaceFromJson(bad, "fs.json"); }), "cell 2 must be 0 or 1"));
   bad = j;
   bad["resolution"] = -1;
-  EXPECT_TRUE(contains(errorOf([&] { groundTruthSpaceFromJson(bad, "fs.json"); }), "resolution"));
+  EXPECT_TRUE(contains(testing::inputErrorOf([&] { groundTruthSpaceFromJson(bad, "fs.json"); }), "resolution"));
 
   testing::TempDir dir;
-  EXPECT_TRUE(contains(errorOf([&] { loadGroundTruthSpace(dir.path()); }), "gt/free_space.json"));
+  EXPECT_TRUE(contains(testing::inputErrorOf([&] { loadGroundTruthSpace(dir.path()); }), "gt/free_space.json"));
   std::filesystem::create_directories(dir / "gt");
   testing::writeFileBytes(dir / "gt" / "free_space.json", "{\"origin\": [0, 0], ");
-  EXPECT_TRUE(contains(errorOf([&] { loadGroundTruthSpace(dir.path()); }), "free_space.json"));
+  EXPECT_TRUE(contains(testing::inputErrorOf([&] { loadGroundTruthSpace(dir.path()); }), "free_space.json"));
   testing::writeFileBytes(dir / "gt" / "free_space.json", j.dump());
   EXPECT_EQ(loadGroundTruthSpace(dir.path()).floor.cellCount(), 6u);
 }
@@ -144,10 +135,10 @@ TEST(PlanningProtocol, PairsAreSeededAndInClearFreeSpace) {
   cfg.seed = 2;
   EXPECT_NE(samplePlanningPairs(gt, cfg)[0].start, a[0].start);
   cfg.sample_clearance = 5.0;
-  EXPECT_TRUE(contains(errorOf([&] { samplePlanningPairs(gt, cfg); }), "clearance of 5 m"));
+  EXPECT_TRUE(contains(testing::inputErrorOf([&] { samplePlanningPairs(gt, cfg); }), "clearance of 5 m"));
   cfg.sample_clearance = -1;
   cfg.min_pair_distance = 50;
-  EXPECT_TRUE(contains(errorOf([&] { samplePlanningPairs(gt, cfg); }), "min_pair_distance = 50 m"));
+  EXPECT_TRUE(contains(testing::inputErrorOf([&] { samplePlanningPairs(gt, cfg); }), "min_pair_distance = 50 m"));
 
   EXPECT_FALSE(collisionFreeOnGroundTruth(gt, {{1.0, 1.5, 0}, {3.0, 1.5, 0}}));
   EXPECT_TRUE(collisionFreeOnGroundTruth(gt, {{1.0, 1.5, 0}, {1.2, 0.5, 0}, {2.8, 0.5, 0}, {3.0, 1.5, 0}}));
@@ -196,10 +187,10 @@ TEST(PlanningProtocol, RoomSceneOnGraphAndPointCloud) {
   EXPECT_TRUE(contains(ev.text(), "SR@0.25"));
 
   cfg.planner.agent = "drone";
-  EXPECT_TRUE(contains(errorOf([&] { evaluatePlanning(graph, gt, cloud, cfg); }), "no ground-truth free volume"));
+  EXPECT_TRUE(contains(testing::inputErrorOf([&] { evaluatePlanning(graph, gt, cloud, cfg); }), "no ground-truth free volume"));
   cfg.planner.agent = "ground";
   cfg.pairs = 0;
-  EXPECT_TRUE(contains(errorOf([&] { evaluatePlanning(graph, gt, cloud, cfg); }), "pairs"));
+  EXPECT_TRUE(contains(testing::inputErrorOf([&] { evaluatePlanning(graph, gt, cloud, cfg); }), "pairs"));
 }
 
 // The drone protocol: pairs in the free volume with 3D clearance, 3D paths checked voxel by
@@ -242,7 +233,7 @@ TEST(PlanningProtocol, DroneInTheRoomsFreeVolume) {
   EXPECT_TRUE(contains(ev.text(), "ground-truth free volume, drone agent"));
   // Without a volume the drone has no ground truth.
   gt.volume = OccupancyGrid{};
-  EXPECT_TRUE(contains(errorOf([&] { samplePlanningPairs(gt, cfg); }), "gt/free_volume.json"));
+  EXPECT_TRUE(contains(testing::inputErrorOf([&] { samplePlanningPairs(gt, cfg); }), "gt/free_volume.json"));
 }
 
 }  // namespace

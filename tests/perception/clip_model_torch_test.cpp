@@ -127,15 +127,6 @@ TEST(TorchScriptTextEncoder, MatchesTheDirectComputationOnClipTokens) {
   EXPECT_LT(dot(features.row(0), features.row(1)), 0.999f);
 }
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
 TEST(ClipModels, MismatchedModelsAreClearErrors) {
   OG_REQUIRE_DATA("clip/bpe_simple_vocab_16e6.txt.gz");
   testing::TempDir dir;
@@ -151,22 +142,22 @@ TEST(ClipModels, MismatchedModelsAreClearErrors) {
     testing::writeFileBytes(json, t);
   };
   replaced("\"embed_dim\": 16", "\"embed_dim\": 512");
-  std::string e = errorOf([&] { ClipImageEncoder enc(dir.path()); });
+  std::string e = testing::inputErrorOf([&] { ClipImageEncoder enc(dir.path()); });
   EXPECT_NE(e.find("image.pt"), std::string::npos) << e;
   EXPECT_NE(e.find("(1,16)"), std::string::npos) << e;
   EXPECT_NE(e.find("embed_dim 512"), std::string::npos) << e;
-  e = errorOf([&] { TorchScriptTextEncoder enc(dir.path()); });
+  e = testing::inputErrorOf([&] { TorchScriptTextEncoder enc(dir.path()); });
   EXPECT_NE(e.find("text.pt"), std::string::npos) << e;
 
   // Wrong input size: the positional embedding does not fit a 64×64 image.
   replaced("\"image_size\": 32", "\"image_size\": 64");
-  e = errorOf([&] { ClipImageEncoder enc(dir.path()); });
+  e = testing::inputErrorOf([&] { ClipImageEncoder enc(dir.path()); });
   EXPECT_NE(e.find("image.pt: fails on image_size 64"), std::string::npos) << e;
 
   // Not a TorchScript file at all.
   testing::writeFileBytes(json, text);
   testing::writeFileBytes(dir.path() / "image.pt", "not a zip");
-  e = errorOf([&] { ClipImageEncoder enc(dir.path()); });
+  e = testing::inputErrorOf([&] { ClipImageEncoder enc(dir.path()); });
   EXPECT_NE(e.find("image.pt: not a TorchScript model"), std::string::npos) << e;
 }
 
@@ -214,9 +205,9 @@ def forward(self, image):
   Frame frame;
   frame.color = ColorImage(6, 4);
   const auto segmenter = loadTorchScriptSegmenter(dir.path() / "wrong.pt");
-  const std::string e = errorOf([&] { segmenter->segment(frame); });
+  const std::string e = testing::inputErrorOf([&] { segmenter->segment(frame); });
   EXPECT_NE(e.find("wrong.pt: forward must return a tuple (masks, scores)"), std::string::npos) << e;
-  EXPECT_NE(errorOf([&] { loadTorchScriptSegmenter(dir.path() / "absent.pt"); }).find("absent.pt"),
+  EXPECT_NE(testing::inputErrorOf([&] { loadTorchScriptSegmenter(dir.path() / "absent.pt"); }).find("absent.pt"),
             std::string::npos);
 }
 
