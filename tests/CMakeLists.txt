@@ -30,7 +30,7 @@ endforeach()
 og_suite_enabled(cli _cli_enabled)
 if(_cli_enabled)
   add_test(NAME cli.CommandFilesStayThin
-           COMMAND ${CMAKE_COMMAND} -DDIR=${CMAKE_SOURCE_DIR}/apps/octree-graph -DMAX_LINES=150
+           COMMAND ${CMAKE_COMMAND} -DDIR=${CMAKE_SOURCE_DIR}/apps/octree-graph -DMAX_LINES=150 -DMAX_TOTAL=1200
                    -P ${CMAKE_SOURCE_DIR}/cmake/CheckCommandSizes.cmake)
 endif()
 

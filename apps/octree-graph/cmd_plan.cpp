@@ -1,14 +1,6 @@
 // octree-graph plan SCENE.ogx --from X,Y,Z (--to X,Y,Z | --to-node ID | --to-query TEXT): a path on
 // the Octree-Graph (A* or Jump Point Search on its occupancy grid).
-#include <fmt/format.h>
-
-#include <filesystem>
-#include <iostream>
-#include <nlohmann/json.hpp>
-#include <optional>
-
 #include "command.hpp"
-#include "og/core/error.hpp"
 #include "og/graph/octree_graph.hpp"
 #include "og/io/image_io.hpp"
 #include "og/planning/path_file.hpp"
@@ -16,29 +8,16 @@
 #include "og/planning/planner.hpp"
 #include "og/session/scene_session.hpp"
 
-
 namespace og::cli {
 namespace {
 
 struct PlanArgs {
-  std::string scene, from, to, to_query, config_file, agent, algo, ply, grid_png, llm_config,
-      data = defaultDataDir();
+  std::string scene, from, to, to_query, ply, grid_png, llm_config;
+  std::filesystem::path data = defaultDataDir();
   std::optional<std::uint32_t> to_node;
-  std::optional<double> resolution, radius, snap;
-  bool json = false, no_shorten = false;
+  PlannerConfig planner;
+  bool json = false;
 };
-
-PlannerConfig plannerConfig(const PlanArgs& a) {
-  PlannerConfig cfg = configFromFile<PlannerConfig>(a.config_file);
-  if (!a.agent.empty()) cfg.agent = a.agent;
-  if (!a.algo.empty()) cfg.algorithm = a.algo;
-  if (a.resolution) cfg.resolution = *a.resolution;
-  if (a.radius) cfg.agent_radius = *a.radius;
-  if (a.snap) cfg.snap_limit = *a.snap;
-  if (a.no_shorten) cfg.shorten = false;
-  checkOptions(cfg);
-  return cfg;
-}
 
 /// The goal of the options, resolved on the session; InputError when it names nothing.
 ResolvedGoal resolveGoal(const PlanArgs& a, std::optional<Eigen::Vector3d> to, const SceneSession& session) {
@@ -54,30 +33,28 @@ ResolvedGoal resolveGoal(const PlanArgs& a, std::optional<Eigen::Vector3d> to, c
   if (!goal.point && !goal.node_id && !goal.text)
     throw InputError("plan needs a goal: --to X,Y,Z, --to-node ID or --to-query TEXT");
   const ResolvedGoal r = session.resolveGoal(goal);
-  using F = ResolvedGoal::Failure;
-  if (r.failure == F::UnknownNode)
-    throw InputError(a.scene, fmt::format("no node with id {} (the graph has {} nodes)", *a.to_node,
-                                          session.graph().nodes.size()));
-  if (r.failure == F::NotUnderstood) throw InputError(fmt::format("--to-query \"{}\" {}", a.to_query, r.message));
-  if (r.failure == F::NoAnswer) throw InputError(fmt::format("--to-query \"{}\": no object answers it", a.to_query));
+  if (r.failure == ResolvedGoal::Failure::UnknownNode)
+    throw InputError(a.scene, fmt::format("{} (the graph has {} nodes)", r.message, session.graph().nodes.size()));
+  if (!r.ok()) throw InputError("--to-query: " + r.message);
   if (!a.json && r.asked && r.asked->source == PlanSource::Llm) std::cout << "--to-query: planned by the LLM planner\n";
   return r;
 }
 
 int runPlan(const PlanArgs& a) {
-  const PlannerConfig cfg = plannerConfig(a);
+  checkOptions(a.planner);
   const Eigen::Vector3d from = parsePoint(a.from, "--from");
   std::optional<Eigen::Vector3d> to;  // a malformed point fails before the graph is read
   if (!a.to.empty()) to = parsePoint(a.to, "--to");
   SceneSession session(OctreeGraph::load(a.scene), {.enable_query = !a.to_query.empty(),
                                                     .encoder = TextEncoderKind::Auto,
                                                     .data_dir = a.data,
-                                                    .planner = cfg,
+                                                    .planner = a.planner,
                                                     .llm = resolveLlmConfig(a.llm_config)});
   const ResolvedGoal goal = resolveGoal(a, to, session);
   GridPlanner& planner = session.planner();
   const PlanResult r = session.plan(from, goal);
-  std::cout << (a.json ? session.planJson(r, goal).dump(2) + "\n" : planText(r, planner, session.graph(), goal.node_index));
+  std::cout << (a.json ? session.planJson(r, goal).dump(2) + "\n"
+                       : planText(r, planner, session.graph(), goal.node_index));
   if (!a.grid_png.empty())
     writePng(a.grid_png, planarGridImage(planner.grid(), r.success ? r.waypoints : std::vector<Eigen::Vector3d>{}));
   if (!a.ply.empty() && r.success) writePathPly(a.ply, r.waypoints);
@@ -85,7 +62,7 @@ int runPlan(const PlanArgs& a) {
   return r.success ? 0 : 3;
 }
 
-std::function<int()> setupPlan(CLI::App& app, const GlobalOptions&) {
+std::function<int()> setupPlan(CLI::App& app, GlobalOptions&) {
   auto a = std::make_shared<PlanArgs>();
   app.add_option("scene", a->scene, "Octree-Graph file (.ogx)")->required();
   app.add_option("--from", a->from, "Start X,Y,Z in metres (world frame)")->required();
@@ -94,21 +71,19 @@ std::function<int()> setupPlan(CLI::App& app, const GlobalOptions&) {
   auto* query = app.add_option("--to-query", a->to_query,
                                 "Goal: the free cell nearest to the best answer of a text query, "
                                 "e.g. \"the chair closest to the door\"");
-  to->excludes(node);
-  to->excludes(query);
+  to->excludes(node)->excludes(query);
   node->excludes(query);
   app.add_option("--data", a->data, "Shared data folder (the CLIP table for --to-query)");
-  app.add_option("--llm-config", a->llm_config,
-                 "JSON file with the LLM planner used for a --to-query the parser does not understand "
-                 "(docs/llm-planner.md; also OG_LLM_ENDPOINT / OG_LLM_MODEL / OG_LLM_API_KEY)");
-  app.add_option("--agent", a->agent, "ground (floor plane, default) or drone (3D)")
-      ->check(CLI::IsMember({"ground", "drone"}));
-  app.add_option("--algo", a->algo, "astar (default) or jps (Jump Point Search)")->check(CLI::IsMember({"astar", "jps"}));
-  app.add_option("--resolution", a->resolution, "Grid cell size in metres (default 0.05)");
-  app.add_option("--radius", a->radius, "Agent radius in metres: obstacles are inflated by it (default 0.25)");
-  app.add_option("--snap", a->snap, "Start/goal in an obstacle move to a free cell this near, metres (default 0.5)");
-  app.add_flag("--no-shorten", a->no_shorten, "Keep the grid path (no line-of-sight shortening)");
-  app.add_option("--config", a->config_file, "JSON file with planner settings (og::PlannerConfig fields)");
+  addLlmOption(app, a->llm_config);
+  PlannerConfig& p = a->planner;
+  addConfigOption(app, p, "JSON file with planner settings (og::PlannerConfig fields; the options below override it)");
+  app.add_option("--agent", p.agent, "ground (floor plane) or drone (3D)")->check(CLI::IsMember({"ground", "drone"}));
+  app.add_option("--algo", p.algorithm, "astar or jps (Jump Point Search)")->check(CLI::IsMember({"astar", "jps"}));
+  app.add_option("--resolution", p.resolution, "Grid cell size in metres");
+  app.add_option("--radius", p.agent_radius, "Agent radius in metres: obstacles are inflated by it");
+  app.add_option("--snap", p.snap_limit, "Start/goal in an obstacle move to a free cell this near, metres");
+  app.add_flag_callback("--no-shorten", [&p] { p.shorten = false; },
+                        "Keep the grid path (no line-of-sight shortening)");
   app.add_flag("--json", a->json, "Print the result as JSON");
   app.add_option("--ply", a->ply, "Write the path as a PLY polyline (vertices + edges)");
   app.add_option("--grid-png", a->grid_png,
@@ -123,7 +98,8 @@ std::function<int()> setupPlan(CLI::App& app, const GlobalOptions&) {
   return [a] { return runPlan(*a); };
 }
 
-Registrar plan_command{{"plan", "Plan a collision-free path on an Octree-Graph (A* or Jump Point Search)", 64, setupPlan}};
+Registrar plan_command{{"plan", "Plan a collision-free path on an Octree-Graph (A* or Jump Point Search)",
+                        64, setupPlan}};
 
 }  // namespace
 }  // namespace og::cli

@@ -54,4 +54,10 @@ bool reuseLargeAllocations() {
 #endif
 }
 
+std::filesystem::path runningProgram() {
+  std::error_code ec;
+  std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::filesystem::path{} : exe;
+}
+
 }  // namespace og

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "og/core/error.hpp"
 #include "og/graph/glb.hpp"
 #include "og/graph/ogx.hpp"
 #include "og/io/atomic_output.hpp"
@@ -243,6 +244,35 @@ std::string graphSummaryText(const OctreeGraph& graph, const std::string& name, 
     out += fmt::format("volume layer  {} x {} x {} voxels at {} m: {} occupied\n", v->size.x(), v->size.y(),
                              v->size.z(), v->resolution, v->count());
   return out;
+}
+
+std::string exportGraph(const std::filesystem::path& ogx, const GraphExport& r) {
+  if (r.glb.empty() && r.ply.empty() && r.json.empty())
+    throw InputError("export: nothing to write; give --glb, --ply and/or --json");
+  checkOutputFiles({r.glb, r.ply, r.json});
+  const OctreeGraph graph = loadOgx(ogx);
+  std::size_t leaves = 0;
+  for (const GraphNode& n : graph.nodes) leaves += n.octree.leafCount();
+  const std::string boxes = fmt::format("{} leaf boxes of {} nodes", leaves, graph.nodes.size());
+  std::string text;
+  auto wrote = [&](const std::filesystem::path& file, const std::string& what) {
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(file, ec);
+    text += fmt::format("wrote {} ({}, {} bytes)\n", file.string(), what, ec ? 0 : size);
+  };
+  if (!r.glb.empty()) {
+    writeLeafBoxesGlb(graph, r.glb);
+    wrote(r.glb, "glTF 2.0 binary, " + boxes);
+  }
+  if (!r.ply.empty()) {
+    writeLeafBoxesPly(graph, r.ply);
+    wrote(r.ply, "binary PLY, " + boxes);
+  }
+  if (!r.json.empty()) {
+    writeGraphJson(graph, r.json, r.json_options);
+    wrote(r.json, fmt::format("JSON, {} nodes, {} edges", graph.nodes.size(), graph.edges.size()));
+  }
+  return text;
 }
 
 }  // namespace og

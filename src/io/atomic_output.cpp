@@ -47,6 +47,18 @@ bool isTemporaryOutput(const fs::path& path) {
   return path.filename().string().find(".tmp-") != std::string::npos;
 }
 
+void checkOutputFiles(const std::vector<fs::path>& files) {
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const fs::path& out = files[i];
+    if (out.empty()) continue;
+    const fs::path parent = out.parent_path();
+    if (!parent.empty() && !fs::is_directory(parent)) throw InputError(out.string(), "output folder does not exist");
+    if (fs::is_directory(out)) throw InputError(out.string(), "is a folder");
+    for (std::size_t j = 0; j < files.size(); ++j)
+      if (j != i && files[j] == out) throw InputError(out.string(), "named for two outputs");
+  }
+}
+
 void writeFileAtomic(const fs::path& file, const std::function<void(std::ostream&)>& write) {
   if (file.has_parent_path() && !fs::is_directory(file.parent_path()))
     throw InputError(file, "output folder does not exist");

@@ -108,4 +108,9 @@ std::string DatasetSummary::text() const {
   return out;
 }
 
+DatasetSummary summarizeDataset(const std::filesystem::path& folder, const DatasetOptions& options, bool fuse,
+                                Progress* progress) {
+  return summarizeDataset(*openDataset(folder, options), options.stride, options.fusion_voxel, fuse, progress);
+}
+
 }  // namespace og

@@ -6,6 +6,7 @@
 #include <mutex>
 
 #include "og/core/error.hpp"
+#include "og/core/resources.hpp"
 #include "og/perception/clip_model.hpp"
 #include "og/perception/segmenter.hpp"
 #include "torch_backend.hpp"
@@ -21,9 +22,8 @@ namespace {
 std::vector<std::filesystem::path> pluginCandidates() {
   std::vector<std::filesystem::path> out;
   if (const char* env = std::getenv("OG_TORCH_PLUGIN"); env && *env) out.emplace_back(env);
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) out.push_back(exe.parent_path().parent_path() / "lib/octree-graph/libog_torch.so");
+  if (const auto exe = runningProgram(); !exe.empty())
+    out.push_back(exe.parent_path().parent_path() / "lib/octree-graph/libog_torch.so");
 #ifdef OG_TORCH_PLUGIN_PATH
   out.emplace_back(OG_TORCH_PLUGIN_PATH);
 #endif

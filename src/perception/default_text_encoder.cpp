@@ -3,6 +3,7 @@
 #include <cstdlib>
 
 #include "og/core/error.hpp"
+#include "og/core/resources.hpp"
 #include "og/perception/clip_model.hpp"
 #include "og/perception/hash_text_encoder.hpp"
 #include "og/perception/table_text_encoder.hpp"
@@ -17,9 +18,8 @@ namespace og {
 
 std::filesystem::path defaultDataDir() {
   if (const char* env = std::getenv("OG_DATA_DIR"); env && *env) return env;
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
+  if (const auto exe = runningProgram(); !exe.empty()) {
+    std::error_code ec;
     const auto installed = exe.parent_path().parent_path() / "share/octree-graph/data";
     if (std::filesystem::is_directory(installed, ec)) return installed;
   }

@@ -405,6 +405,13 @@ void BatchOptions::validate() const {
   checkOptions(build_options, "batch options");
 }
 
+std::string batchStartLine(const BatchManifest& manifest, const BatchOptions& o) {
+  std::size_t in_shard = 0;
+  for (std::size_t i = 0; i < manifest.scans.size(); ++i) in_shard += o.shard.contains(i);
+  return fmt::format("batch: {} scans, shard {}/{} ({} scans){}, {} job(s) at a time\n", manifest.scans.size(),
+                     o.shard.index, o.shard.count, in_shard, o.report_only ? ", report only" : "", o.jobs);
+}
+
 nlohmann::json ScanRecord::toJson() const {
   return {{"name", name},
           {"scan", scan.string()},

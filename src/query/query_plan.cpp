@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <array>
 
+#include "og/core/config.hpp"
+#include "og/core/error.hpp"
+
 namespace og {
 namespace {
 
@@ -332,10 +335,28 @@ std::string formatPlan(const QueryPlan& plan) {
   return out + ")";
 }
 
+QueryPlan loadQueryPlan(const std::filesystem::path& file, int max_depth) {
+  const nlohmann::json json = loadJsonFile(file);
+  try {
+    return planFromJson(json, max_depth);
+  } catch (const InvalidPlan& e) {
+    throw InputError(file.string(), e.what());
+  }
+}
+
 std::string describePlan(const QueryPlan& plan) {
   std::string out;
   describe(plan, "target", 0, out);
   return out;
+}
+
+std::string parsedPlanText(const QueryPlan& plan) {
+  std::string out = formatPlan(plan) + "\n" + describePlan(plan);
+  const auto unknown = unknownNouns(plan);
+  if (unknown.empty()) return out;
+  out += "not in the vocabulary:";
+  for (const auto& noun : unknown) out += " '" + noun + "'";
+  return out + "\n";
 }
 
 }  // namespace og

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 
 #include "og/core/error.hpp"
 #include "og/io/atomic_output.hpp"
@@ -131,6 +133,20 @@ void writeHtmlExport(const SceneService& service, const ViewerFiles& viewer, con
 void writeHtmlExport(const SceneService& service, const fs::path& static_dir, const fs::path& out,
                      std::size_t max_points) {
   writeHtmlExport(service, readViewerFiles(static_dir), out, max_points);
+}
+
+std::string writeHtmlExport(const HtmlExportRequest& r) {
+  ViewerSource source = chooseViewer(r.static_dir);
+  const ViewerFiles viewer = source.embedded ? std::move(*source.embedded) : readViewerFiles(source.folder);
+  SceneOptions options;
+  options.cloud = r.cloud;
+  options.enable_query = false;
+  options.enable_plan = false;
+  const SceneService service = SceneService::load(r.file, options);
+  writeHtmlExport(service, viewer, r.out, r.max_points);
+  return fmt::format("wrote {}: {} nodes, {} edges, {} cloud points ({} bytes; viewer from {})\n", r.out.string(),
+                     service.graph().nodes.size(), service.graph().edges.size(),
+                     std::min(r.max_points, service.cloud().size()), fs::file_size(r.out), viewer.origin);
 }
 
 json extractExportData(std::string_view html) {

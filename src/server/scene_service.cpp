@@ -345,15 +345,7 @@ json SceneService::query(const json& request) const {
     throw RequestError(503, "queries are unavailable: " + s.session->queryUnavailable());
   std::string source;
   const Answer a = s.answer(text, &source);
-  json j = toJson(a, static_cast<std::size_t>(top_k));
-  return {{"text", text},
-          {"plan", std::move(j["plan"])},
-          {"answers", std::move(j["answers"])},
-          {"best", a.empty() ? json(nullptr) : json(a.best().id)},
-          {"features", a.features},
-          {"steps", a.steps},
-          {"notes", a.notes},
-          {"source", source}};
+  return s.session->answerJson(text, a, source, static_cast<std::size_t>(top_k));
 }
 
 json SceneService::plan(const json& request) const {

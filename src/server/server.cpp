@@ -17,6 +17,8 @@
 #include <thread>
 
 #include <netdb.h>
+#include <pthread.h>
+#include <signal.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 
@@ -331,6 +333,28 @@ std::string Server::url() const {
   return fmt::format("http://{}:{}/", h.find(':') != std::string::npos ? "[" + h + "]" : h, impl_->port);
 }
 const ServerConfig& Server::config() const noexcept { return impl_->config; }
+
+namespace {
+sigset_t stopSignals() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  return set;
+}
+}  // namespace
+
+void blockStopSignals() {
+  const sigset_t set = stopSignals();
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+}
+
+std::string waitForStopSignal() {
+  const sigset_t set = stopSignals();
+  int signal = 0;
+  sigwait(&set, &signal);
+  return signal == SIGINT ? "SIGINT" : "SIGTERM";
+}
 
 std::string describeServer(const SceneService& service, const ServerConfig& config) {
   std::string out = fmt::format("scene: {} nodes, {} edges, {} cloud points\n", service.graph().nodes.size(),

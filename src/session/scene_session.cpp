@@ -107,6 +107,21 @@ PlanResult SceneSession::plan(const Eigen::Vector3d& from, const ResolvedGoal& g
                          : p.plan(from, *goal.point, algorithm);
 }
 
+nlohmann::json SceneSession::answerJson(const std::string& text, const Answer& answer, std::string_view source,
+                                        std::size_t top) const {
+  nlohmann::json j = toJson(answer, top);
+  return {{"text", text},
+          {"understood", true},
+          {"plan", std::move(j["plan"])},
+          {"answers", std::move(j["answers"])},
+          {"best", answer.empty() ? nlohmann::json(nullptr) : nlohmann::json(answer.best().id)},
+          {"features", answer.features},
+          {"steps", answer.steps},
+          {"notes", answer.notes},
+          {"source", source},
+          {"encoder", {{"name", encoder_name_}, {"reason", encoder_reason_}}}};
+}
+
 nlohmann::json SceneSession::planJson(const PlanResult& result, const ResolvedGoal& goal) {
   const std::lock_guard lock(planner_mutex_);
   return og::planJson(result, planner(), *graph_, goal.node_index);

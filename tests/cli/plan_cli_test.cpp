@@ -206,6 +206,32 @@ TEST(EvalPlanningCli, SuccessRatesOnASyntheticScan) {
   EXPECT_TRUE(contains(zero.err, "pairs")) << zero.err;
 }
 
+// --config fills the config as it is parsed; the options beside it override the file wherever
+// they stand, and --help shows the struct's defaults.
+TEST(EvalPlanningCli, OptionsOverrideTheConfigFileInAnyOrder) {
+  REQUIRE_SCENE();
+  const fs::path config = scene().dir / "protocol.json";
+  testing::writeFileBytes(config, R"({"pairs": 7, "seed": 5, "planner": {"agent_radius": 0.2, "resolution": 0.1}})");
+  const fs::path json = scene().dir / "override.json";
+  const auto r = runCli({"eval", "planning", scene().ogx.string(), "--gt", scene().scan.string(), "--pairs", "4",
+                         "--config", config.string(), "--radius", "0.3", "--no-cloud", "--json", json.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(testing::readFileBytes(json))["config"];
+  EXPECT_EQ(j["pairs"], 4);                   // the option, given before --config
+  EXPECT_EQ(j["planner"]["agent_radius"], 0.3);  // the option, given after it
+  EXPECT_EQ(j["seed"], 5);                    // the file
+  EXPECT_EQ(j["planner"]["resolution"], 0.1);    // the file
+  testing::writeFileBytes(config, R"({"pairs": 7, "colour": "red"})");
+  const auto bad = runCli({"eval", "planning", scene().ogx.string(), "--gt", scene().scan.string(), "--config",
+                           config.string()});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_TRUE(contains(bad.err, "protocol.json")) << bad.err;
+  EXPECT_TRUE(contains(bad.err, "unknown key 'colour'")) << bad.err;
+  const auto help = runCli({"eval", "planning", "--help"});
+  EXPECT_TRUE(contains(help.out, "--pairs INT=100")) << help.out;
+  EXPECT_TRUE(contains(help.out, "--radius FLOAT=0.25")) << help.out;
+}
+
 // --to-query answers with the same policy as `query`: the parser, then the LLM planner.
 TEST(PlanCli, ToAQueryWithTheLlmFallback) {
   REQUIRE_SCENE();

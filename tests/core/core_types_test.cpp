@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 
 #include "og/core/camera.hpp"
@@ -9,6 +10,7 @@
 #include "og/core/image.hpp"
 #include "og/core/point_cloud.hpp"
 #include "og/core/pose.hpp"
+#include "og/core/resources.hpp"
 
 namespace og {
 namespace {
@@ -118,6 +120,16 @@ TEST(BoxSurfacePoints, GridOnEveryFace) {
   }
   // A flat box still gives its two faces.
   EXPECT_FALSE(boxSurfacePoints(Box3f(Eigen::Vector3f(0, 0, 0), Eigen::Vector3f(1, 1, 0)), 0.5f).empty());
+}
+
+
+// The test program itself: data and plugins are looked up beside the running executable.
+TEST(RunningProgram, IsThisExecutable) {
+  const std::filesystem::path exe = runningProgram();
+  ASSERT_FALSE(exe.empty());
+  EXPECT_TRUE(exe.is_absolute());
+  EXPECT_TRUE(std::filesystem::is_regular_file(exe));
+  EXPECT_EQ(exe.filename(), "test_core");
 }
 
 }  // namespace

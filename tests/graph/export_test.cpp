@@ -1,5 +1,6 @@
 #include "og/graph/export.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <array>
@@ -11,6 +12,7 @@
 
 #include "og/core/error.hpp"
 #include "og/graph/glb.hpp"
+#include "og/graph/ogx.hpp"
 #include "og/io/npy.hpp"
 #include "og/io/ply.hpp"
 #include "staged_scenes.hpp"
@@ -21,6 +23,7 @@ namespace {
 
 using staged::object;
 using V = Eigen::Vector3f;
+namespace fs = std::filesystem;
 
 OctreeGraph lampOnTable() {
   GraphConfig config;
@@ -516,6 +519,34 @@ TEST(LeafBoxesGlb, ScanNetGroundTruthInstances) {
     }
   EXPECT_EQ(r.positions.size(), 24 * k);
   EXPECT_EQ(r.gltf["nodes"][0]["extras"]["instances"].size(), 67u);
+}
+
+
+TEST(ExportGraph, WritesEachRequestedFileAndSaysWhat) {
+  testing::TempDir dir;
+  const OctreeGraph g = lampOnTable();
+  saveOgx(g, dir / "scene.ogx");
+  const std::string text = exportGraph(dir / "scene.ogx", {.glb = {}, .ply = dir / "boxes.ply", .json = dir / "g.json",
+                                                            .json_options = {.leaves = true, .features = false}});
+  std::size_t leaves = 0;
+  for (const GraphNode& n : g.nodes) leaves += n.octree.leafCount();
+  EXPECT_EQ(text, fmt::format("wrote {} (binary PLY, {} leaf boxes of 2 nodes, {} bytes)\n"
+                              "wrote {} (JSON, 2 nodes, 1 edges, {} bytes)\n",
+                              (dir / "boxes.ply").string(), leaves, fs::file_size(dir / "boxes.ply"),
+                              (dir / "g.json").string(), fs::file_size(dir / "g.json")));
+  EXPECT_FALSE(fs::exists(dir / "boxes.glb"));
+  EXPECT_TRUE(nlohmann::json::parse(testing::readFileBytes(dir / "g.json"))["nodes"][0].contains("leaves"));
+}
+
+TEST(ExportGraph, ABadDestinationOrNoneWritesNothing) {
+  testing::TempDir dir;
+  saveOgx(lampOnTable(), dir / "scene.ogx");
+  EXPECT_EQ(testing::inputErrorOf([&] { exportGraph(dir / "scene.ogx", {}); }),
+            "export: nothing to write; give --glb, --ply and/or --json");
+  const std::string error = testing::inputErrorOf(
+      [&] { exportGraph(dir / "scene.ogx", {.glb = dir / "a.glb", .ply = dir / "no/such/b.ply", .json = {}, .json_options = {}}); });
+  EXPECT_EQ(error, (dir / "no/such/b.ply").string() + ": output folder does not exist");
+  EXPECT_FALSE(fs::exists(dir / "a.glb"));  // checked before any file is written
 }
 
 }  // namespace

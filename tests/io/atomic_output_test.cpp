@@ -115,5 +115,17 @@ TEST(AtomicDirectory, UncommittedIsRemovedAndTargetKept) {
   EXPECT_EQ(entries(dir.path()), 1u);
 }
 
+
+TEST(CheckOutputFiles, NamesTheFirstBadDestinationAndSkipsEmptyOnes) {
+  testing::TempDir dir;
+  EXPECT_NO_THROW(checkOutputFiles({dir / "a.json", {}, dir / "b.ply"}));
+  EXPECT_EQ(testing::inputErrorOf([&] { checkOutputFiles({dir / "missing/a.json"}); }),
+            (dir / "missing/a.json").string() + ": output folder does not exist");
+  EXPECT_EQ(testing::inputErrorOf([&] { checkOutputFiles({dir.path()}); }), dir.path().string() + ": is a folder");
+  EXPECT_EQ(testing::inputErrorOf([&] { checkOutputFiles({dir / "a.glb", {}, dir / "a.glb"}); }),
+            (dir / "a.glb").string() + ": named for two outputs");
+  EXPECT_EQ(entries(dir.path()), 0u);  // a check writes nothing
+}
+
 }  // namespace
 }  // namespace og

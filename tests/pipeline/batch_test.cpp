@@ -405,5 +405,18 @@ TEST_F(BatchRun, SceneOutputsAndTheirGroundTruthAreFoundFromTheRecords) {
   EXPECT_EQ(sceneGroundTruth(scenes[1], t_ / "list.txt").path, fs::absolute(t_ / "scans/s1").lexically_normal());
 }
 
+
+TEST(BatchShard, TheStartLineCountsTheShardsScans) {
+  BatchManifest m;
+  m.scans.resize(5);
+  BatchOptions o;
+  o.shard = parseShard("1/2");
+  o.jobs = 3;
+  EXPECT_EQ(batchStartLine(m, o), "batch: 5 scans, shard 1/2 (2 scans), 3 job(s) at a time\n");
+  o.report_only = true;
+  o.shard = {};
+  EXPECT_EQ(batchStartLine(m, o), "batch: 5 scans, shard 0/1 (5 scans), report only, 3 job(s) at a time\n");
+}
+
 }  // namespace
 }  // namespace og

@@ -227,5 +227,25 @@ TEST(QueryPlan, DescribesAsATree) {
             "  anchor 2: door\n");
 }
 
+
+TEST(QueryPlan, ParsedPlanTextEndsWithTheUnknownNouns) {
+  EXPECT_EQ(parsedPlanText(targetPlan("sofa")), "Query(\"sofa\")\ntarget: sofa\n");
+  QueryPlan plan = relationPlan("lamp", QueryRelation::Closest, {targetPlan("bed")});
+  plan.unknown = true;
+  plan.anchors[0].unknown = true;
+  EXPECT_EQ(parsedPlanText(plan), formatPlan(plan) + "\n" + describePlan(plan) + "not in the vocabulary: 'lamp' 'bed'\n");
+}
+
+TEST(QueryPlan, LoadQueryPlanNamesTheFile) {
+  testing::TempDir dir;
+  testing::writeFileBytes(dir / "ok.json", R"({"target": "chair", "relation": "left", "anchors": ["desk"]})");
+  EXPECT_EQ(loadQueryPlan(dir / "ok.json"), planFromJson(nlohmann::json::parse(testing::readFileBytes(dir / "ok.json"))));
+  testing::writeFileBytes(dir / "bad.json", R"({"target": "chair", "relation": "sideways"})");
+  const std::string bad = testing::inputErrorOf([&] { loadQueryPlan(dir / "bad.json"); });
+  EXPECT_TRUE(bad.starts_with((dir / "bad.json").string() + ": ")) << bad;
+  EXPECT_NE(bad.find("sideways"), std::string::npos) << bad;
+  EXPECT_NE(testing::inputErrorOf([&] { loadQueryPlan(dir / "missing.json"); }).find("missing.json"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace og

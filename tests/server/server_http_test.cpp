@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <csignal>
+#include <unistd.h>
 #include <filesystem>
 #include <thread>
 
@@ -352,6 +354,19 @@ TEST(ServerSetup, ContentTypesAndStaticFileResolution) {
   EXPECT_FALSE(staticFile(root, "/a//b.js"));
   EXPECT_FALSE(staticFile(root, "/a/b.js/"));
   EXPECT_FALSE(staticFile({}, "/"));
+}
+
+
+// `serve` stops on SIGINT or SIGTERM: blocked first, then taken by the wait.
+TEST(StopSignals, TheWaitReceivesABlockedSignal) {
+  sigset_t before;
+  pthread_sigmask(SIG_SETMASK, nullptr, &before);
+  blockStopSignals();
+  kill(getpid(), SIGTERM);  // pending, not delivered: the test goes on
+  EXPECT_EQ(waitForStopSignal(), "SIGTERM");
+  std::thread([] { kill(getpid(), SIGINT); }).join();  // the process's signal waits for the waiter
+  EXPECT_EQ(waitForStopSignal(), "SIGINT");
+  pthread_sigmask(SIG_SETMASK, &before, nullptr);
 }
 
 }  // namespace

@@ -106,5 +106,26 @@ TEST(SceneSession, CapabilitiesOffSayWhy) {
   EXPECT_FALSE(huge.planUnavailable().empty());
 }
 
+
+// query --json and POST /api/query give this one object.
+TEST(SceneSession, AnswerJsonIsTheOneAnswerSchema) {
+  const SceneSession s(studyGraph());
+  const AskResult asked = s.ask("the chair nearest the door");
+  ASSERT_TRUE(asked.understood) << asked.reason;
+  const nlohmann::json j = s.answerJson("the chair nearest the door", asked.answer, "parser", 1);
+  const nlohmann::json answer = toJson(asked.answer, 1);
+  EXPECT_EQ(j["text"], "the chair nearest the door");
+  EXPECT_EQ(j["understood"], true);
+  EXPECT_EQ(j["plan"], answer["plan"]);
+  EXPECT_EQ(j["answers"], answer["answers"]);
+  ASSERT_EQ(j["answers"].size(), 1u);
+  EXPECT_EQ(j["best"], 3);
+  EXPECT_EQ(j["steps"], answer["steps"]);
+  EXPECT_EQ(j["source"], "parser");
+  EXPECT_EQ(j["encoder"]["name"], "hash-512");
+  EXPECT_EQ(j["encoder"]["reason"], s.encoderReason());
+  EXPECT_TRUE(s.answerJson("", Answer{}, "plan file")["best"].is_null());
+}
+
 }  // namespace
 }  // namespace og

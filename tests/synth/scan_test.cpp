@@ -12,6 +12,7 @@
 #include "og/io/npy.hpp"
 #include "og/io/ply.hpp"
 #include "og/synth/scan_writer.hpp"
+#include "og/synth/make_scan.hpp"
 #include "og/synth/synth_scan.hpp"
 #include "testing.hpp"
 
@@ -325,6 +326,39 @@ TEST(CloudScan, BadInputsNameTheFile) {
   ply.vertex_labels.erase("instance");
   writePly(dir / "d.ply", ply);
   EXPECT_THROW(readLabelledCloud(dir / "d.ply"), InputError);
+}
+
+
+// What `synth` runs: the scan, the oracle's perception and the report, committed together.
+TEST(MakeScan, WritesTheScanItsPerceptionAndReport) {
+  og::testing::TempDir dir;
+  const ScanOutput out{.out = dir / "synth_small_s4", .perception = true, .encoder = TextEncoderKind::Hash,
+                       .data_dir = {}, .report = dir / "report.json"};
+  const std::string text = makeSynthScan(smallConfig(4, 3), out);
+  EXPECT_TRUE(text.ends_with("text encoder hash-512 (asked for)\nwrote " + out.out.string() + "\n")) << text;
+  EXPECT_TRUE(fs::exists(out.out / "perception/oracle.json"));
+  EXPECT_TRUE(fs::exists(out.out / "perception/2.npz"));
+  const auto report = nlohmann::json::parse(og::testing::readFileBytes(dir / "report.json"));
+  EXPECT_EQ(report["frames"], 3);
+  EXPECT_TRUE(report["stage_seconds"].contains("perception"));
+  // The scan alone matches writeSynthScan's files.
+  og::testing::TempDir alone;
+  writeSynthScan(smallConfig(4, 3), alone.path(), "synth_small_s4");
+  for (const auto& [name, bytes] : allFiles(alone.path()))
+    EXPECT_TRUE(bytes == og::testing::readFileBytes(out.out / name)) << name;
+}
+
+TEST(MakeScan, WithoutPerceptionAndABadFolderLeavesNothing) {
+  og::testing::TempDir dir;
+  const std::string text = makeSynthScan(smallConfig(4, 2), {.out = dir / "s", .perception = false,
+                                                             .encoder = TextEncoderKind::Auto, .data_dir = {}, .report = {}});
+  EXPECT_NE(text.find("perception: not written (--no-perception)"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(dir / "s/perception"));
+  EXPECT_FALSE(og::testing::inputErrorOf([&] {
+    makeCloudScan(dir / "missing_vert_all.npy", CloudScanConfig{}, {.out = dir / "c", .perception = true,
+                  .encoder = TextEncoderKind::Hash, .data_dir = {}, .report = {}});
+  }).empty());
+  EXPECT_FALSE(fs::exists(dir / "c"));
 }
 
 }  // namespace

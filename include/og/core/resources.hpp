@@ -1,6 +1,7 @@
 #pragma once
-// Memory use of this process, for per-stage reports.
+// This process: its memory use (for per-stage reports) and its executable.
 #include <cstddef>
+#include <filesystem>
 
 namespace og {
 
@@ -21,5 +22,9 @@ bool resetPeakResident();
 /// to page faults (3.3 → 1.7 s on a 400-frame scan, same peak memory). Process-wide: the CLI
 /// calls it at start-up; programs using the library may. Returns false where unsupported.
 bool reuseLargeAllocations();
+
+/// The running executable (Linux: /proc/self/exe); empty where the system does not tell.
+/// Installed data and plugins are found beside it, and `batch` runs it for every scan.
+std::filesystem::path runningProgram();
 
 }  // namespace og

@@ -30,6 +30,17 @@ void writeGraphJson(const OctreeGraph& graph, const std::filesystem::path& file,
 /// floor and volume layers.
 std::string graphSummaryText(const OctreeGraph& graph, const std::string& name, bool edges = false);
 
+/// The files of `octree-graph export`; an empty path is not written.
+struct GraphExport {
+  std::filesystem::path glb, ply, json;
+  GraphJsonOptions json_options;
+};
+
+/// Checks every destination (checkOutputFiles), reads the .ogx file and writes the requested
+/// files, each whole or not at all. Returns a line per file: "wrote F (what, N bytes)".
+/// InputError when nothing is requested, for a bad destination or an unreadable graph.
+std::string exportGraph(const std::filesystem::path& ogx, const GraphExport& request);
+
 /// Colour of node `index` in exports (a fixed, well-spread palette).
 Rgb8 nodeColour(std::size_t index);
 /// Writes the occupied leaf boxes of every node as a triangle mesh (binary PLY; 8 vertices and

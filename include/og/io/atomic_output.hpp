@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <functional>
 #include <iosfwd>
+#include <vector>
 
 namespace og {
 
@@ -11,6 +12,11 @@ namespace og {
 /// Temporaries of `file` left by writers that were killed are removed first.
 void writeFileAtomic(const std::filesystem::path& file,
                      const std::function<void(std::ostream&)>& write);
+
+/// Checks a command's output files before any is written, so a bad one leaves no output at all:
+/// each (empty paths skipped) must lie in an existing folder, not be a folder, and be named once.
+/// InputError naming the file otherwise.
+void checkOutputFiles(const std::vector<std::filesystem::path>& files);
 
 /// A folder built under a temporary name beside `target` and moved into place by commit().
 /// Destroyed uncommitted, it removes the temporary folder. An existing target is replaced in

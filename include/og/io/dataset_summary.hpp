@@ -37,5 +37,8 @@ struct DatasetSummary {
 /// fusion reports to `progress`) and the ground truth's counts.
 DatasetSummary summarizeDataset(const Dataset& dataset, int stride, double fusion_voxel, bool fuse,
                                 Progress* progress = nullptr);
+/// The same of the folder openDataset(folder, options) reads, with its stride and fusion voxel.
+DatasetSummary summarizeDataset(const std::filesystem::path& folder, const DatasetOptions& options, bool fuse,
+                                Progress* progress = nullptr);
 
 }  // namespace og

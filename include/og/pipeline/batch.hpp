@@ -84,6 +84,9 @@ struct BatchOptions {
   void validate() const;
 };
 
+/// The line a batch starts with: scans, shard, scans in the shard, jobs.
+std::string batchStartLine(const BatchManifest& manifest, const BatchOptions& options);
+
 /// What is known about one scan of a batch (DIR/logs/<name>.json).
 struct ScanRecord {
   std::string name;

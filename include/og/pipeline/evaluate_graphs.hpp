@@ -1,6 +1,7 @@
 #pragma once
 // `eval planning` and `eval retrieval` as library calls: one Octree-Graph against its scan's
 // ground truth, or a folder of build outputs (`batch --out`), every scene scored and pooled.
+#include <filesystem>
 #include <string>
 
 #include "og/pipeline/evaluate_outputs.hpp"
@@ -29,7 +30,7 @@ struct RetrievalEvalRequest {
   std::string gt;     ///< scan folder, objects.json or ScanNet array folder (see loadBenchmarkScene)
   std::string scene, classes;
   TextEncoderKind encoder = TextEncoderKind::Auto;
-  std::string data_dir;  ///< the CLIP table's folder
+  std::filesystem::path data_dir;  ///< the CLIP table's folder
   bool gt_graph = false;  ///< evaluate on the ground-truth boxes' graph (the engine's bound)
   std::string save_graph;  ///< with gt_graph: also write that graph
   bool list = false;       ///< print every query with its outcome

@@ -2,6 +2,7 @@
 // A structured retrieval query: the paper's Query(target) and Query(reference, relation, target).
 // Written by the natural-language parser or an LLM planner, executed by the retrieval engine.
 // JSON schema: docs/query-language.md.
+#include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -128,6 +129,9 @@ nlohmann::json toJson(const QueryPlan& plan);
 /// A validated plan from JSON (strings accepted as bare anchors, "frame": "world" accepted);
 /// throws InvalidPlan naming the offending key and the problem.
 QueryPlan planFromJson(const nlohmann::json& json, int max_depth = kMaxPlanDepth);
+/// A validated plan from a JSON file; InputError naming the file for a missing file, bad JSON or
+/// an invalid plan.
+QueryPlan loadQueryPlan(const std::filesystem::path& file, int max_depth = kMaxPlanDepth);
 /// Why the JSON is not a valid plan, or nullopt.
 std::optional<std::string> validatePlanJson(const nlohmann::json& json,
                                             int max_depth = kMaxPlanDepth);
@@ -137,5 +141,7 @@ std::optional<std::string> validatePlanJson(const nlohmann::json& json,
 std::string formatPlan(const QueryPlan& plan);
 /// An indented tree for people, one node per line.
 std::string describePlan(const QueryPlan& plan);
+/// What `octree-graph parse` prints: formatPlan, describePlan, then the unknown nouns if any.
+std::string parsedPlanText(const QueryPlan& plan);
 
 }  // namespace og

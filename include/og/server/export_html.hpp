@@ -34,6 +34,16 @@ void writeHtmlExport(const SceneService& service, const ViewerFiles& viewer,
 void writeHtmlExport(const SceneService& service, const std::filesystem::path& static_dir,
                      const std::filesystem::path& out, std::size_t max_points = kDefaultCloudPoints);
 
+/// What `octree-graph export-html` writes: the graph `file` (with its `cloud`, instances.ply, or
+/// points sampled from the leaves) into the page `out`, with the viewer chooseViewer(static_dir)
+/// picks.
+struct HtmlExportRequest {
+  std::filesystem::path file, out, cloud, static_dir;
+  std::size_t max_points = kDefaultCloudPoints;
+};
+/// Writes the page; returns the line the command prints (nodes, edges, points, bytes, viewer).
+std::string writeHtmlExport(const HtmlExportRequest& request);
+
 /// Standard base64 (with padding) / its inverse (InputError on bad input).
 std::string base64Encode(std::string_view bytes);
 std::string base64Decode(std::string_view text);

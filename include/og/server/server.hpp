@@ -48,6 +48,12 @@ struct ServerConfig {
 /// not), and where the viewer comes from.
 std::string describeServer(const SceneService& service, const ServerConfig& config);
 
+/// Blocks SIGINT and SIGTERM in the calling thread and in every thread it starts from then on,
+/// so that waitForStopSignal receives them; call it before Server::start.
+void blockStopSignals();
+/// Waits for SIGINT or SIGTERM after blockStopSignals; returns "SIGINT" or "SIGTERM".
+std::string waitForStopSignal();
+
 /// Serves one SceneService (which must outlive the server). Request handling is concurrent.
 class Server {
  public:

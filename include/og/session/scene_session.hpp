@@ -88,6 +88,12 @@ class SceneSession {
   /// off). The grid is built on the first call; calls are serialised.
   PlanResult plan(const Eigen::Vector3d& from, const ResolvedGoal& goal,
                   std::optional<SearchAlgorithm> algorithm = std::nullopt);
+  /// An answer as `query --json` prints it and POST /api/query returns it: {"text", "understood":
+  /// true, "plan", "answers" (at most `top`, 0 = all; og::toJson(Answer)), "best" (the first
+  /// answer's id, null for none), "features", "steps", "notes", "source" ("parser", "llm" or
+  /// "plan file"), "encoder": {"name", "reason"}}.
+  nlohmann::json answerJson(const std::string& text, const Answer& answer, std::string_view source,
+                            std::size_t top = 5) const;
   /// planJson for a result of plan() on `goal`.
   nlohmann::json planJson(const PlanResult& result, const ResolvedGoal& goal);
   /// The grid planner (built on first use); InputError when planning is off or the grid fails.
