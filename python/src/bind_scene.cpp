@@ -116,9 +116,11 @@ void bindScene(py::module_& m) {
            "Ranked answers of a text query, best first (empty when no node answers it); "
            "InputError when the text is not understood.")
       .def("query_dict", [](const Scene& s, const std::string& text, std::size_t top_k) {
-             return fromJson(toJson(s.answer(text).answer, top_k));
+             const AskResult a = s.answer(text);
+             return fromJson(s.session->answerJson(text, a.answer, planSourceName(a.source), top_k));
            }, py::arg("text"), py::arg("top_k") = 5,
-           "The answer as `octree-graph query --json` prints it (plan, answers, steps, notes).")
+           "The answer object of `octree-graph query --json --explain` and POST /api/query (text, "
+           "plan, answers, best, features, steps, notes, source, encoder).")
       .def("plan", [](Scene& s, const py::handle& start, const py::object& goal, std::optional<std::uint32_t> node,
                       std::optional<std::string> text, std::optional<std::string> algorithm) {
              const int goals = int(!goal.is_none()) + int(node.has_value()) + int(text.has_value());

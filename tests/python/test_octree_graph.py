@@ -174,7 +174,10 @@ def test_query_and_plan(cli, built, data_dir):
     code, out, _ = run(cli, "query", built / "scene.ogx", "the " + label, "--json", "--data", data_dir)
     assert code == 0
     assert json.loads(out)["answers"][0]["id"] == answers[0].id
-    assert s.query_dict("the " + label)["answers"][0]["id"] == answers[0].id
+    d = s.query_dict("the " + label)
+    assert d["answers"][0]["id"] == answers[0].id == d["best"]
+    assert d["text"] == "the " + label and d["source"] == "parser" and d["encoder"]["name"] == s.encoder
+    assert {k: v for k, v in d.items() if k != "steps"} == json.loads(out)  # one answer schema
 
     # A plan between two free floor points: the same JSON as `plan --json` (timings aside).
     start, goal = None, None
