@@ -56,20 +56,6 @@ struct Rng {
 
 double horizontal(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return (a - b).head<2>().norm(); }
 
-/// Where a polyline first enters a blocked ground-truth cell (sampled at a quarter cell), for
-/// the failure message.
-std::optional<Eigen::Vector3d> firstBlockedPoint(const OccupancyGrid& grid, const std::vector<Eigen::Vector3d>& path) {
-  for (std::size_t i = 0; i < path.size(); ++i) {
-    const Eigen::Vector3d a = path[i], b = i + 1 < path.size() ? path[i + 1] : path[i];
-    const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / (0.25 * grid.resolution))));
-    for (int k = 0; k <= steps; ++k) {
-      const Eigen::Vector3d p = a + (b - a) * (static_cast<double>(k) / steps);
-      if (!grid.free(grid.cellOf(p))) return p;
-    }
-  }
-  return std::nullopt;
-}
-
 }  // namespace
 
 GroundTruthSpace groundTruthSpaceFromJson(const nlohmann::json& j, const std::string& where) {
@@ -320,7 +306,7 @@ PlanningEvaluation evaluatePlanning(const OctreeGraph& graph, const GroundTruthS
           if (reasons.size() < 8)
             reasons.insert(at ? fmt::format("the path crosses a ground-truth obstacle at ({:.2f}, {:.2f}, {:.2f})",
                                             at->x(), at->y(), at->z())
-                              : std::string("the path crosses a ground-truth obstacle"));
+                              : std::string("the path has no points"));
           continue;
         }
         ++score.collision_free;

@@ -171,19 +171,27 @@ GridComponents freeComponents(const OccupancyGrid& grid) {
   return out;
 }
 
-bool segmentFree(const OccupancyGrid& grid, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+namespace {
+
+/// Walks the cells of a → b (Amanatides–Woo; at an exact corner or edge crossing every cell
+/// sharing it counts) and returns the segment parameter t ∈ [0, 1] where it first enters a cell
+/// that is not free, or nullopt. With `any`, a blocked end cell returns 1 before the walk: the
+/// caller wants a yes/no answer, not the first place.
+std::optional<double> firstBlockedParameter(const OccupancyGrid& grid, const Eigen::Vector3d& a,
+                                            const Eigen::Vector3d& b, bool any) {
   const int dims = grid.planar ? 2 : 3;
   double u0[3] = {0.5, 0.5, 0.5}, dir[3] = {0, 0, 0};
   Eigen::Vector3i c(0, 0, 0), end(0, 0, 0);
   for (int ax = 0; ax < dims; ++ax) {
     u0[ax] = (a[ax] - grid.origin[ax]) / grid.resolution;
     const double u1 = (b[ax] - grid.origin[ax]) / grid.resolution;
-    if (!std::isfinite(u0[ax]) || !std::isfinite(u1)) return false;
+    if (!std::isfinite(u0[ax]) || !std::isfinite(u1)) return 0.0;
     c[ax] = static_cast<int>(std::clamp(std::floor(u0[ax]), -1e9, 1e9));
     end[ax] = static_cast<int>(std::clamp(std::floor(u1), -1e9, 1e9));
     dir[ax] = u1 - u0[ax];
   }
-  if (!grid.free(c) || !grid.free(end)) return false;
+  if (!grid.free(c)) return 0.0;
+  if (any && !grid.free(end)) return 1.0;
   constexpr double kInf = std::numeric_limits<double>::infinity();
   double t_max[3] = {kInf, kInf, kInf}, t_delta[3] = {kInf, kInf, kInf};
   int step[3] = {0, 0, 0};
@@ -210,15 +218,30 @@ bool segmentFree(const OccupancyGrid& grid, const Eigen::Vector3d& a, const Eige
       Eigen::Vector3i side = c;
       for (int j = 0; j < k; ++j)
         if (mask & (1 << j)) side[tied[j]] += step[tied[j]];
-      if (!grid.free(side)) return false;
+      if (!grid.free(side)) return std::clamp(tm, 0.0, 1.0);
     }
     for (int j = 0; j < k; ++j) {
       c[tied[j]] += step[tied[j]];
       t_max[tied[j]] += t_delta[tied[j]];
     }
-    if (!grid.free(c)) return false;
+    if (!grid.free(c)) return std::clamp(tm, 0.0, 1.0);
   }
-  return true;
+  if (!grid.free(end)) return 1.0;  // the walk stopped a rounding error short of the end cell
+  return std::nullopt;
+}
+
+}  // namespace
+
+bool segmentFree(const OccupancyGrid& grid, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return !firstBlockedParameter(grid, a, b, true);
+}
+
+std::optional<Eigen::Vector3d> firstBlockedPoint(const OccupancyGrid& grid, const std::vector<Eigen::Vector3d>& path) {
+  if (path.size() == 1) return grid.free(grid.cellOf(path[0])) ? std::nullopt : std::optional(path[0]);
+  for (std::size_t i = 1; i < path.size(); ++i)
+    if (const auto t = firstBlockedParameter(grid, path[i - 1], path[i], false))
+      return path[i - 1] + (path[i] - path[i - 1]) * *t;
+  return std::nullopt;
 }
 
 bool pathFree(const OccupancyGrid& grid, const std::vector<Eigen::Vector3d>& path) {

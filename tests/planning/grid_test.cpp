@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include "og/planning/occupancy_grid.hpp"
 #include "planning_fixtures.hpp"
@@ -98,6 +100,46 @@ TEST(OccupancyGrid, SegmentsCheckEveryCellTheyCross) {
   // Exactly through the edge at x = 1, y = 1 (z = 1.5) shared with the blocked cell.
   EXPECT_FALSE(segmentFree(v, {0.5, 0.5, 1.5}, {1.5, 1.5, 1.5}));
   EXPECT_TRUE(segmentFree(v, {0.5, 0.5, 0.5}, {1.5, 1.5, 0.5}));
+}
+
+
+// The failure message of `eval planning` names where a path first enters an obstacle: the same
+// walk as segmentFree, so a point exists exactly when pathFree says no.
+TEST(OccupancyGrid, FirstBlockedPointIsWhereTheWalkEntersAnObstacle) {
+  const OccupancyGrid g = gridFromRows({"....", ".#..", "....", "...."});
+  EXPECT_FALSE(firstBlockedPoint(g, {{0.5, 0.5, 0}, {3.5, 0.5, 0}}));
+  const auto at = firstBlockedPoint(g, {{0.5, 0.5, 0}, {0.5, 1.5, 0}, {3.5, 1.5, 0}});
+  ASSERT_TRUE(at);
+  EXPECT_NEAR(at->x(), 1.0, 1e-9);  // the blocked cell (1, 1) begins at x = 1
+  EXPECT_NEAR(at->y(), 1.5, 1e-9);
+  const auto corner = firstBlockedPoint(g, {{0.5, 1.5, 0}, {1.5, 0.5, 0}});  // touches its corner only
+  ASSERT_TRUE(corner);
+  EXPECT_NEAR(corner->x(), 1.0, 1e-9);
+  EXPECT_NEAR(corner->y(), 1.0, 1e-9);
+  EXPECT_EQ(*firstBlockedPoint(g, {{1.5, 1.5, 0}, {3.5, 3.5, 0}}), Eigen::Vector3d(1.5, 1.5, 0));  // starts inside
+  EXPECT_EQ(*firstBlockedPoint(g, {{1.2, 1.7, 0}}), Eigen::Vector3d(1.2, 1.7, 0));
+  const auto out = firstBlockedPoint(g, {{2.5, 2.5, 0}, {5.5, 2.5, 0}});  // leaves the grid at x = 4
+  ASSERT_TRUE(out);
+  EXPECT_NEAR(out->x(), 4.0, 1e-9);
+
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.5, 4.5);
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::vector<Eigen::Vector3d> path(1 + trial % 3);
+    for (auto& p : path) p = {u(rng), u(rng), 0};
+    const auto blocked = firstBlockedPoint(g, path);
+    ASSERT_EQ(!blocked, pathFree(g, path)) << trial;
+    if (!blocked) continue;
+    // The point lies on the path, in or on the border of a cell that is not free.
+    const Eigen::Vector3i c = g.cellOf(*blocked);
+    bool near_obstacle = false;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        near_obstacle |= !g.free(c + Eigen::Vector3i(dx, dy, 0)) &&
+                         (g.free(c) ? std::abs((*blocked - g.centre(c + Eigen::Vector3i(dx, dy, 0))).head<2>().lpNorm<Eigen::Infinity>() - 0.5) < 1e-6
+                                    : true);
+    EXPECT_TRUE(near_obstacle) << trial << ": " << blocked->transpose();
+  }
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace og {
@@ -73,5 +74,8 @@ bool segmentFree(const OccupancyGrid& grid, const Eigen::Vector3d& a, const Eige
 
 /// True when every segment of the polyline is free (a single point: its cell is free).
 bool pathFree(const OccupancyGrid& grid, const std::vector<Eigen::Vector3d>& path);
+/// Where the polyline first enters a cell that is not free, by the same walk as segmentFree
+/// (so it is set exactly when pathFree is false for a non-empty path); nullopt when it is free.
+std::optional<Eigen::Vector3d> firstBlockedPoint(const OccupancyGrid& grid, const std::vector<Eigen::Vector3d>& path);
 
 }  // namespace og
