@@ -26,10 +26,6 @@ GridPlanner::GridPlanner(OccupancyGrid grid, PlannerConfig config, std::optional
     throw std::invalid_argument("GridPlanner: the known-floor grid differs in shape");
   components_ = freeComponents(grid_);
   if (known_) known_components_ = freeComponents(*known_);
-  if (!grid_.planar) {  // JPS's tables are found by the grid's key: hash the grids once, not per plan
-    grid_key_ = gridFingerprint(grid_);
-    if (known_) known_key_ = gridFingerprint(*known_);
-  }
 }
 
 GridPlanner GridPlanner::fromGraph(const OctreeGraph& graph, const PlannerConfig& config) {
@@ -114,7 +110,10 @@ PlanResult GridPlanner::plan(const Eigen::Vector3d& from, const Eigen::Vector3d&
                         known_components_.label[known_->index(*s)] ==
                             known_components_.label[known_->index(*g)];
   const OccupancyGrid& grid = on_known ? *known_ : grid_;
-  const auto path = searchGrid(algo, grid, *s, *g, workspace_, on_known ? known_key_ : grid_key_);
+  // 3D JPS finds its tables by the grid's key: each grid is hashed once, by its first JPS plan.
+  std::uint64_t& key = on_known ? known_key_ : grid_key_;
+  if (algo == SearchAlgorithm::Jps && !grid.planar && key == 0) key = gridFingerprint(grid);
+  const auto path = searchGrid(algo, grid, *s, *g, workspace_, key);
   if (!path) return done("the search found no path");
   r.nodes_expanded = path->expanded;
   r.grid_cost = path->cost * grid.resolution;

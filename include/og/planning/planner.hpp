@@ -69,7 +69,7 @@ class GridPlanner {
   std::optional<OccupancyGrid> known_;
   GridComponents known_components_;
   SearchWorkspace workspace_;
-  std::uint64_t grid_key_ = 0, known_key_ = 0;  ///< gridFingerprint of 3D grids, once
+  std::uint64_t grid_key_ = 0, known_key_ = 0;  ///< gridFingerprint of 3D grids, by the first JPS plan
   double build_seconds_ = 0.0;
 };
 
