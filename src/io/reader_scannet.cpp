@@ -14,6 +14,7 @@ namespace og::detail {
 namespace {
 
 constexpr const char* kLabelsTsv = "scannetv2-labels.combined.tsv";
+constexpr std::string_view kMeshSuffix = "_vh_clean_2.ply";
 
 std::vector<std::string> splitTabs(const std::string& line) {
   std::vector<std::string> out;
@@ -219,26 +220,10 @@ DatasetSpec readScanNet(const fs::path& folder, const DatasetOptions&) {
     spec.frames.push_back(std::move(f));
   }
 
-  // Scene mesh: <scene>_vh_clean_2.ply, scene = folder name, or the single one present.
-  std::string scene = normalFolder(folder).filename().string();
-  fs::path mesh = folder / (scene + "_vh_clean_2.ply");
-  if (!fs::is_regular_file(mesh)) {
-    mesh.clear();
-    std::vector<fs::path> found;
-    for (const auto& e : fs::directory_iterator(folder)) {
-      const std::string name = e.path().filename().string();
-      if (name.ends_with("_vh_clean_2.ply") && e.is_regular_file()) found.push_back(e.path());
-    }
-    if (found.size() == 1) {
-      mesh = found.front();
-      const std::string name = mesh.filename().string();
-      scene = name.substr(0, name.size() - std::string("_vh_clean_2.ply").size());
-    } else if (found.size() > 1) {
-      throw InputError(folder, fmt::format("{} *_vh_clean_2.ply meshes and none is named after "
-                                           "the folder ({}_vh_clean_2.ply)",
-                                           found.size(), scene));
-    }
-  }
+  // Scene mesh: <scene>_vh_clean_2.ply; the scene is the mesh's prefix.
+  const fs::path mesh = scanNetSceneMesh(folder);
+  const std::string mesh_name = mesh.filename().string();
+  const std::string scene = mesh_name.substr(0, mesh_name.size() - std::min(mesh_name.size(), kMeshSuffix.size()));
   if (!mesh.empty()) {
     spec.scene_cloud = mesh;
     fs::path aggregation = folder / (scene + ".aggregation.json");
@@ -270,3 +255,22 @@ Reader scannetReader() {
 }
 
 }  // namespace og::detail
+
+namespace og {
+
+std::filesystem::path scanNetSceneMesh(const std::filesystem::path& folder) {
+  namespace fs = std::filesystem;
+  using detail::kMeshSuffix;
+  const std::string scene = detail::normalFolder(folder).filename().string();
+  if (const fs::path named = folder / (scene + std::string(kMeshSuffix)); fs::is_regular_file(named)) return named;
+  std::vector<fs::path> found;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(folder, ec))
+    if (e.path().filename().string().ends_with(kMeshSuffix) && e.is_regular_file()) found.push_back(e.path());
+  if (found.size() > 1)
+    throw InputError(folder, fmt::format("{} *{} meshes and none is named after the folder ({}{})", found.size(),
+                                         kMeshSuffix, scene, kMeshSuffix));
+  return found.empty() ? fs::path{} : found.front();
+}
+
+}  // namespace og

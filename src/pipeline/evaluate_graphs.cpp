@@ -24,16 +24,8 @@ namespace {
 // planning
 
 /// The scan's scene cloud: <scene>_vh_clean_2.ply in the folder (first by name), if any.
-fs::path findSceneCloud(const fs::path& dir) {
-  std::vector<fs::path> found;
-  if (fs::is_directory(dir))
-    for (const auto& e : fs::directory_iterator(dir)) {
-      const std::string name = e.path().filename().string();
-      if (e.is_regular_file() && name.size() > 15 && name.ends_with("_vh_clean_2.ply")) found.push_back(e.path());
-    }
-  std::sort(found.begin(), found.end());
-  return found.empty() ? fs::path{} : found.front();
-}
+/// The dense baseline's cloud: the scan's scene mesh, found as the ScanNet reader finds it.
+fs::path findSceneCloud(const fs::path& dir) { return fs::is_directory(dir) ? scanNetSceneMesh(dir) : fs::path{}; }
 
 const PlanningScore* findScore(const PlanningEvaluation& ev, const std::string& rep, const std::string& algo) {
   for (const auto& s : ev.scores)

@@ -188,5 +188,22 @@ TEST(ScanNetReader, SegmentsOfAnotherMeshAreAnError) {
   }
 }
 
+
+// The reader and eval planning's dense baseline pick the same mesh.
+TEST(ScanNetReader, SceneMeshIsNamedAfterTheFolderElseTheOnlyOne) {
+  testing::TempDir dir;
+  const std::filesystem::path scan = dir / "scene0005_00";
+  std::filesystem::create_directories(scan);
+  EXPECT_EQ(scanNetSceneMesh(scan), std::filesystem::path{});
+  testing::writeFileBytes(scan / "other_vh_clean_2.ply", "x");
+  EXPECT_EQ(scanNetSceneMesh(scan), scan / "other_vh_clean_2.ply");
+  testing::writeFileBytes(scan / "third_vh_clean_2.ply", "x");
+  EXPECT_EQ(testing::inputErrorOf([&] { scanNetSceneMesh(scan); }),
+            scan.string() + ": 2 *_vh_clean_2.ply meshes and none is named after the folder "
+                            "(scene0005_00_vh_clean_2.ply)");
+  testing::writeFileBytes(scan / "scene0005_00_vh_clean_2.ply", "x");
+  EXPECT_EQ(scanNetSceneMesh(scan / ""), scan / "" / "scene0005_00_vh_clean_2.ply");  // a trailing slash too
+}
+
 }  // namespace
 }  // namespace og

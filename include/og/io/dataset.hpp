@@ -83,6 +83,11 @@ std::string detectDatasetFormat(const std::filesystem::path& folder);
 /// InputError for "", "." and "..".
 std::string sceneNameOf(const std::filesystem::path& folder);
 
+/// The scene mesh of a ScanNet-layout folder, as its reader finds it: <folder name>_vh_clean_2.ply,
+/// else the only *_vh_clean_2.ply there; empty when there is none. InputError naming the folder
+/// when several are present and none is named after it.
+std::filesystem::path scanNetSceneMesh(const std::filesystem::path& folder);
+
 /// The reader names in auto-detection order.
 const std::vector<std::string>& datasetFormats();
 
