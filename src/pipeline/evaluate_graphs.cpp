@@ -121,12 +121,13 @@ EvalOutcome retrievalDataset(const RetrievalEvalRequest& r) {
   table.aggregation = "pooled over every scene's queries";
   RetrievalTally total;
   nlohmann::json scenes = nlohmann::json::array();
+  GraphEncoderCache encoders(r.encoder, r.data_dir);  // one CLIP model load for the dataset
   for (const SceneOutput& s : sceneOutputs(r.graph)) {
     const GroundTruthLocation where = sceneGroundTruth(s, r.gt);
     const GroundTruthScene scene = loadBenchmarkScene(where.path, where.scene, r.classes);
     const std::vector<BenchmarkQuery> queries = generateQueries(scene, r.generator);
     const OctreeGraph graph = loadOgx(s.output / "scene.ogx");
-    const GraphEncoder encoder = textEncoderForGraph(graph, r.encoder, r.data_dir);
+    const GraphEncoder& encoder = encoders.forGraph(graph);
     const RetrievalEvaluation ev = evaluateRetrieval(Retriever(graph, *encoder.encoder, r.retrieval), scene, queries);
     total += ev.overall;
     table.scenes.push_back({s.name, tallyRow(ev.overall)});

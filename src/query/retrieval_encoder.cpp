@@ -148,4 +148,20 @@ GraphEncoder textEncoderForGraph(const OctreeGraph& graph, TextEncoderKind reque
   return out;
 }
 
+const GraphEncoder& GraphEncoderCache::forGraph(const OctreeGraph& graph) {
+  const std::string key = requested_ != TextEncoderKind::Auto ? "requested" : recordedEncoderName(graph);
+  if (key.empty()) {
+    unnamed_ = textEncoderForGraph(graph, requested_, data_dir_);
+    ++built_;
+    return unnamed_;
+  }
+  if (const auto it = by_name_.find(key); it != by_name_.end()) {
+    checkDim(graph, *it->second.encoder, it->second.reason);
+    return it->second;
+  }
+  GraphEncoder e = textEncoderForGraph(graph, requested_, data_dir_);
+  ++built_;
+  return by_name_.emplace(key, std::move(e)).first->second;
+}
+
 }  // namespace og

@@ -349,6 +349,33 @@ TEST(GraphEncoder, RecordedNameAndKinds) {
   EXPECT_THROW(textEncoderForGraph(graph, TextEncoderKind::Auto, "/nonexistent"), InputError);
 }
 
+// eval retrieval over a folder of builds: one encoder per recorded name, each graph still checked.
+TEST(GraphEncoder, TheCacheBuildsOneEncoderPerRecordedName) {
+  HashTextEncoder e64(HashTextEncoderConfig{.dim = 64});
+  std::vector<NodeInput> in{staged::object("lamp", {0, 0, 0}, {1, 1, 1})};
+  const FeatureMatrix f = e64.encode({"lamp"});
+  in[0].visual_feature.assign(f.row(0).begin(), f.row(0).end());
+  OctreeGraph a = buildOctreeGraph(in), b = a, other = buildOctreeGraph({staged::object("lamp", {0, 0, 0}, {1, 1, 1})});
+  a.metadata = b.metadata = R"({"encoder": "hash-64"})";
+  GraphEncoderCache cache(TextEncoderKind::Auto, "/nonexistent");
+  const TextEncoder* first = cache.forGraph(a).encoder.get();
+  EXPECT_EQ(cache.forGraph(b).encoder.get(), first);
+  EXPECT_EQ(cache.built(), 1u);
+  EXPECT_EQ(cache.forGraph(b).reason, "recorded in the graph metadata");
+  // The same name on features of another dimension is refused, as textEncoderForGraph refuses it.
+  OctreeGraph wrong = buildOctreeGraph({staged::object("lamp", {0, 0, 0}, {1, 1, 1})});
+  wrong.nodes[0].visual_feature.assign(32, 0.1f);
+  wrong.metadata = a.metadata;
+  EXPECT_THROW(cache.forGraph(wrong), InputError);
+  // A graph that records nothing gets its own choice.
+  EXPECT_EQ(cache.forGraph(other).encoder->name(), "hash-512");
+  EXPECT_EQ(cache.built(), 2u);
+  // A requested kind is one encoder for every graph.
+  GraphEncoderCache hash(TextEncoderKind::Hash, "/nonexistent");
+  EXPECT_EQ(hash.forGraph(other).encoder.get(), hash.forGraph(other).encoder.get());
+  EXPECT_EQ(hash.built(), 1u);
+}
+
 TEST(GraphEncoder, AutoPicksTheEncoderTheFeaturesAgreeWith) {
   OG_REQUIRE_DATA("clip/scannet200_text_features_vitb.npy");
   const auto clip = makeTextEncoder(TextEncoderKind::ClipTable, testing::dataDir());

@@ -1,6 +1,7 @@
 #pragma once
 // Picking the text encoder whose space a graph's node features live in.
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -33,5 +34,25 @@ struct GraphEncoder {
 /// from the graph's, when the recorded name is unknown, or when none fits.
 GraphEncoder textEncoderForGraph(const OctreeGraph& graph, TextEncoderKind requested,
                                  const std::filesystem::path& data_dir);
+
+/// textEncoderForGraph over many graphs (a folder of build outputs): the encoder of a requested
+/// kind, or of a name the graphs record, is built once and checked against each graph's
+/// dimension, so a dataset built with one CLIP model loads it once. A graph that records no name
+/// gets its own choice, as textEncoderForGraph makes it.
+class GraphEncoderCache {
+ public:
+  GraphEncoderCache(TextEncoderKind requested, std::filesystem::path data_dir)
+      : requested_(requested), data_dir_(std::move(data_dir)) {}
+  /// The encoder for `graph`; valid until the next call.
+  const GraphEncoder& forGraph(const OctreeGraph& graph);
+  std::size_t built() const noexcept { return built_; }  ///< encoders made so far
+
+ private:
+  TextEncoderKind requested_;
+  std::filesystem::path data_dir_;
+  std::map<std::string, GraphEncoder> by_name_;
+  GraphEncoder unnamed_;
+  std::size_t built_ = 0;
+};
 
 }  // namespace og
