@@ -24,9 +24,6 @@ namespace {
 // planning
 
 /// The scan's scene cloud: <scene>_vh_clean_2.ply in the folder (first by name), if any.
-/// The dense baseline's cloud: the scan's scene mesh, found as the ScanNet reader finds it.
-fs::path findSceneCloud(const fs::path& dir) { return fs::is_directory(dir) ? scanNetSceneMesh(dir) : fs::path{}; }
-
 const PlanningScore* findScore(const PlanningEvaluation& ev, const std::string& rep, const std::string& algo) {
   for (const auto& s : ev.scores)
     if (s.representation == rep && s.algorithm == algo) return &s;
@@ -93,7 +90,7 @@ EvalOutcome planningDataset(const PlanningEvalRequest& r) {
     const fs::path gt_dir = sceneGroundTruth(s, r.gt).path;
     PointCloud cloud;
     if (!r.no_cloud)
-      if (const fs::path c = findSceneCloud(gt_dir); !c.empty()) cloud = readPly(c).cloud;
+      if (const fs::path c = scanNetSceneMesh(gt_dir); !c.empty()) cloud = readPly(c).cloud;
     const PlanningEvaluation ev = evaluatePlanning(OctreeGraph::load(s.output / "scene.ogx"),
                                                    loadGroundTruthSpace(gt_dir), cloud.positions, r.config);
     pool.add(s.name, ev);
@@ -166,7 +163,7 @@ EvalOutcome evaluatePlanningOnGraphs(const PlanningEvalRequest& r) {
   const OctreeGraph graph = OctreeGraph::load(r.scene);
   const GroundTruthSpace gt = loadGroundTruthSpace(r.gt);
   fs::path cloud_file;
-  if (!r.no_cloud) cloud_file = r.cloud.empty() ? findSceneCloud(r.gt) : fs::path(r.cloud);
+  if (!r.no_cloud) cloud_file = r.cloud.empty() ? scanNetSceneMesh(r.gt) : fs::path(r.cloud);
   PointCloud cloud;
   if (!cloud_file.empty()) cloud = readPly(cloud_file).cloud;
 

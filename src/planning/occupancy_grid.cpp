@@ -226,7 +226,7 @@ std::optional<double> firstBlockedParameter(const OccupancyGrid& grid, const Eig
     }
     if (!grid.free(c)) return std::clamp(tm, 0.0, 1.0);
   }
-  if (!grid.free(end)) return 1.0;  // the walk stopped a rounding error short of the end cell
+  if (!any && !grid.free(end)) return 1.0;  // the walk stopped a rounding error short of the end cell
   return std::nullopt;
 }
 
