@@ -84,6 +84,30 @@ std::vector<std::uint8_t> dilate(const OccupancyGrid& grid, const std::vector<st
   return out;
 }
 
+/// 8-neighbour erosion of a planar mask by one cell (cells outside the grid count as set).
+std::vector<std::uint8_t> erode(const OccupancyGrid& grid, const std::vector<std::uint8_t>& mask) {
+  std::vector<std::uint8_t> out(mask.size(), 0);
+  const int nx = grid.size.x(), ny = grid.size.y();
+  for (int y = 0; y < ny; ++y)
+    for (int x = 0; x < nx; ++x) {
+      bool all = true;
+      for (int dy = -1; dy <= 1 && all; ++dy)
+        for (int dx = -1; dx <= 1 && all; ++dx) {
+          const Eigen::Vector3i n(x + dx, y + dy, 0);
+          if (grid.inside(n) && !mask[grid.index(n)]) all = false;
+        }
+      out[grid.index({x, y, 0})] = all ? 1 : 0;
+    }
+  return out;
+}
+
+/// Closes one-cell seams of a planar mask (dilation, then erosion) without growing its outline.
+std::vector<std::uint8_t> closeSeams(const OccupancyGrid& grid, const std::vector<std::uint8_t>& mask) {
+  std::vector<std::uint8_t> out = erode(grid, dilate(grid, mask));
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] |= mask[i];
+  return out;
+}
+
 /// Blocks the unsupported columns of an inflated grid.
 OccupancyGrid blockUnsupported(OccupancyGrid grid, const std::vector<std::uint8_t>& support) {
   for (std::size_t i = 0; i < grid.blocked.size(); ++i)
@@ -276,8 +300,8 @@ MapGrid graphGrid(const OctreeGraph& graph, const PlannerConfig& config) {
   }
   if (config.floor_support) {
     if (any_floor || layer) {
+      if (wantsKnownGrid(config)) known = closeSeams(obstacles, support);
       support = dilate(obstacles, support);
-      if (wantsKnownGrid(config)) known = support;
       applyUnknownPolicy(obstacles, support, config.unknown_floor);
     } else {  // no floor in the map: the footprint of its bounds
       for (std::size_t i = 0; i < support.size(); ++i) {
@@ -333,8 +357,8 @@ MapGrid cloudGrid(std::span<const Eigen::Vector3f> points, const PlannerConfig& 
     if (h >= -config.cloud_floor_tolerance && h < config.min_height) support[i] = 1;
   }
   if (ground && config.floor_support) {
+    if (wantsKnownGrid(config)) known = closeSeams(obstacles, support);
     support = dilate(obstacles, support);
-    if (wantsKnownGrid(config)) known = support;
     applyUnknownPolicy(obstacles, support, config.unknown_floor);
   }
   finish(out, ground && config.floor_support ? &support : nullptr, known, config.agent_radius);

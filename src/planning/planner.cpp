@@ -47,6 +47,47 @@ std::int32_t GridPlanner::component(const Eigen::Vector3i& cell) const {
   return grid_.inside(cell) ? components_.label[grid_.index(cell)] : -1;
 }
 
+std::optional<Eigen::Vector3i> GridPlanner::nearestKnownCell(const Eigen::Vector3i& from, std::int32_t part) {
+  // Breadth-first over the grid's free cells, 8-connected (26 in 3D), from `from`, level by
+  // level; in the first level that reaches such a cell, the one nearest to `from` (ties: lowest
+  // index).
+  if (seen_.size() != grid_.blocked.size()) seen_.assign(grid_.blocked.size(), 0), stamp_ = 0;
+  if (++stamp_ == 0) std::fill(seen_.begin(), seen_.end(), 0), stamp_ = 1;
+  queue_.clear();
+  queue_.push_back(grid_.index(from));
+  seen_[queue_.front()] = stamp_;
+  const int dz = grid_.planar ? 0 : 1;
+  std::optional<Eigen::Vector3i> best;
+  std::int64_t best_d2 = 0;
+  std::size_t level_end = 1;
+  for (std::size_t head = 0; head < queue_.size(); ++head) {
+    if (head == level_end) {
+      if (best) return best;
+      level_end = queue_.size();
+    }
+    const Eigen::Vector3i c = grid_.cell(queue_[head]);
+    if (known_->free(c) && (part < 0 || known_components_.label[queue_[head]] == part)) {
+      const std::int64_t d2 = (c - from).cast<std::int64_t>().squaredNorm();
+      if (!best || d2 < best_d2 || (d2 == best_d2 && grid_.index(c) < grid_.index(*best))) {
+        best = c;
+        best_d2 = d2;
+      }
+      continue;
+    }
+    for (int z = -dz; z <= dz; ++z)
+      for (int y = -1; y <= 1; ++y)
+        for (int x = -1; x <= 1; ++x) {
+          const Eigen::Vector3i n = c + Eigen::Vector3i(x, y, z);
+          if (!grid_.free(n)) continue;
+          const std::size_t i = grid_.index(n);
+          if (seen_[i] == stamp_) continue;
+          seen_[i] = stamp_;
+          queue_.push_back(i);
+        }
+  }
+  return best;
+}
+
 std::optional<Eigen::Vector3i> GridPlanner::snap(const Eigen::Vector3d& p, double limit) const {
   if (!p.allFinite()) return std::nullopt;
   const Eigen::Vector3i c = grid_.cellOf(p);
@@ -105,29 +146,58 @@ PlanResult GridPlanner::plan(const Eigen::Vector3d& from, const Eigen::Vector3d&
   if (component(*s) != component(*g))
     return done("the goal is not reachable from the start: they lie in different free regions of the map");
 
-  // Known floor first, when it joins the two cells.
-  const bool on_known = known_ && known_->free(*s) && known_->free(*g) &&
-                        known_components_.label[known_->index(*s)] ==
-                            known_components_.label[known_->index(*g)];
-  const OccupancyGrid& grid = on_known ? *known_ : grid_;
-  // 3D JPS finds its tables by the grid's key: each grid is hashed once, by its first JPS plan.
-  std::uint64_t& key = on_known ? known_key_ : grid_key_;
-  if (algo == SearchAlgorithm::Jps && !grid.planar && key == 0) key = gridFingerprint(grid);
-  const auto path = searchGrid(algo, grid, *s, *g, workspace_, key);
-  if (!path) return done("the search found no path");
-  r.nodes_expanded = path->expanded;
-  r.grid_cost = path->cost * grid.resolution;
+  // Known floor first: all the way when it joins the two cells; else, from an endpoint off it,
+  // the shortest stretch over the rest of the grid to the known floor that reaches the other.
+  struct Leg {
+    const OccupancyGrid* grid;
+    std::uint64_t* key;
+    Eigen::Vector3i from, to;
+  };
+  std::vector<Leg> legs;
+  if (known_) {
+    const auto knownPart = [&](const Eigen::Vector3i& c) {
+      return known_->free(c) ? known_components_.label[known_->index(c)] : -1;
+    };
+    const std::int32_t ks = knownPart(*s), kg = knownPart(*g);
+    if (ks >= 0 && ks == kg) {
+      legs.push_back({&*known_, &known_key_, *s, *g});
+    } else if (ks < 0 || kg < 0) {
+      const auto entry_s = ks >= 0 ? std::optional(*s) : nearestKnownCell(*s, kg);
+      const std::int32_t part = entry_s ? knownPart(*entry_s) : -1;
+      const auto entry_g = kg >= 0 ? std::optional(*g) : entry_s ? nearestKnownCell(*g, part) : std::nullopt;
+      if (entry_s && entry_g) {
+        if (*entry_s != *s) legs.push_back({&grid_, &grid_key_, *s, *entry_s});
+        if (*entry_s != *entry_g) legs.push_back({&*known_, &known_key_, *entry_s, *entry_g});
+        if (*entry_g != *g) legs.push_back({&grid_, &grid_key_, *entry_g, *g});
+      }
+    }
+  }
+  if (legs.empty()) legs.push_back({&grid_, &grid_key_, *s, *g});
 
   std::vector<Eigen::Vector3d> pts;
-  pts.reserve(path->cells.size() + 2);
-  pts.push_back(r.start_snapped ? grid.centre(path->cells.front()) : a);
-  for (std::size_t i = 1; i + 1 < path->cells.size(); ++i) pts.push_back(grid.centre(path->cells[i]));
-  pts.push_back(r.goal_snapped ? grid.centre(path->cells.back()) : b);
-  if (!pathFree(grid, pts)) {  // an endpoint exactly on a cell face: use the cell centres
-    pts.front() = grid.centre(path->cells.front());
-    pts.back() = grid.centre(path->cells.back());
+  for (std::size_t l = 0; l < legs.size(); ++l) {
+    const Leg& leg = legs[l];
+    const OccupancyGrid& grid = *leg.grid;
+    // 3D JPS finds its tables by the grid's key: each grid is hashed once, by its first JPS plan.
+    if (algo == SearchAlgorithm::Jps && !grid.planar && *leg.key == 0) *leg.key = gridFingerprint(grid);
+    const auto path = searchGrid(algo, grid, leg.from, leg.to, workspace_, *leg.key);
+    if (!path) return done("the search found no path");
+    r.nodes_expanded += path->expanded;
+    r.grid_cost += path->cost * grid.resolution;
+
+    const bool first = l == 0, last = l + 1 == legs.size();
+    std::vector<Eigen::Vector3d> leg_pts;
+    leg_pts.reserve(path->cells.size() + 2);
+    leg_pts.push_back(first && !r.start_snapped ? a : grid.centre(path->cells.front()));
+    for (std::size_t i = 1; i + 1 < path->cells.size(); ++i) leg_pts.push_back(grid.centre(path->cells[i]));
+    leg_pts.push_back(last && !r.goal_snapped ? b : grid.centre(path->cells.back()));
+    if (!pathFree(grid, leg_pts)) {  // an endpoint exactly on a cell face: use the cell centres
+      leg_pts.front() = grid.centre(path->cells.front());
+      leg_pts.back() = grid.centre(path->cells.back());
+    }
+    if (config_.shorten) leg_pts = shortenPath(grid, leg_pts);
+    pts.insert(pts.end(), leg_pts.begin() + (first ? 0 : 1), leg_pts.end());
   }
-  if (config_.shorten) pts = shortenPath(grid, pts);
   r.waypoints = std::move(pts);
   r.length = polylineLength(r.waypoints);
   return done("");

@@ -384,6 +384,47 @@ TEST(GridPlanner, PrefersKnownFloorAndCrossesUnknownOnlyWhenItMust) {
   EXPECT_FALSE(GridPlanner::fromGraph(graph, c).knownGrid());
 }
 
+// An endpoint in a pocket of unknown floor (enclosed: walkable) joins the known floor by the
+// shortest stretch and keeps to it from there, so the path does not cut across the pocket; the
+// known grid closes one-cell seams but does not grow into the pocket.
+TEST(GridPlanner, EndpointsOffKnownFloorTakeTheShortestStretchToIt) {
+  OctreeGraph graph = buildOctreeGraph({boxNode("cabinet", {0.0f, 0.0f, 0}, {0.1f, 0.1f, 0.5f})});
+  graph.floor_layer = layerFromRows({"..............",
+                                     "..............",
+                                     ".???????......",
+                                     ".???????......",
+                                     ".???????...?..",
+                                     ".???????......",
+                                     ".???????......",
+                                     "..............",
+                                     ".............."},
+                                    0.1);
+  const PlannerConfig c = layerCellConfig();
+  GridPlanner planner = GridPlanner::fromGraph(graph, c);
+  ASSERT_TRUE(planner.knownGrid());
+  const OccupancyGrid& known = *planner.knownGrid();
+  EXPECT_TRUE(blockedAt(known, 0.15, 0.45));            // the pocket's edge: not grown into
+  EXPECT_FALSE(blockedAt(known, 1.15, 0.45));           // a one-cell seam: closed
+  EXPECT_FALSE(blockedAt(planner.grid(), 0.45, 0.45));  // the pocket is enclosed: walkable
+
+  const Eigen::Vector3d from(0.15, 0.45, 0), to(1.25, 0.45, 0);
+  const PlanResult r = planner.plan(from, to);
+  ASSERT_TRUE(r.success) << r.reason;
+  ASSERT_GE(r.waypoints.size(), 3u);
+  EXPECT_TRUE(pathFree(planner.grid(), r.waypoints));
+  EXPECT_NEAR((r.waypoints[1] - r.waypoints[0]).norm(), 0.1, 1e-9);  // one cell to known floor
+  EXPECT_TRUE(pathFree(known, {r.waypoints.begin() + 1, r.waypoints.end()}));
+  EXPECT_GT(r.length, 1.5);  // round the pocket, not the 1.1 m across it
+
+  // Both endpoints off known floor: each takes its shortest stretch.
+  const PlanResult both = planner.plan(from, {0.65, 0.45, 0});
+  ASSERT_TRUE(both.success) << both.reason;
+  ASSERT_GE(both.waypoints.size(), 4u);
+  EXPECT_TRUE(pathFree(known, {both.waypoints.begin() + 1, both.waypoints.end() - 1}));
+  EXPECT_NEAR((both.waypoints.back() - both.waypoints[both.waypoints.size() - 2]).norm(), 0.2, 1e-9);
+  EXPECT_EQ(both.goal_snapped, false);
+}
+
 // The dense baseline takes the same unknown policy: a hole in its floor points enclosed by floor
 // is walkable, unless unknown floor is blocked.
 TEST(CloudGrid, EnclosedHolesInTheFloorAreWalkable) {

@@ -35,7 +35,9 @@ struct MapGrid {
   OccupancyGrid grid;       ///< obstacles and unsupported cells, inflated: what is planned on
   OccupancyGrid obstacles;  ///< obstacle cells only, not inflated
   /// With config.prefer_known_floor (ground, floor support, unknown floor not "blocked"): the
-  /// grid with only known floor supported, planned on first.
+  /// grid with only known floor supported, planned on first. Its seams are closed (dilation,
+  /// then erosion) rather than dilated, so its outline is the scan's and does not reach one
+  /// cell into an unseen patch.
   std::optional<OccupancyGrid> known;
   double floor_z = 0.0;
   double build_seconds = 0.0;

@@ -46,7 +46,10 @@ class GridPlanner {
   /// Plans from `from` to `to` with config().searchAlgorithm() or `algorithm`. Start or goal in
   /// a blocked cell snap to the nearest free cell within snap_limit; different free components
   /// fail at once with the reason. With a known-floor grid whose free cells join the snapped
-  /// start and goal, the path keeps to it.
+  /// start and goal, the path keeps to it; with an endpoint off the known floor, the path takes
+  /// the shortest stretch (fewest cells, then the nearest) from it to the known floor that
+  /// reaches the other endpoint and keeps to known floor from there, so it crosses as little
+  /// unknown floor as it can. Otherwise it plans on the whole grid.
   PlanResult plan(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
                   std::optional<SearchAlgorithm> algorithm = std::nullopt);
 
@@ -70,6 +73,13 @@ class GridPlanner {
   GridComponents known_components_;
   SearchWorkspace workspace_;
   std::uint64_t grid_key_ = 0, known_key_ = 0;  ///< gridFingerprint of 3D grids, by the first JPS plan
+  std::vector<std::uint32_t> seen_;  ///< nearestKnownCell's visit stamps
+  std::uint32_t stamp_ = 0;
+  std::vector<std::size_t> queue_;
+
+  /// The free cell of the grid nearest to `from` (fewest cells over free cells, then the
+  /// nearest) that is free on the known grid and, when part >= 0, in that known component.
+  std::optional<Eigen::Vector3i> nearestKnownCell(const Eigen::Vector3i& from, std::int32_t part);
   double build_seconds_ = 0.0;
 };
 

@@ -50,8 +50,9 @@ struct PlannerConfig {
   /// through other such cells); "blocked": never; "free": always.
   std::string unknown_floor = "enclosed";
   /// Ground, with floor_support and unknown_floor other than "blocked": plan over known floor
-  /// first (unknown cells unsupported) and cross unknown floor only when known floor does not
-  /// join start and goal, so paths keep to what the scan saw wherever it can.
+  /// first (unknown cells unsupported); an endpoint off it reaches it by the shortest stretch
+  /// of unknown floor, and the whole grid is used only when known floor does not join the two,
+  /// so paths keep to what the scan saw wherever they can.
   bool prefer_known_floor = true;
   /// Node labels (lower case) that count as floor: walkable, and the floor support of the grid.
   std::vector<std::string> floor_labels = {"floor", "carpet", "rug", "mat", "floor mat"};
