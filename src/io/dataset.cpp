@@ -222,7 +222,8 @@ namespace {
 /// Width and height of a PNG from its header, without decoding it.
 std::pair<int, int> pngSize(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(file, fs::exists(file) ? "cannot read file" : "no such file");
+  std::error_code ec;
+  if (!in) throw InputError(file, fs::exists(file, ec) ? "cannot read file" : "no such file");
   std::array<unsigned char, 24> h{};
   in.read(reinterpret_cast<char*>(h.data()), static_cast<std::streamsize>(h.size()));
   if (in.gcount() != static_cast<std::streamsize>(h.size()))
@@ -465,8 +466,9 @@ std::string detectDatasetFormat(const std::filesystem::path& folder) {
   return {};
 }
 
-std::unique_ptr<Dataset> openDataset(const std::filesystem::path& folder,
-                                     const DatasetOptions& options) {
+namespace {
+
+std::unique_ptr<Dataset> openDatasetLayout(const std::filesystem::path& folder, const DatasetOptions& options) {
   detail::validateOptions(options);
   std::error_code ec;
   if (!fs::exists(folder, ec)) throw InputError(folder, "no such folder");
@@ -489,6 +491,18 @@ std::unique_ptr<Dataset> openDataset(const std::filesystem::path& folder,
     throw InputError(fmt::format("unknown dataset format '{}' (known: {})", name, known));
   }
   return detail::makeDataset(it->read(folder, options), options);
+}
+
+}  // namespace
+
+std::unique_ptr<Dataset> openDataset(const std::filesystem::path& folder,
+                                     const DatasetOptions& options) {
+  // A path the system refuses (too long a name, a file where a folder should be) is bad input.
+  try {
+    return openDatasetLayout(folder, options);
+  } catch (const fs::filesystem_error& e) {
+    throw InputError(e.path1().empty() ? folder : e.path1(), e.code().message());
+  }
 }
 
 std::string sceneNameOf(const fs::path& folder) {

@@ -129,6 +129,15 @@ TEST(ManifestReader, UnknownKeysAndBadFields) {
 
   writeText(dir / "manifest.json", std::string("{") + kFrames + "}");
   EXPECT_THAT(testing::inputErrorOf([&] { openDataset(dir.path()); }), HasSubstr("intrinsics"));
+
+  // A name the file system refuses (over 255 bytes) is bad input naming it, not an escaped
+  // std::filesystem_error (found by fuzz_dataset).
+  const std::string long_name(300, 'a');
+  writeText(dir / "manifest.json", "{" + k + R"("frames": [{"color": "rgb/a.png", "depth": "d/a.png",
+              "pose": null}], "scene_cloud": ")" + long_name + R"("})");
+  msg = testing::inputErrorOf([&] { openDataset(dir.path()); });
+  EXPECT_THAT(msg, HasSubstr(long_name));
+  EXPECT_THAT(msg, HasSubstr("File name too long"));
 }
 
 }  // namespace
