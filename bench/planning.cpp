@@ -4,6 +4,7 @@
 // both as Octree-Graphs of their ground-truth instances. Each benchmark plans the same start/goal
 // pairs (drawn in ground-truth free space) one per iteration; after the runs the protocol summary
 // (success rates, mean times, storage, ratios to the paper) is printed.
+#include <algorithm>
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
 
@@ -114,7 +115,7 @@ void registerScene(const BenchScene& scene) {
     auto planner = std::make_shared<og::GridPlanner>(
         dense ? og::GridPlanner::fromCloud(scene.cloud, cfg.planner, cfg.dense_voxel)
               : og::GridPlanner::fromGraph(scene.graph, cfg.planner));
-    for (const auto algo : {og::SearchAlgorithm::AStar, og::SearchAlgorithm::Jps}) {
+    for (const auto algo : {og::SearchAlgorithm::AStar, og::SearchAlgorithm::Jps, og::SearchAlgorithm::MultiRes}) {
       const std::string name = fmt::format("BM_Plan/{}/{}/{}", scene.name, dense ? "point-cloud" : "octree-graph",
                                            og::algorithmName(algo));
       benchmark::RegisterBenchmark(name.c_str(), [planner, pairs, algo, &scene, dense](benchmark::State& state) {
@@ -140,11 +141,18 @@ void printSummary(const BenchScene& scene) {
   const og::PlanningEvaluation ev = og::evaluatePlanning(scene.graph, scene.gt, scene.cloud, protocol());
   std::cout << "\n== " << scene.name << " ==\n" << ev.text();
   std::cout << fmt::format("  .ogx file      {:>12} B\n", scene.ogx_bytes);
-  const auto& g = ev.scores[0];
-  const auto& c = ev.scores[2];
+  const auto score = [&](const char* rep, const char* algo) -> const og::PlanningScore& {
+    return *std::find_if(ev.scores.begin(), ev.scores.end(),
+                         [&](const og::PlanningScore& s) { return s.representation == rep && s.algorithm == algo; });
+  };
+  const auto& g = score("octree-graph", "astar");
+  const auto& m = score("octree-graph", "multires");
+  const auto& c = score("point-cloud", "astar");
   std::cout << fmt::format(
-      "  A* time: octree-graph {:.4f} s, point cloud {:.4f} s, ratio x{:.1f} (paper 0.032 vs 2.154 s, x67.3)\n",
-      g.mean_seconds, c.mean_seconds, c.mean_seconds / g.mean_seconds);
+      "  A* time: octree-graph {:.3f} ms, point cloud {:.3f} ms, ratio x{:.1f} (paper 32 vs 2154 ms, x67.3); "
+      "octree-graph multi-resolution A* {:.3f} ms, ratio x{:.1f}\n",
+      1e3 * g.mean_seconds, 1e3 * c.mean_seconds, c.mean_seconds / g.mean_seconds, 1e3 * m.mean_seconds,
+      c.mean_seconds / m.mean_seconds);
   std::cout << fmt::format(
       "  storage: octrees {:.1f} KB (.ogx {:.1f} KB), point cloud {:.2f} MB, ratio x{:.0f} / x{:.0f} (paper 268 KB vs "
       "71 MB, x265)\n",

@@ -78,7 +78,8 @@ std::function<int()> setupPlan(CLI::App& app, GlobalOptions&) {
   PlannerConfig& p = a->planner;
   addConfigOption(app, p, "JSON file with planner settings (og::PlannerConfig fields; the options below override it)");
   app.add_option("--agent", p.agent, "ground (floor plane) or drone (3D)")->check(CLI::IsMember({"ground", "drone"}));
-  app.add_option("--algo", p.algorithm, "astar or jps (Jump Point Search)")->check(CLI::IsMember({"astar", "jps"}));
+  app.add_option("--algo", p.algorithm, "astar, jps (Jump Point Search) or multires (A* over quadtree / octree free blocks)")
+      ->check(CLI::IsMember({"astar", "jps", "multires"}));
   app.add_option("--resolution", p.resolution, "Grid cell size in metres");
   app.add_option("--radius", p.agent_radius, "Agent radius in metres: obstacles are inflated by it");
   app.add_option("--snap", p.snap_limit, "Start/goal in an obstacle move to a free cell this near, metres");

@@ -132,9 +132,8 @@ void bindScene(py::module_& m) {
              g.text = text;
              std::optional<SearchAlgorithm> search;
              if (algorithm) {
-               if (*algorithm != "astar" && *algorithm != "jps")
-                 throw InputError("algorithm must be \"astar\" or \"jps\"");
-               search = *algorithm == "jps" ? SearchAlgorithm::Jps : SearchAlgorithm::AStar;
+               search = searchAlgorithmNamed(*algorithm);
+               if (!search) throw InputError(std::string("algorithm must be ") + kAlgorithmNames);
              }
              Path p;
              {

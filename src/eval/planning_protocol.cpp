@@ -280,7 +280,7 @@ PlanningEvaluation evaluatePlanning(const OctreeGraph& graph, const GroundTruthS
   }
   for (Rep& rep : reps) {
     out.representations.push_back(rep.info);
-    for (SearchAlgorithm algo : {SearchAlgorithm::AStar, SearchAlgorithm::Jps}) {
+    for (SearchAlgorithm algo : {SearchAlgorithm::AStar, SearchAlgorithm::Jps, SearchAlgorithm::MultiRes}) {
       PlanningScore score;
       score.representation = rep.info.name;
       score.algorithm = algorithmName(algo);
@@ -363,12 +363,12 @@ std::string PlanningEvaluation::text() const {
   for (const auto& r : representations)
     out += fmt::format("  {:<13} storage {:>12} B   grid {} cells at {} m ({} B), built in {:.3f} s\n", r.name,
                        r.storage_bytes, r.grid_cells, r.resolution, r.grid_bytes, r.build_seconds);
-  std::string head = fmt::format("  {:<13} {:<6}", "map", "algo");
+  std::string head = fmt::format("  {:<13} {:<8}", "map", "algo");
   for (double t : config.thresholds) head += fmt::format(" {:>8}", fmt::format("SR@{:g}", t));
   head += fmt::format(" {:>12} {:>10} {:>9}\n", "mean time s", "expanded", "length m");
   out += head;
   for (const auto& s : scores) {
-    std::string line = fmt::format("  {:<13} {:<6}", s.representation, s.algorithm);
+    std::string line = fmt::format("  {:<13} {:<8}", s.representation, s.algorithm);
     for (double v : s.success_rate) line += fmt::format(" {:>7.2f}%", 100.0 * v);
     line += fmt::format(" {:>12.6f} {:>10.0f} {:>9.2f}\n", s.mean_seconds, s.mean_expanded, s.mean_length);
     out += line;

@@ -187,6 +187,11 @@ EvalOutcome evaluatePlanningOnGraphs(const PlanningEvalRequest& r) {
         "(paper 71 MB / 268 KB = x265)\n",
         time_ratio, storage_ratio);
     out.json["ratios"] = {{"astar_time", time_ratio}, {"storage", storage_ratio}};
+    if (const PlanningScore* m = findScore(ev, "octree-graph", "multires"); m && m->mean_seconds > 0) {
+      out.text += fmt::format("  point-cloud A* / octree-graph multi-resolution A*: time x{:.1f}\n",
+                              c->mean_seconds / m->mean_seconds);
+      out.json["ratios"]["multires_time"] = c->mean_seconds / m->mean_seconds;
+    }
   }
   return out;
 }

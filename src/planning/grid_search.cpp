@@ -1,5 +1,7 @@
 #include "og/planning/grid_search.hpp"
 
+#include "og/planning/free_blocks.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -435,6 +437,10 @@ std::optional<GridPath> searchJps(const OccupancyGrid& grid, const Eigen::Vector
 std::optional<GridPath> searchGrid(SearchAlgorithm algorithm, const OccupancyGrid& grid,
                                    const Eigen::Vector3i& start, const Eigen::Vector3i& goal,
                                    SearchWorkspace& workspace, std::uint64_t grid_key) {
+  if (algorithm == SearchAlgorithm::MultiRes) {  // blocks built here; GridPlanner keeps them
+    FreeBlockWorkspace w;
+    return searchFreeBlocks(buildFreeBlocks(grid), start, goal, w);
+  }
   return algorithm == SearchAlgorithm::Jps ? searchJps(grid, start, goal, workspace, grid_key)
                                            : searchAStar(grid, start, goal, workspace);
 }

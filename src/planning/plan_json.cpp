@@ -57,7 +57,7 @@ std::string planText(const PlanResult& r, const GridPlanner& planner, const Octr
                        graph.nodes[*goal_node_index].label);
   if (!r.success) return out + "no path: " + r.reason + "\n";
   out += fmt::format("path: {:.3f} m, {} waypoints, {} expanded {} nodes in {:.6f} s{}{}\n", r.length,
-                     r.waypoints.size(), r.algorithm == "jps" ? "JPS" : "A*", r.nodes_expanded, r.seconds,
+                     r.waypoints.size(), r.algorithm == "jps" ? "JPS" : r.algorithm == "multires" ? "multi-resolution A*" : "A*", r.nodes_expanded, r.seconds,
                      r.start_snapped ? ", start snapped to free space" : "",
                      r.goal_snapped ? ", goal snapped to free space" : "");
   for (const auto& w : r.waypoints) out += fmt::format("  {:.3f} {:.3f} {:.3f}\n", w.x(), w.y(), w.z());

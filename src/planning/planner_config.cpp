@@ -6,8 +6,7 @@ namespace og {
 
 void PlannerConfig::validate() const {
   configCheck(agent == "ground" || agent == "drone", "planner.agent must be \"ground\" or \"drone\"");
-  configCheck(algorithm == "astar" || algorithm == "jps",
-              "planner.algorithm must be \"astar\" or \"jps\"");
+  configCheck(searchAlgorithmNamed(algorithm).has_value(), std::string("planner.algorithm must be ") + kAlgorithmNames);
   configCheck(std::isfinite(resolution) && resolution >= 0.005 && resolution <= 2.0,
               "planner.resolution must be in [0.005, 2] m");
   configCheck(std::isfinite(agent_radius) && agent_radius >= 0 && agent_radius <= 5.0,
@@ -29,8 +28,26 @@ void PlannerConfig::validate() const {
               "planner.unknown_volume must be \"blocked\" or \"free\"");
 }
 
+const char* const kAlgorithmNames = "\"astar\", \"jps\" or \"multires\"";
+
+SearchAlgorithm PlannerConfig::searchAlgorithm() const {
+  return searchAlgorithmNamed(algorithm).value_or(SearchAlgorithm::AStar);
+}
+
+std::optional<SearchAlgorithm> searchAlgorithmNamed(const std::string& name) {
+  if (name == "astar") return SearchAlgorithm::AStar;
+  if (name == "jps") return SearchAlgorithm::Jps;
+  if (name == "multires") return SearchAlgorithm::MultiRes;
+  return std::nullopt;
+}
+
 std::string algorithmName(SearchAlgorithm algorithm) {
-  return algorithm == SearchAlgorithm::Jps ? "jps" : "astar";
+  switch (algorithm) {
+    case SearchAlgorithm::Jps: return "jps";
+    case SearchAlgorithm::MultiRes: return "multires";
+    case SearchAlgorithm::AStar: break;
+  }
+  return "astar";
 }
 
 }  // namespace og

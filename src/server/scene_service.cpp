@@ -358,7 +358,8 @@ json SceneService::plan(const json& request) const {
   std::string algorithm = s.options.planner.algorithm;
   if (request.contains("algorithm")) {
     const json& v = request["algorithm"];
-    if (!v.is_string() || (v != "astar" && v != "jps")) bad("algorithm must be \"astar\" or \"jps\"");
+    if (!v.is_string() || !searchAlgorithmNamed(v.get<std::string>()))
+      bad(std::string("algorithm must be ") + kAlgorithmNames);
     algorithm = v.get<std::string>();
   }
   SceneSession& session = *s.session;
@@ -389,7 +390,7 @@ json SceneService::plan(const json& request) const {
     r.reason = resolved.message;
     return session.planJson(r, resolved);
   }
-  const SearchAlgorithm search = algorithm == "jps" ? SearchAlgorithm::Jps : SearchAlgorithm::AStar;
+  const SearchAlgorithm search = searchAlgorithmNamed(algorithm).value_or(SearchAlgorithm::AStar);
   r = session.plan(from, resolved, search);
   if (r.algorithm.empty()) r.algorithm = algorithm;
   return session.planJson(r, resolved);

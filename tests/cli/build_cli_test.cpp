@@ -354,7 +354,7 @@ TEST_F(BuildEndToEnd, PlansOnTheGraphItBuilt) {
     EXPECT_GE(score["success_rate"][0].get<double>(), 0.97);
     EXPECT_GE(score["success_rate"][2].get<double>(), 0.95);
   }
-  EXPECT_EQ(j["scores"].size(), 2u);
+  EXPECT_EQ(j["scores"].size(), 3u);  // A*, JPS, multi-resolution A*
 }
 
 // The drone on the graph build made, scored in the scan's free volume (3D ground truth).
@@ -367,7 +367,7 @@ TEST_F(BuildEndToEnd, DronePlansOnTheGraphItBuilt) {
                          "drone", "--pairs", "40", "--no-cloud", "--json", json.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = readJson(json);
-  ASSERT_EQ(j["scores"].size(), 2u);
+  ASSERT_EQ(j["scores"].size(), 3u);
   for (const auto& score : j["scores"]) {
     std::printf("[ measured ] built graph, drone, %s: SR@1 / 0.5 / 0.25 = %.2f / %.2f / %.2f\n",
                 score["algorithm"].get<std::string>().c_str(), score["success_rate"][0].get<double>(),

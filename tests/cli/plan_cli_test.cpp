@@ -104,7 +104,7 @@ TEST(PlanCli, HelpAndBadInput) {
 TEST(PlanCli, JsonPathAndPlyPolyline) {
   REQUIRE_SCENE();
   const PlanningPair& pair = scene().pairs[0];
-  for (const char* algo : {"astar", "jps"}) {
+  for (const char* algo : {"astar", "jps", "multires"}) {
     const fs::path ply = scene().dir / (std::string(algo) + ".ply");
     const auto r = runCli({"plan", scene().ogx.string(), "--from", xyz(pair.start), "--to", xyz(pair.goal), "--algo",
                            algo, "--json", "--ply", ply.string()});
@@ -179,9 +179,10 @@ TEST(EvalPlanningCli, SuccessRatesOnASyntheticScan) {
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_TRUE(contains(r.out, "SR@0.25")) << r.out;
   EXPECT_TRUE(contains(r.out, "point cloud / octree-graph")) << r.out;
+  EXPECT_TRUE(contains(r.out, "multi-resolution A*: time x")) << r.out;
   const auto j = nlohmann::json::parse(testing::readFileBytes(json));
   EXPECT_EQ(j["pairs"], 30);
-  ASSERT_EQ(j["scores"].size(), 4u);
+  ASSERT_EQ(j["scores"].size(), 6u);
   for (const auto& s : j["scores"]) {
     SCOPED_TRACE(s.dump());
     // Measured: 100 / 100 / 100 % on both maps with both searches (30 pairs, seed 4).
@@ -191,6 +192,7 @@ TEST(EvalPlanningCli, SuccessRatesOnASyntheticScan) {
   EXPECT_EQ(reps[0]["name"], "octree-graph");
   EXPECT_LT(reps[0]["storage_bytes"].get<double>() * 20, reps[1]["storage_bytes"].get<double>());
   EXPECT_GT(j["ratios"]["storage"].get<double>(), 20.0);
+  EXPECT_GT(j["ratios"]["multires_time"].get<double>(), 0.0);
   EXPECT_GT(j["ogx_bytes"].get<double>(), 0.0);
 
   const auto only = runCli({"eval", "planning", scene().ogx.string(), "--gt", scene().scan.string(), "--pairs", "3",
@@ -268,7 +270,7 @@ TEST(EvalPlanningCli, DroneInTheFreeVolume) {
   EXPECT_TRUE(contains(r.out, "ground-truth free volume, drone agent")) << r.out;
   const auto j = nlohmann::json::parse(testing::readFileBytes(json));
   EXPECT_EQ(j["config"]["planner"]["agent"], "drone");
-  ASSERT_EQ(j["scores"].size(), 2u);
+  ASSERT_EQ(j["scores"].size(), 3u);
   for (const auto& s : j["scores"]) {
     SCOPED_TRACE(s.dump());
     for (int t = 0; t < 3; ++t) EXPECT_GE(s["success_rate"][t].get<double>(), 0.9);

@@ -157,7 +157,7 @@ TEST(PlanningProtocol, RoomSceneOnGraphAndPointCloud) {
   const PlanningEvaluation ev = evaluatePlanning(graph, gt, cloud, cfg);
   EXPECT_EQ(ev.pairs, 25u);
   ASSERT_EQ(ev.representations.size(), 2u);
-  ASSERT_EQ(ev.scores.size(), 4u);
+  ASSERT_EQ(ev.scores.size(), 6u);  // A*, JPS, multi-resolution A* on each
   EXPECT_EQ(ev.representations[0].name, "octree-graph");
   EXPECT_EQ(ev.representations[1].name, "point-cloud");
   EXPECT_EQ(ev.representations[1].storage_bytes, cloud.size() * 15);
@@ -173,16 +173,19 @@ TEST(PlanningProtocol, RoomSceneOnGraphAndPointCloud) {
     EXPECT_GT(s.mean_expanded, 0);
     EXPECT_GT(s.mean_length, 1.0);
   }
-  // JPS expands fewer nodes than A* on each grid.
+  // JPS and the multi-resolution search expand fewer nodes than A* on each grid.
+  EXPECT_EQ(ev.scores[2].algorithm, "multires");
   EXPECT_LT(ev.scores[1].mean_expanded, ev.scores[0].mean_expanded);
-  EXPECT_LT(ev.scores[3].mean_expanded, ev.scores[2].mean_expanded);
+  EXPECT_LT(ev.scores[2].mean_expanded, ev.scores[0].mean_expanded);
+  EXPECT_LT(ev.scores[4].mean_expanded, ev.scores[3].mean_expanded);
+  EXPECT_LT(ev.scores[5].mean_expanded, ev.scores[3].mean_expanded);
   // Without a point cloud only the graph is scored.
   cfg.pairs = 3;
-  EXPECT_EQ(evaluatePlanning(graph, gt, {}, cfg).scores.size(), 2u);
+  EXPECT_EQ(evaluatePlanning(graph, gt, {}, cfg).scores.size(), 3u);
 
   const nlohmann::json j = ev.toJson();
   EXPECT_EQ(j["kind"], "planning");
-  EXPECT_EQ(j["scores"].size(), 4u);
+  EXPECT_EQ(j["scores"].size(), 6u);
   EXPECT_EQ(j["thresholds"][2], 0.25);
   EXPECT_TRUE(contains(ev.text(), "SR@0.25"));
 
@@ -223,7 +226,7 @@ TEST(PlanningProtocol, DroneInTheRoomsFreeVolume) {
   EXPECT_FALSE(collisionFreeInGroundTruthVolume(gt, {{1.0, 1.5, 1.2}, {1.0, 1.5, 3.0}}));  // through the ceiling
 
   const PlanningEvaluation ev = evaluatePlanning(graph, gt, {}, cfg);
-  ASSERT_EQ(ev.scores.size(), 2u);
+  ASSERT_EQ(ev.scores.size(), 3u);
   for (const PlanningScore& s : ev.scores) {
     SCOPED_TRACE(s.algorithm);
     EXPECT_EQ(s.planned, 20u);

@@ -298,8 +298,8 @@ TEST(SceneService, PlanValidation) {
   EXPECT_EQ(refused({{"from", from}}), R(400, "give exactly one goal: to, to_query or to_node"));
   EXPECT_EQ(refused({{"from", from}, {"to", from}, {"to_node", 3}}), R(400, "give exactly one goal: to, to_query or to_node"));
   EXPECT_EQ(refused({{"from", from}, {"to", from}, {"speed", 1}}), R(400, "unknown field \"speed\""));
-  EXPECT_EQ(refused({{"from", from}, {"to", from}, {"algorithm", "dijkstra"}}), R(400, "algorithm must be \"astar\" or \"jps\""));
-  EXPECT_EQ(refused({{"from", from}, {"to", from}, {"algorithm", 1}}), R(400, "algorithm must be \"astar\" or \"jps\""));
+  EXPECT_EQ(refused({{"from", from}, {"to", from}, {"algorithm", "dijkstra"}}), R(400, "algorithm must be \"astar\", \"jps\" or \"multires\""));
+  EXPECT_EQ(refused({{"from", from}, {"to", from}, {"algorithm", 1}}), R(400, "algorithm must be \"astar\", \"jps\" or \"multires\""));
   for (const json& bad : {json({1, 2}), json({1, 2, 3, 4}), json({1, "2", 3}), json("1,2,3"), json({1, true, 3}),
                           json({{"x", 1}})})
     EXPECT_EQ(refused({{"from", bad}, {"to", from}}), R(400, "from must be [x, y, z] in metres")) << bad;

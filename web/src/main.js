@@ -450,7 +450,8 @@ class App {
       this.view.setPath(r.path);
       const last = r.path[r.path.length - 1];
       this.view.setMarkers(request.from, last);
-      const algo = r.algorithm === 'jps' ? 'JPS' : r.algorithm === 'astar' ? 'A*' : r.algorithm;
+      const algo = r.algorithm === 'jps' ? 'JPS' : r.algorithm === 'astar' ? 'A*'
+        : r.algorithm === 'multires' ? 'multi-resolution A*' : r.algorithm;
       const info = $('pathInfo');
       info.replaceChildren(
         el('b', { testid: 'path-length-m', text: `${r.length_m.toFixed(2)} m` }),

@@ -64,7 +64,8 @@ std::optional<GridPath> searchJps(const OccupancyGrid& grid, const Eigen::Vector
                                   const Eigen::Vector3i& goal, SearchWorkspace& workspace,
                                   std::uint64_t grid_key = 0);
 
-/// Either search (`grid_key` as for searchJps).
+/// The chosen search (`grid_key` as for searchJps). MultiRes builds the grid's FreeBlocks on
+/// each call and returns waypoint cells (searchFreeBlocks); GridPlanner keeps the blocks.
 std::optional<GridPath> searchGrid(SearchAlgorithm algorithm, const OccupancyGrid& grid,
                                    const Eigen::Vector3i& start, const Eigen::Vector3i& goal,
                                    SearchWorkspace& workspace, std::uint64_t grid_key = 0);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "og/graph/octree_graph.hpp"
+#include "og/planning/free_blocks.hpp"
 #include "og/planning/grid_search.hpp"
 #include "og/planning/map_grids.hpp"
 #include "og/planning/occupancy_grid.hpp"
@@ -73,6 +74,8 @@ class GridPlanner {
   GridComponents known_components_;
   SearchWorkspace workspace_;
   std::uint64_t grid_key_ = 0, known_key_ = 0;  ///< gridFingerprint of 3D grids, by the first JPS plan
+  std::optional<FreeBlocks> grid_blocks_, known_blocks_;  ///< built by the first multires plan
+  FreeBlockWorkspace block_workspace_;
   std::vector<std::uint32_t> seen_;  ///< nearestKnownCell's visit stamps
   std::uint32_t stamp_ = 0;
   std::vector<std::size_t> queue_;

@@ -17,15 +17,16 @@ enum class AgentKind {
 
 /// Which search runs on the grid.
 enum class SearchAlgorithm {
-  AStar,  ///< A*, 8-connected (2D) / 26-connected (3D), octile heuristic
-  Jps     ///< Jump Point Search: same path cost as A* on the same grid
+  AStar,    ///< A*, 8-connected (2D) / 26-connected (3D), octile heuristic
+  Jps,      ///< Jump Point Search: same path cost as A* on the same grid
+  MultiRes  ///< A* over the grid's free blocks (quadtree / octree, og/planning/free_blocks.hpp)
 };
 
 /// Planner settings. Defaults: a ground robot of radius 0.25 m on a 5 cm grid (the resolution
 /// of the ground-truth free-space grids), obstacles 0.05–1.9 m above the floor.
 struct PlannerConfig {
   std::string agent = "ground";     ///< "ground" or "drone"
-  std::string algorithm = "astar";  ///< "astar" or "jps"
+  std::string algorithm = "astar";  ///< "astar", "jps" or "multires"
   double resolution = 0.05;         ///< grid cell size, metres
   double agent_radius = 0.25;       ///< obstacles are inflated by this, metres
   double min_height = 0.05;         ///< ground: parts entirely below floor + this are walkable
@@ -60,9 +61,7 @@ struct PlannerConfig {
   std::size_t max_cells = 20'000'000;  ///< refuse grids larger than this (search memory: 17 B per cell)
 
   AgentKind agentKind() const { return agent == "drone" ? AgentKind::Drone : AgentKind::Ground; }
-  SearchAlgorithm searchAlgorithm() const {
-    return algorithm == "jps" ? SearchAlgorithm::Jps : SearchAlgorithm::AStar;
-  }
+  SearchAlgorithm searchAlgorithm() const;
 
   template <class V>
   void fields(V& v) {
@@ -89,7 +88,11 @@ struct PlannerConfig {
   void validate() const;
 };
 
-/// Name of an algorithm ("astar", "jps").
+/// Name of an algorithm ("astar", "jps", "multires").
 std::string algorithmName(SearchAlgorithm algorithm);
+/// The algorithm of a name; nullopt for a name that is none of them.
+std::optional<SearchAlgorithm> searchAlgorithmNamed(const std::string& name);
+/// What a bad algorithm name is told: "algorithm must be \"astar\", \"jps\" or \"multires\"".
+extern const char* const kAlgorithmNames;
 
 }  // namespace og
