@@ -7,6 +7,7 @@
 #include "command.hpp"
 #include "og/core/resources.hpp"
 #include "og/io/atomic_output.hpp"
+#include "og/query/ask.hpp"
 
 namespace og::cli {
 
@@ -43,8 +44,7 @@ Eigen::Vector3d parsePoint(const std::string& text, const std::string& option) {
 
 int notUnderstood(const std::string& reason, bool json) {
   if (json) std::cout << nlohmann::json{{"understood", false}, {"reason", reason}}.dump(2) << "\n";
-  const std::string prefix = "not understood";
-  std::cerr << (reason.rfind(prefix, 0) == 0 ? "" : prefix + ": ") << reason << "\n";
+  std::cerr << og::notUnderstoodText(reason) << "\n";
   return 1;
 }
 

@@ -23,9 +23,7 @@ struct Scene {
       py::gil_scoped_release release;
       a = session->ask(text);
     }
-    if (!a.understood)
-      throw InputError(fmt::format("\"{}\" {}{}", text,
-                                   a.reason.starts_with("not understood") ? "" : "not understood: ", a.reason));
+    if (!a.understood) throw InputError(fmt::format("\"{}\" {}", text, notUnderstoodText(a.reason)));
     return a;
   }
 };

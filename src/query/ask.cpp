@@ -26,4 +26,9 @@ AskResult ask(const Retriever& retriever, std::string_view utterance, const LlmP
   return out;
 }
 
+std::string notUnderstoodText(std::string_view reason) {
+  constexpr std::string_view prefix = "not understood";
+  return reason.starts_with(prefix) ? std::string(reason) : std::string(prefix) + ": " + std::string(reason);
+}
+
 }  // namespace og

@@ -16,8 +16,9 @@
 #include "og/graph/ogx.hpp"
 #include "og/io/ply.hpp"
 #include "og/planning/planner.hpp"
-#include "og/query/llm_planner.hpp"
+#include "og/query/ask.hpp"
 #include "og/query/graph_encoder.hpp"
+#include "og/query/llm_planner.hpp"
 #include "og/session/scene_session.hpp"
 
 namespace og {
@@ -77,11 +78,6 @@ std::int64_t intField(const json& request, const char* field, std::int64_t lo, s
   const std::int64_t x = v.get<std::int64_t>();
   if (x < lo || x > hi) bad(range);
   return x;
-}
-
-std::string notUnderstood(const std::string& reason) {
-  const std::string prefix = "not understood";
-  return reason.rfind(prefix, 0) == 0 ? reason : prefix + ": " + reason;
 }
 
 }  // namespace
@@ -196,7 +192,7 @@ struct SceneService::Impl {
     } catch (const InputError& e) {
       throw RequestError(422, e.what());
     }
-    if (!asked.understood) throw RequestError(422, notUnderstood(asked.reason));
+    if (!asked.understood) throw RequestError(422, notUnderstoodText(asked.reason));
     if (source) *source = std::string(planSourceName(asked.source));
     return std::move(asked.answer);
   }

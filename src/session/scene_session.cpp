@@ -68,8 +68,7 @@ ResolvedGoal SceneSession::resolveGoal(const PlanGoal& goal) const {
     r.asked = ask(*goal.text);
     if (!r.asked->understood) {
       r.failure = F::NotUnderstood;
-      r.message = r.asked->reason.starts_with("not understood") ? r.asked->reason
-                                                                 : "not understood: " + r.asked->reason;
+      r.message = notUnderstoodText(r.asked->reason);
     } else if (r.asked->answer.empty()) {
       r.failure = F::NoAnswer;
       r.message = fmt::format("no object answers \"{}\"", *goal.text);

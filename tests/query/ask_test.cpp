@@ -54,5 +54,17 @@ TEST(Ask, ParserFirstThenTheLlm) {
   EXPECT_EQ(server.requests().size(), 1u);
 }
 
+// One wording for every front end (query, plan --to-query, the server, Python): the parser's
+// reason already says "not understood"; the encoder's does not.
+TEST(Ask, NotUnderstoodTextHasOnePrefix) {
+  HashTextEncoder enc;
+  const Retriever retriever(lampAndTable(enc), enc);
+  const AskResult alone = ask(retriever, kOdd);
+  ASSERT_FALSE(alone.understood);
+  EXPECT_EQ(notUnderstoodText(alone.reason), alone.reason);
+  EXPECT_EQ(notUnderstoodText(alone.reason).rfind("not understood: ", 0), 0u);
+  EXPECT_EQ(notUnderstoodText("the encoder cannot encode 'zorb'"), "not understood: the encoder cannot encode 'zorb'");
+}
+
 }  // namespace
 }  // namespace og

@@ -25,4 +25,8 @@ struct AskResult {
 /// execution (e.g. an encoder of another dimension) propagate.
 AskResult ask(const Retriever& retriever, std::string_view utterance, const LlmPlanner* llm = nullptr);
 
+/// What every front end says of an utterance not understood: "not understood: REASON" (the
+/// reason as it is when it already starts so, as PlannedQuery::reason() does).
+std::string notUnderstoodText(std::string_view reason);
+
 }  // namespace og
