@@ -206,6 +206,10 @@ def test_query_and_plan(cli, built, data_dir):
     assert d == pytest.approx(expected)
     np.testing.assert_allclose(p.points, np.asarray(d_path := p.to_dict()["path"]))
     assert len(d_path) >= 2
+    # The multi-resolution search by name: a path of about A*'s length.
+    m = s.plan(start, goal, algorithm="multires")
+    assert m.found and m.to_dict()["algorithm"] == "multires"
+    assert p.length * 0.9 <= m.length <= p.length * 1.1
     # To a node by text and by id.
     by_text = s.plan(start, text="the " + label)
     assert by_text.goal_node is not None
@@ -229,6 +233,8 @@ def test_bad_input_raises_with_the_programs_message(cli, built, tmp_path, data_d
         s.plan([0, 0, 0], [1, 1, 0], node=1)
     with pytest.raises(og.InputError, match="no node with id 999999"):
         s.plan([0, 0, 0], node=999999)
+    with pytest.raises(og.InputError, match='"astar", "jps" or "multires"'):
+        s.plan([0, 0, 0], [1, 1, 0], algorithm="dijkstra")
     with pytest.raises(og.InputError, match="not understood"):
         s.query("hello there, how are you")
     with pytest.raises(og.InputError, match="unknown key"):

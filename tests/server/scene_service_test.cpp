@@ -259,6 +259,10 @@ TEST(SceneService, PlanMatchesThePlanner) {
   const json rj = s.plan({{"from", {3.5, -0.5, 0}}, {"to", {-1.5, 3.0, 0}}, {"algorithm", "jps"}});
   EXPECT_EQ(rj["algorithm"], "jps");
   EXPECT_DOUBLE_EQ(rj["length_m"].get<double>(), jps.length);
+  const PlanResult multires = planner.plan(from, to, SearchAlgorithm::MultiRes);
+  const json rm = s.plan({{"from", {3.5, -0.5, 0}}, {"to", {-1.5, 3.0, 0}}, {"algorithm", "multires"}});
+  EXPECT_EQ(rm["algorithm"], "multires");
+  EXPECT_DOUBLE_EQ(rm["length_m"].get<double>(), multires.length);
 
   // To a node and to the answer of a query: planToNode next to the node.
   const PlanResult door = planToNode(planner, s.graph(), from, *s.graph().findNode(6));
