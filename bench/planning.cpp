@@ -4,7 +4,6 @@
 // both as Octree-Graphs of their ground-truth instances. Each benchmark plans the same start/goal
 // pairs (drawn in ground-truth free space) one per iteration; after the runs the protocol summary
 // (success rates, mean times, storage, ratios to the paper) is printed.
-#include <algorithm>
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
 
@@ -141,13 +140,9 @@ void printSummary(const BenchScene& scene) {
   const og::PlanningEvaluation ev = og::evaluatePlanning(scene.graph, scene.gt, scene.cloud, protocol());
   std::cout << "\n== " << scene.name << " ==\n" << ev.text();
   std::cout << fmt::format("  .ogx file      {:>12} B\n", scene.ogx_bytes);
-  const auto score = [&](const char* rep, const char* algo) -> const og::PlanningScore& {
-    return *std::find_if(ev.scores.begin(), ev.scores.end(),
-                         [&](const og::PlanningScore& s) { return s.representation == rep && s.algorithm == algo; });
-  };
-  const auto& g = score("octree-graph", "astar");
-  const auto& m = score("octree-graph", "multires");
-  const auto& c = score("point-cloud", "astar");
+  const auto& g = *ev.score("octree-graph", "astar");
+  const auto& m = *ev.score("octree-graph", "multires");
+  const auto& c = *ev.score("point-cloud", "astar");
   std::cout << fmt::format(
       "  A* time: octree-graph {:.3f} ms, point cloud {:.3f} ms, ratio x{:.1f} (paper 32 vs 2154 ms, x67.3); "
       "octree-graph multi-resolution A* {:.3f} ms, ratio x{:.1f}\n",

@@ -356,6 +356,12 @@ nlohmann::json PlanningEvaluation::toJson() const {
   return j;
 }
 
+const PlanningScore* PlanningEvaluation::score(const std::string& representation, const std::string& algorithm) const {
+  for (const auto& s : scores)
+    if (s.representation == representation && s.algorithm == algorithm) return &s;
+  return nullptr;
+}
+
 std::string PlanningEvaluation::text() const {
   std::string out = fmt::format("planning protocol: {} start/goal pairs in ground-truth free {}, {} agent radius {} m\n",
                                 pairs, config.planner.agentKind() == AgentKind::Drone ? "volume" : "floor",

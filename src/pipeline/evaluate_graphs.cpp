@@ -23,13 +23,6 @@ namespace {
 // ---------------------------------------------------------------------------------------------
 // planning
 
-/// The scan's scene cloud: <scene>_vh_clean_2.ply in the folder (first by name), if any.
-const PlanningScore* findScore(const PlanningEvaluation& ev, const std::string& rep, const std::string& algo) {
-  for (const auto& s : ev.scores)
-    if (s.representation == rep && s.algorithm == algo) return &s;
-  return nullptr;
-}
-
 std::string shortName(const PlanningScore& s) {
   return fmt::format("{}-{}", s.representation == "octree-graph" ? "OG" : "PC", s.algorithm == "astar" ? "A*" : "JPS");
 }
@@ -176,8 +169,8 @@ EvalOutcome evaluatePlanningOnGraphs(const PlanningEvalRequest& r) {
   out.json["gt"] = r.gt;
   out.json["ogx_bytes"] = ogx_bytes;
   out.json["cloud"] = cloud_file.string();
-  const PlanningScore* g = findScore(ev, "octree-graph", "astar");
-  const PlanningScore* c = findScore(ev, "point-cloud", "astar");
+  const PlanningScore* g = ev.score("octree-graph", "astar");
+  const PlanningScore* c = ev.score("point-cloud", "astar");
   if (g && c && ev.representations.size() == 2 && g->mean_seconds > 0) {
     const double time_ratio = c->mean_seconds / g->mean_seconds;
     const double storage_ratio = double(ev.representations[1].storage_bytes) /
@@ -187,7 +180,7 @@ EvalOutcome evaluatePlanningOnGraphs(const PlanningEvalRequest& r) {
         "(paper 71 MB / 268 KB = x265)\n",
         time_ratio, storage_ratio);
     out.json["ratios"] = {{"astar_time", time_ratio}, {"storage", storage_ratio}};
-    if (const PlanningScore* m = findScore(ev, "octree-graph", "multires"); m && m->mean_seconds > 0) {
+    if (const PlanningScore* m = ev.score("octree-graph", "multires"); m && m->mean_seconds > 0) {
       out.text += fmt::format("  point-cloud A* / octree-graph multi-resolution A*: time x{:.1f}\n",
                               c->mean_seconds / m->mean_seconds);
       out.json["ratios"]["multires_time"] = c->mean_seconds / m->mean_seconds;

@@ -101,9 +101,11 @@ std::vector<std::uint8_t> erode(const OccupancyGrid& grid, const std::vector<std
   return out;
 }
 
-/// Closes one-cell seams of a planar mask (dilation, then erosion) without growing its outline.
-std::vector<std::uint8_t> closeSeams(const OccupancyGrid& grid, const std::vector<std::uint8_t>& mask) {
-  std::vector<std::uint8_t> out = erode(grid, dilate(grid, mask));
+/// Closes one-cell seams of a planar mask (dilation, then erosion) without growing its outline;
+/// `dilated` is dilate(grid, mask).
+std::vector<std::uint8_t> closeSeams(const OccupancyGrid& grid, const std::vector<std::uint8_t>& mask,
+                                     const std::vector<std::uint8_t>& dilated) {
+  std::vector<std::uint8_t> out = erode(grid, dilated);
   for (std::size_t i = 0; i < out.size(); ++i) out[i] |= mask[i];
   return out;
 }
@@ -163,6 +165,17 @@ void applyUnknownPolicy(const OccupancyGrid& obstacles, std::vector<std::uint8_t
   }
   for (std::size_t i = 0; i < support.size(); ++i)
     if (open(i) && !outside[i]) support[i] = 1;
+}
+
+/// The walkable-floor support of a ground grid from its known floor cells: dilated by one cell
+/// to close seams, then the unknown-floor policy; `known` (when the config wants the known-floor
+/// grid) gets the known floor with its seams closed.
+void finishSupport(const OccupancyGrid& obstacles, std::vector<std::uint8_t>& support,
+                   std::optional<std::vector<std::uint8_t>>& known, const PlannerConfig& config) {
+  std::vector<std::uint8_t> dilated = dilate(obstacles, support);
+  if (wantsKnownGrid(config)) known = closeSeams(obstacles, support, dilated);
+  support = std::move(dilated);
+  applyUnknownPolicy(obstacles, support, config.unknown_floor);
 }
 
 /// The floor layer on a planar grid: Occupied cells become obstacles, floor cells (Observed,
@@ -300,9 +313,7 @@ MapGrid graphGrid(const OctreeGraph& graph, const PlannerConfig& config) {
   }
   if (config.floor_support) {
     if (any_floor || layer) {
-      if (wantsKnownGrid(config)) known = closeSeams(obstacles, support);
-      support = dilate(obstacles, support);
-      applyUnknownPolicy(obstacles, support, config.unknown_floor);
+      finishSupport(obstacles, support, known, config);
     } else {  // no floor in the map: the footprint of its bounds
       for (std::size_t i = 0; i < support.size(); ++i) {
         const Eigen::Vector3d c = obstacles.centre(obstacles.cell(i));
@@ -357,9 +368,7 @@ MapGrid cloudGrid(std::span<const Eigen::Vector3f> points, const PlannerConfig& 
     if (h >= -config.cloud_floor_tolerance && h < config.min_height) support[i] = 1;
   }
   if (ground && config.floor_support) {
-    if (wantsKnownGrid(config)) known = closeSeams(obstacles, support);
-    support = dilate(obstacles, support);
-    applyUnknownPolicy(obstacles, support, config.unknown_floor);
+    finishSupport(obstacles, support, known, config);
   }
   finish(out, ground && config.floor_support ? &support : nullptr, known, config.agent_radius);
   out.build_seconds = secondsSince(t0);

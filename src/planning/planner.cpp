@@ -149,9 +149,7 @@ PlanResult GridPlanner::plan(const Eigen::Vector3d& from, const Eigen::Vector3d&
   // Known floor first: all the way when it joins the two cells; else, from an endpoint off it,
   // the shortest stretch over the rest of the grid to the known floor that reaches the other.
   struct Leg {
-    const OccupancyGrid* grid;
-    std::uint64_t* key;
-    std::optional<FreeBlocks>* blocks;
+    bool on_known;  ///< searched on the known-floor grid, else on the whole grid
     Eigen::Vector3i from, to;
   };
   std::vector<Leg> legs;
@@ -161,31 +159,32 @@ PlanResult GridPlanner::plan(const Eigen::Vector3d& from, const Eigen::Vector3d&
     };
     const std::int32_t ks = knownPart(*s), kg = knownPart(*g);
     if (ks >= 0 && ks == kg) {
-      legs.push_back({&*known_, &known_key_, &known_blocks_, *s, *g});
+      legs.push_back({true, *s, *g});
     } else if (ks < 0 || kg < 0) {
       const auto entry_s = ks >= 0 ? std::optional(*s) : nearestKnownCell(*s, kg);
       const std::int32_t part = entry_s ? knownPart(*entry_s) : -1;
       const auto entry_g = kg >= 0 ? std::optional(*g) : entry_s ? nearestKnownCell(*g, part) : std::nullopt;
       if (entry_s && entry_g) {
-        if (*entry_s != *s) legs.push_back({&grid_, &grid_key_, &grid_blocks_, *s, *entry_s});
-        if (*entry_s != *entry_g) legs.push_back({&*known_, &known_key_, &known_blocks_, *entry_s, *entry_g});
-        if (*entry_g != *g) legs.push_back({&grid_, &grid_key_, &grid_blocks_, *entry_g, *g});
+        if (*entry_s != *s) legs.push_back({false, *s, *entry_s});
+        if (*entry_s != *entry_g) legs.push_back({true, *entry_s, *entry_g});
+        if (*entry_g != *g) legs.push_back({false, *entry_g, *g});
       }
     }
   }
-  if (legs.empty()) legs.push_back({&grid_, &grid_key_, &grid_blocks_, *s, *g});
+  if (legs.empty()) legs.push_back({false, *s, *g});
 
   std::vector<Eigen::Vector3d> pts;
   for (std::size_t l = 0; l < legs.size(); ++l) {
     const Leg& leg = legs[l];
-    const OccupancyGrid& grid = *leg.grid;
+    const OccupancyGrid& grid = leg.on_known ? *known_ : grid_;
     // 3D JPS finds its tables by the grid's key: each grid is hashed once, by its first JPS plan;
     // the multi-resolution search's blocks are built by its first plan.
-    if (algo == SearchAlgorithm::Jps && !grid.planar && *leg.key == 0) *leg.key = gridFingerprint(grid);
-    if (algo == SearchAlgorithm::MultiRes && !*leg.blocks) *leg.blocks = buildFreeBlocks(grid);
-    const auto path = algo == SearchAlgorithm::MultiRes
-                          ? searchFreeBlocks(**leg.blocks, leg.from, leg.to, block_workspace_)
-                          : searchGrid(algo, grid, leg.from, leg.to, workspace_, *leg.key);
+    std::uint64_t& key = leg.on_known ? known_key_ : grid_key_;
+    std::optional<FreeBlocks>& blocks = leg.on_known ? known_blocks_ : grid_blocks_;
+    if (algo == SearchAlgorithm::Jps && !grid.planar && key == 0) key = gridFingerprint(grid);
+    if (algo == SearchAlgorithm::MultiRes && !blocks) blocks = buildFreeBlocks(grid);
+    const auto path = algo == SearchAlgorithm::MultiRes ? searchFreeBlocks(*blocks, leg.from, leg.to, block_workspace_)
+                                                        : searchGrid(algo, grid, leg.from, leg.to, workspace_, key);
     if (!path) return done("the search found no path");
     r.nodes_expanded += path->expanded;
     r.grid_cost += path->cost * grid.resolution;

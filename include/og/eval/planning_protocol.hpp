@@ -115,12 +115,14 @@ struct PlanningEvaluation {
   std::vector<RepresentationInfo> representations;
   std::vector<PlanningScore> scores;  ///< per representation, per algorithm
 
+  /// The score of one representation ("octree-graph", "point-cloud") and algorithm; null if none.
+  const PlanningScore* score(const std::string& representation, const std::string& algorithm) const;
   nlohmann::json toJson() const;
   /// A readable table.
   std::string text() const;
 };
 
-/// Runs the protocol with A* and JPS on the Octree-Graph grid and, when `cloud` is non-empty, on
+/// Runs the protocol with A*, JPS and multi-resolution A* on the Octree-Graph grid and, when `cloud` is non-empty, on
 /// the dense point-cloud grid: a ground agent on the floor grid, a drone in the free volume.
 /// Throws InputError for a drone when the scan has no free volume, or too few free cells.
 PlanningEvaluation evaluatePlanning(const OctreeGraph& graph, const GroundTruthSpace& gt,
