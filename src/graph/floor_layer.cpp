@@ -18,6 +18,10 @@ void FloorLayerConfig::validate() const {
   configCheck(camera_radius >= 0, "floor_layer.camera_radius must be >= 0");
   configCheck(max_camera_height > 0, "floor_layer.max_camera_height must be > 0");
   configCheck(!floor_z || std::isfinite(*floor_z), "floor_layer.floor_z must be finite");
+  configCheck(depth_frame_step >= 1 && depth_pixel_step >= 1,
+              "floor_layer.depth_frame_step and .depth_pixel_step must be >= 1");
+  configCheck(std::isfinite(depth_max_range) && depth_max_range > 0,
+              "floor_layer.depth_max_range must be > 0");
 }
 
 std::optional<std::size_t> FloorLayer::cellAt(double x, double y) const {
@@ -90,6 +94,22 @@ FloorLayer buildFloorLayer(std::span<const Eigen::Vector3f> points,
     else if (c != FloorCell::Occupied) c = FloorCell::Observed;
   }
   return layer;
+}
+
+void observeFloorInDepth(FloorLayer& layer, const DepthImage& depth, const Intrinsics& K,
+                         const Pose& camera_to_world, const FloorLayerConfig& config) {
+  if (layer.empty() || depth.empty() || !K.valid() || !camera_to_world.matrix.allFinite()) return;
+  const int step = std::max(1, config.depth_pixel_step);
+  for (int v = step / 2; v < depth.height(); v += step)
+    for (int u = step / 2; u < depth.width(); u += step) {
+      const double z = depth(u, v);
+      if (!(z > 0) || z > config.depth_max_range) continue;
+      const Eigen::Vector3d p = camera_to_world.toWorld(K.unproject(u, v, z));
+      const double h = p.z() - layer.floor_z;
+      if (!(h >= -config.below && h < config.above)) continue;
+      const auto cell = layer.cellAt(p.x(), p.y());
+      if (cell && layer.cells[*cell] != FloorCell::Occupied) layer.cells[*cell] = FloorCell::Observed;
+    }
 }
 
 ColorImage floorLayerImage(const FloorLayer& layer, int scale) {

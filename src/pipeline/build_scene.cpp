@@ -377,15 +377,20 @@ OctreeGraph buildGraph(const InstanceMap& map, const PointCloud& scene, const Da
     }
     g.floor_layer = buildFloorLayer(scene.positions, cameras, s.floor_layer);
   }
-  if (s.volume_layer.enabled) {
-    VolumeLayer v = buildVolumeLayer(scene.positions, s.volume_layer);
-    for (std::size_t i = 0; s.volume_layer.carve && i < dataset.frameCount();
-         i += static_cast<std::size_t>(s.volume_layer.frame_step)) {
-      const Frame f = dataset.frame(i, FrameParts::depthOnly());
-      const Intrinsics K = f.K.width == f.depth.width() ? f.K : f.K.scaledTo(f.depth.width(), f.depth.height());
-      carveVolumeLayer(v, f.depth, K, f.pose, s.volume_layer.pixel_step, s.volume_layer.max_range);
-    }
-    g.volume_layer = std::move(v);
+  if (s.volume_layer.enabled) g.volume_layer = buildVolumeLayer(scene.positions, s.volume_layer);
+  // One pass over the depth frames serves both layers: floor seen, free space crossed.
+  const std::size_t floor_step = g.floor_layer && s.floor_layer.depth_floor
+                                     ? static_cast<std::size_t>(s.floor_layer.depth_frame_step) : 0;
+  const std::size_t carve_step = g.volume_layer && s.volume_layer.carve
+                                     ? static_cast<std::size_t>(s.volume_layer.frame_step) : 0;
+  for (std::size_t i = 0; (floor_step || carve_step) && i < dataset.frameCount(); ++i) {
+    const bool floor = floor_step && i % floor_step == 0, carve = carve_step && i % carve_step == 0;
+    if (!floor && !carve) continue;
+    const Frame f = dataset.frame(i, FrameParts::depthOnly());
+    const Intrinsics K = f.K.width == f.depth.width() ? f.K : f.K.scaledTo(f.depth.width(), f.depth.height());
+    if (floor) observeFloorInDepth(*g.floor_layer, f.depth, K, f.pose, s.floor_layer);
+    if (carve)
+      carveVolumeLayer(*g.volume_layer, f.depth, K, f.pose, s.volume_layer.pixel_step, s.volume_layer.max_range);
   }
   return g;
 }

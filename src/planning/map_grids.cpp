@@ -117,12 +117,13 @@ OccupancyGrid blockUnsupported(OccupancyGrid grid, const std::vector<std::uint8_
   return grid;
 }
 
-/// Inflates the obstacles and blocks the unsupported columns; `known` (the support before the
-/// unknown-floor policy, when kept) gives out.known from the same inflation.
-void finish(MapGrid& out, const std::vector<std::uint8_t>* support,
-            const std::optional<std::vector<std::uint8_t>>& known, double radius) {
-  OccupancyGrid inflated = inflate(out.obstacles, radius);
+/// Blocks the unsupported columns of the inflated grid; `known` (the support before the
+/// unknown-floor policy, when kept) gives out.known from the same inflation, and the inflated
+/// grid itself is out.open when the config reaches unseen endpoints.
+void finish(MapGrid& out, OccupancyGrid inflated, const std::vector<std::uint8_t>* support,
+            const std::optional<std::vector<std::uint8_t>>& known, const PlannerConfig& config) {
   if (support && known) out.known = blockUnsupported(inflated, *known);
+  if (support && config.reach_unseen_endpoints) out.open = inflated;
   out.grid = support ? blockUnsupported(std::move(inflated), *support) : std::move(inflated);
 }
 
@@ -132,10 +133,12 @@ bool wantsKnownGrid(const PlannerConfig& config) {
 }
 
 /// The unknown-floor policy on a planar support mask: "enclosed" supports the cells that are
-/// neither supported nor obstacles and cannot reach the grid's edge through such cells
-/// (4-connected); "free" supports every cell; "blocked" leaves the mask as it is.
-void applyUnknownPolicy(const OccupancyGrid& obstacles, std::vector<std::uint8_t>& support,
-                        const std::string& policy) {
+/// neither supported nor obstacles and from which the agent (`inflated`: the obstacles grown by
+/// its radius) cannot reach the grid's edge through such cells (4-connected), so sampling gaps
+/// in a wall narrower than the agent do not let a room's unseen floor out; "free" supports
+/// every cell; "blocked" leaves the mask as it is.
+void applyUnknownPolicy(const OccupancyGrid& obstacles, const OccupancyGrid& inflated,
+                        std::vector<std::uint8_t>& support, const std::string& policy) {
   if (policy == "blocked") return;
   if (policy == "free") {
     std::fill(support.begin(), support.end(), 1);
@@ -147,7 +150,7 @@ void applyUnknownPolicy(const OccupancyGrid& obstacles, std::vector<std::uint8_t
   std::vector<std::size_t> stack;
   const auto seed = [&](int x, int y) {
     const std::size_t i = obstacles.index({x, y, 0});
-    if (open(i) && !outside[i]) {
+    if (open(i) && !inflated.blocked[i] && !outside[i]) {
       outside[i] = 1;
       stack.push_back(i);
     }
@@ -163,19 +166,20 @@ void applyUnknownPolicy(const OccupancyGrid& obstacles, std::vector<std::uint8_t
       if (obstacles.inside(n)) seed(n.x(), n.y());
     }
   }
+  // Cells the agent's centre cannot occupy stay unsupported: they are blocked either way.
   for (std::size_t i = 0; i < support.size(); ++i)
-    if (open(i) && !outside[i]) support[i] = 1;
+    if (open(i) && !inflated.blocked[i] && !outside[i]) support[i] = 1;
 }
 
 /// The walkable-floor support of a ground grid from its known floor cells: dilated by one cell
 /// to close seams, then the unknown-floor policy; `known` (when the config wants the known-floor
 /// grid) gets the known floor with its seams closed.
-void finishSupport(const OccupancyGrid& obstacles, std::vector<std::uint8_t>& support,
+void finishSupport(const OccupancyGrid& obstacles, const OccupancyGrid& inflated, std::vector<std::uint8_t>& support,
                    std::optional<std::vector<std::uint8_t>>& known, const PlannerConfig& config) {
   std::vector<std::uint8_t> dilated = dilate(obstacles, support);
   if (wantsKnownGrid(config)) known = closeSeams(obstacles, support, dilated);
   support = std::move(dilated);
-  applyUnknownPolicy(obstacles, support, config.unknown_floor);
+  applyUnknownPolicy(obstacles, inflated, support, config.unknown_floor);
 }
 
 /// The floor layer on a planar grid: Occupied cells become obstacles, floor cells (Observed,
@@ -285,7 +289,7 @@ MapGrid graphGrid(const OctreeGraph& graph, const PlannerConfig& config) {
           if (!inside || !volume->freeAt(v.x(), v.y(), v.z())) obstacles.blocked[i] = 1;
         }
     }
-    finish(out, nullptr, std::nullopt, config.agent_radius);
+    finish(out, inflate(obstacles, config.agent_radius), nullptr, std::nullopt, config);
     out.build_seconds = secondsSince(t0);
     return out;
   }
@@ -311,9 +315,10 @@ MapGrid graphGrid(const OctreeGraph& graph, const PlannerConfig& config) {
       }
     }
   }
+  OccupancyGrid inflated = inflate(obstacles, config.agent_radius);
   if (config.floor_support) {
     if (any_floor || layer) {
-      finishSupport(obstacles, support, known, config);
+      finishSupport(obstacles, inflated, support, known, config);
     } else {  // no floor in the map: the footprint of its bounds
       for (std::size_t i = 0; i < support.size(); ++i) {
         const Eigen::Vector3d c = obstacles.centre(obstacles.cell(i));
@@ -322,7 +327,7 @@ MapGrid graphGrid(const OctreeGraph& graph, const PlannerConfig& config) {
       }
     }
   }
-  finish(out, config.floor_support ? &support : nullptr, known, config.agent_radius);
+  finish(out, std::move(inflated), config.floor_support ? &support : nullptr, known, config);
   out.build_seconds = secondsSince(t0);
   return out;
 }
@@ -367,10 +372,9 @@ MapGrid cloudGrid(std::span<const Eigen::Vector3f> points, const PlannerConfig& 
     if (h >= config.min_height && h <= config.max_height) obstacles.blocked[i] = 1;
     if (h >= -config.cloud_floor_tolerance && h < config.min_height) support[i] = 1;
   }
-  if (ground && config.floor_support) {
-    finishSupport(obstacles, support, known, config);
-  }
-  finish(out, ground && config.floor_support ? &support : nullptr, known, config.agent_radius);
+  OccupancyGrid inflated = inflate(obstacles, config.agent_radius);
+  if (ground && config.floor_support) finishSupport(obstacles, inflated, support, known, config);
+  finish(out, std::move(inflated), ground && config.floor_support ? &support : nullptr, known, config);
   out.build_seconds = secondsSince(t0);
   return out;
 }

@@ -13,42 +13,73 @@ namespace {
 
 std::string pointText(const Eigen::Vector3d& p) { return fmt::format("({:.3f}, {:.3f}, {:.3f})", p.x(), p.y(), p.z()); }
 
+/// The free cell of `grid` nearest to p (its own when free) within `limit` metres; ties:
+/// lowest index.
+std::optional<Eigen::Vector3i> snapOn(const OccupancyGrid& grid, const Eigen::Vector3d& p, double limit) {
+  if (!p.allFinite()) return std::nullopt;
+  const Eigen::Vector3i c = grid.cellOf(p);
+  if (grid.free(c)) return c;
+  const int r = static_cast<int>(std::ceil(limit / grid.resolution)) + 1;
+  Eigen::Vector3i lo = c - Eigen::Vector3i::Constant(r), hi = c + Eigen::Vector3i::Constant(r);
+  if (grid.planar) lo.z() = hi.z() = 0;
+  lo = lo.cwiseMax(Eigen::Vector3i::Zero());
+  hi = hi.cwiseMin(grid.size - Eigen::Vector3i::Ones());
+  std::optional<Eigen::Vector3i> best;
+  double best_d = limit + 1e-9;
+  for (int z = lo.z(); z <= hi.z(); ++z)
+    for (int y = lo.y(); y <= hi.y(); ++y)
+      for (int x = lo.x(); x <= hi.x(); ++x) {
+        const Eigen::Vector3i q(x, y, z);
+        if (grid.blocked[grid.index(q)]) continue;
+        Eigen::Vector3d d = grid.centre(q) - p;
+        if (grid.planar) d.z() = 0;
+        const double dist = d.norm();
+        if (dist < best_d) best_d = dist, best = q;  // scan order = index order: ties keep the lowest
+      }
+  return best;
+}
+
 }  // namespace
 
-GridPlanner::GridPlanner(OccupancyGrid grid, PlannerConfig config, std::optional<OccupancyGrid> known)
-    : grid_(std::move(grid)), config_(std::move(config)), known_(std::move(known)) {
+GridPlanner::GridPlanner(OccupancyGrid grid, PlannerConfig config, std::optional<OccupancyGrid> known,
+                         std::optional<OccupancyGrid> open)
+    : grid_(std::move(grid)), config_(std::move(config)), known_(std::move(known)), open_(std::move(open)) {
   config_.validate();
   if (grid_.blocked.size() != static_cast<std::size_t>(grid_.size.prod()) ||
       (grid_.planar && grid_.size.z() != 1) || !(grid_.resolution > 0))
     throw std::invalid_argument("GridPlanner: inconsistent occupancy grid");
-  if (known_ && (known_->size != grid_.size || known_->blocked.size() != grid_.blocked.size() ||
-                 known_->resolution != grid_.resolution || known_->origin != grid_.origin))
-    throw std::invalid_argument("GridPlanner: the known-floor grid differs in shape");
+  const auto sameShape = [&](const OccupancyGrid& o) {
+    return o.size == grid_.size && o.blocked.size() == grid_.blocked.size() &&
+           o.resolution == grid_.resolution && o.origin == grid_.origin;
+  };
+  if (known_ && !sameShape(*known_)) throw std::invalid_argument("GridPlanner: the known-floor grid differs in shape");
+  if (open_ && !sameShape(*open_)) throw std::invalid_argument("GridPlanner: the open grid differs in shape");
   components_ = freeComponents(grid_);
   if (known_) known_components_ = freeComponents(*known_);
 }
 
+GridPlanner::GridPlanner(MapGrid map, PlannerConfig config)
+    : GridPlanner(std::move(map.grid), std::move(config), std::move(map.known), std::move(map.open)) {
+  build_seconds_ = map.build_seconds;
+}
+
 GridPlanner GridPlanner::fromGraph(const OctreeGraph& graph, const PlannerConfig& config) {
-  MapGrid m = graphGrid(graph, config);
-  GridPlanner planner(std::move(m.grid), config, std::move(m.known));
-  planner.build_seconds_ = m.build_seconds;
-  return planner;
+  return GridPlanner(graphGrid(graph, config), config);
 }
 
 GridPlanner GridPlanner::fromCloud(std::span<const Eigen::Vector3f> points, const PlannerConfig& config,
                                    double voxel) {
-  MapGrid m = cloudGrid(points, config, voxel);
-  GridPlanner planner(std::move(m.grid), config, std::move(m.known));
-  planner.build_seconds_ = m.build_seconds;
-  return planner;
+  return GridPlanner(cloudGrid(points, config, voxel), config);
 }
 
 std::int32_t GridPlanner::component(const Eigen::Vector3i& cell) const {
   return grid_.inside(cell) ? components_.label[grid_.index(cell)] : -1;
 }
 
-std::optional<Eigen::Vector3i> GridPlanner::nearestKnownCell(const Eigen::Vector3i& from, std::int32_t part) {
-  // Breadth-first over the grid's free cells, 8-connected (26 in 3D), from `from`, level by
+std::optional<Eigen::Vector3i> GridPlanner::nearestCell(const OccupancyGrid& over, const OccupancyGrid& target,
+                                                        const GridComponents& target_parts,
+                                                        const Eigen::Vector3i& from, std::int32_t part) {
+  // Breadth-first over the free cells of `over`, 8-connected (26 in 3D), from `from`, level by
   // level; in the first level that reaches such a cell, the one nearest to `from` (ties: lowest
   // index).
   if (seen_.size() != grid_.blocked.size()) seen_.assign(grid_.blocked.size(), 0), stamp_ = 0;
@@ -66,7 +97,7 @@ std::optional<Eigen::Vector3i> GridPlanner::nearestKnownCell(const Eigen::Vector
       level_end = queue_.size();
     }
     const Eigen::Vector3i c = grid_.cell(queue_[head]);
-    if (known_->free(c) && (part < 0 || known_components_.label[queue_[head]] == part)) {
+    if (target.free(c) && (part < 0 || target_parts.label[queue_[head]] == part)) {
       const std::int64_t d2 = (c - from).cast<std::int64_t>().squaredNorm();
       if (!best || d2 < best_d2 || (d2 == best_d2 && grid_.index(c) < grid_.index(*best))) {
         best = c;
@@ -78,7 +109,7 @@ std::optional<Eigen::Vector3i> GridPlanner::nearestKnownCell(const Eigen::Vector
       for (int y = -1; y <= 1; ++y)
         for (int x = -1; x <= 1; ++x) {
           const Eigen::Vector3i n = c + Eigen::Vector3i(x, y, z);
-          if (!grid_.free(n)) continue;
+          if (!over.free(n)) continue;
           const std::size_t i = grid_.index(n);
           if (seen_[i] == stamp_) continue;
           seen_[i] = stamp_;
@@ -89,27 +120,7 @@ std::optional<Eigen::Vector3i> GridPlanner::nearestKnownCell(const Eigen::Vector
 }
 
 std::optional<Eigen::Vector3i> GridPlanner::snap(const Eigen::Vector3d& p, double limit) const {
-  if (!p.allFinite()) return std::nullopt;
-  const Eigen::Vector3i c = grid_.cellOf(p);
-  if (grid_.free(c)) return c;
-  const int r = static_cast<int>(std::ceil(limit / grid_.resolution)) + 1;
-  Eigen::Vector3i lo = c - Eigen::Vector3i::Constant(r), hi = c + Eigen::Vector3i::Constant(r);
-  if (grid_.planar) lo.z() = hi.z() = 0;
-  lo = lo.cwiseMax(Eigen::Vector3i::Zero());
-  hi = hi.cwiseMin(grid_.size - Eigen::Vector3i::Ones());
-  std::optional<Eigen::Vector3i> best;
-  double best_d = limit + 1e-9;
-  for (int z = lo.z(); z <= hi.z(); ++z)
-    for (int y = lo.y(); y <= hi.y(); ++y)
-      for (int x = lo.x(); x <= hi.x(); ++x) {
-        const Eigen::Vector3i q(x, y, z);
-        if (grid_.blocked[grid_.index(q)]) continue;
-        Eigen::Vector3d d = grid_.centre(q) - p;
-        if (grid_.planar) d.z() = 0;
-        const double dist = d.norm();
-        if (dist < best_d) best_d = dist, best = q;  // scan order = index order: ties keep the lowest
-      }
-  return best;
+  return snapOn(grid_, p, limit);
 }
 
 PlanResult GridPlanner::plan(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
@@ -131,56 +142,80 @@ PlanResult GridPlanner::plan(const Eigen::Vector3d& from, const Eigen::Vector3d&
   Eigen::Vector3d a = from, b = to;
   if (grid_.planar) a.z() = b.z() = grid_.plane_z;
 
-  const auto s = snap(a, config_.snap_limit);
-  if (!s)
+  // An endpoint free on the open grid only (unseen floor), or in an obstacle with no free cell
+  // of the grid but one of the open grid near it, is planned from there: it reaches the grid by
+  // the shortest stretch over open cells.
+  const auto endpoint = [&](const Eigen::Vector3d& p, bool& off) {
+    const Eigen::Vector3i own = grid_.cellOf(p);
+    off = open_ && !grid_.free(own) && open_->free(own);
+    if (off) return std::optional(own);
+    auto c = snap(p, config_.snap_limit);
+    off = !c && open_;
+    if (off) c = snapOn(*open_, p, config_.snap_limit);
+    return c;
+  };
+  bool s_off = false, g_off = false;
+  const auto s0 = endpoint(a, s_off);
+  if (!s0)
     return done(fmt::format("the start {} is in an obstacle or outside the map and no free cell lies "
                             "within snap_limit = {} m",
                             pointText(from), config_.snap_limit));
-  const auto g = snap(b, config_.snap_limit);
-  if (!g)
+  const auto g0 = endpoint(b, g_off);
+  if (!g0)
     return done(fmt::format("the goal {} is in an obstacle or outside the map and no free cell lies "
                             "within snap_limit = {} m",
                             pointText(to), config_.snap_limit));
-  r.start_snapped = *s != grid_.cellOf(a);
-  r.goal_snapped = *g != grid_.cellOf(b);
+  r.start_snapped = *s0 != grid_.cellOf(a);
+  r.goal_snapped = *g0 != grid_.cellOf(b);
+  std::optional<Eigen::Vector3i> s = s0, g = g0;
+  if (s_off) s = nearestCell(*open_, grid_, components_, *s0, g_off ? -1 : component(*g0));
+  if (s && g_off) g = nearestCell(*open_, grid_, components_, *g0, component(*s));
+  if (!s || !g)
+    return done(fmt::format("the {} lies off the mapped floor and no free path leads from it to "
+                            "floor that reaches the {}",
+                            s ? "goal" : "start", s ? "start" : "goal"));
   if (component(*s) != component(*g))
     return done("the goal is not reachable from the start: they lie in different free regions of the map");
 
   // Known floor first: all the way when it joins the two cells; else, from an endpoint off it,
   // the shortest stretch over the rest of the grid to the known floor that reaches the other.
   struct Leg {
-    bool on_known;  ///< searched on the known-floor grid, else on the whole grid
+    Layer on;  ///< the grid the leg is searched on
     Eigen::Vector3i from, to;
   };
   std::vector<Leg> legs;
+  if (*s != *s0) legs.push_back({kOpen, *s0, *s});
+  const std::size_t middle = legs.size();
   if (known_) {
     const auto knownPart = [&](const Eigen::Vector3i& c) {
       return known_->free(c) ? known_components_.label[known_->index(c)] : -1;
     };
     const std::int32_t ks = knownPart(*s), kg = knownPart(*g);
     if (ks >= 0 && ks == kg) {
-      legs.push_back({true, *s, *g});
+      legs.push_back({kKnown, *s, *g});
     } else if (ks < 0 || kg < 0) {
-      const auto entry_s = ks >= 0 ? std::optional(*s) : nearestKnownCell(*s, kg);
+      const auto entry_s = ks >= 0 ? s : nearestCell(grid_, *known_, known_components_, *s, kg);
       const std::int32_t part = entry_s ? knownPart(*entry_s) : -1;
-      const auto entry_g = kg >= 0 ? std::optional(*g) : entry_s ? nearestKnownCell(*g, part) : std::nullopt;
+      const auto entry_g =
+          kg >= 0 ? g : entry_s ? nearestCell(grid_, *known_, known_components_, *g, part) : std::nullopt;
       if (entry_s && entry_g) {
-        if (*entry_s != *s) legs.push_back({false, *s, *entry_s});
-        if (*entry_s != *entry_g) legs.push_back({true, *entry_s, *entry_g});
-        if (*entry_g != *g) legs.push_back({false, *entry_g, *g});
+        if (*entry_s != *s) legs.push_back({kGrid, *s, *entry_s});
+        if (*entry_s != *entry_g) legs.push_back({kKnown, *entry_s, *entry_g});
+        if (*entry_g != *g) legs.push_back({kGrid, *entry_g, *g});
       }
     }
   }
-  if (legs.empty()) legs.push_back({false, *s, *g});
+  if (legs.size() == middle) legs.push_back({kGrid, *s, *g});
+  if (*g != *g0) legs.push_back({kOpen, *g, *g0});
 
   std::vector<Eigen::Vector3d> pts;
   for (std::size_t l = 0; l < legs.size(); ++l) {
     const Leg& leg = legs[l];
-    const OccupancyGrid& grid = leg.on_known ? *known_ : grid_;
+    const OccupancyGrid& grid = layer(leg.on);
     // 3D JPS finds its tables by the grid's key: each grid is hashed once, by its first JPS plan;
     // the multi-resolution search's blocks are built by its first plan.
-    std::uint64_t& key = leg.on_known ? known_key_ : grid_key_;
-    std::optional<FreeBlocks>& blocks = leg.on_known ? known_blocks_ : grid_blocks_;
+    std::uint64_t& key = keys_[leg.on];
+    std::optional<FreeBlocks>& blocks = blocks_[leg.on];
     if (algo == SearchAlgorithm::Jps && !grid.planar && key == 0) key = gridFingerprint(grid);
     if (algo == SearchAlgorithm::MultiRes && !blocks) blocks = buildFreeBlocks(grid);
     const auto path = algo == SearchAlgorithm::MultiRes ? searchFreeBlocks(*blocks, leg.from, leg.to, block_workspace_)

@@ -75,6 +75,49 @@ TEST(FloorLayer, CellsAreFloorObstacleTravelledOrUnknown) {
   EXPECT_THROW(buildFloorLayer(roomPoints(), cameras, bad), ConfigError);
 }
 
+TEST(FloorLayer, DepthPixelsOnTheFloorMakeItObserved) {
+  // No scene point on the floor at z = 0.3 except the box (x 1.0–1.2, y 0.4–0.6); a camera
+  // 1 m above (0.6, 0.5, 1.3) looks straight down (camera z = world −z).
+  const std::vector<V3> box = staged::boxSurface(V3(1.0f, 0.4f, 0.30f), V3(1.2f, 0.6f, 1.10f));
+  std::vector<V3> points = box;
+  points.emplace_back(0.0f, 0.0f, 0.30f);  // the floor at two corners: the layer's extent
+  points.emplace_back(1.25f, 1.05f, 0.30f);
+  FloorLayerConfig config;
+  config.depth_pixel_step = 1;
+  FloorLayer layer = buildFloorLayer(points, {}, config);
+  ASSERT_NEAR(layer.floor_z, 0.30, 1e-6);
+  EXPECT_EQ(at(layer, 0.61, 0.51), FloorCell::Unknown);
+  Intrinsics K;
+  K.fx = K.fy = 100;
+  K.cx = K.cy = 50;
+  K.width = K.height = 100;
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m.topLeftCorner<3, 3>() << 1, 0, 0, 0, -1, 0, 0, 0, -1;  // camera x → x, y → −y, z → −z
+  m.topRightCorner<3, 1>() = Eigen::Vector3d(0.6, 0.5, 1.3);
+  DepthImage depth(100, 100, 1.0f);  // the floor, 1 m below: x, y in 0.1–1.1, 0.0–1.0
+  for (int v = 0; v < 10; ++v)
+    for (int u = 0; u < 10; ++u) depth(u, v) = 0.5f;  // 0.8 m above the floor: not floor
+  observeFloorInDepth(layer, depth, K, Pose::fromMatrix(m), config);
+  EXPECT_EQ(at(layer, 0.61, 0.51), FloorCell::Observed);
+  EXPECT_EQ(at(layer, 0.16, 0.06), FloorCell::Observed);
+  EXPECT_EQ(at(layer, 1.11, 0.51), FloorCell::Occupied);  // a scene point in the band wins
+  EXPECT_EQ(at(layer, 0.12, 0.97), FloorCell::Unknown);   // the pixels that saw 0.8 m up
+  EXPECT_EQ(at(layer, 0.03, 0.51), FloorCell::Unknown);   // outside the view
+  const std::size_t observed = layer.count(FloorCell::Observed);
+  config.depth_max_range = 0.9;  // the floor lies beyond it: nothing more
+  FloorLayer far = buildFloorLayer(points, {}, config);
+  observeFloorInDepth(far, depth, K, Pose::fromMatrix(m), config);
+  EXPECT_EQ(far.count(FloorCell::Observed), 2u);
+  Eigen::Matrix4d nan = m;
+  nan(0, 3) = NAN;
+  observeFloorInDepth(far, depth, K, Pose::fromMatrix(nan), FloorLayerConfig{});
+  EXPECT_EQ(far.count(FloorCell::Observed), 2u);
+  EXPECT_GT(observed, 300u);
+  FloorLayerConfig bad;
+  bad.depth_pixel_step = 0;
+  EXPECT_THROW(bad.validate(), ConfigError);
+}
+
 OctreeGraph graphWithLayer() {
   std::vector<NodeInput> in{staged::object("box", V3(1.0f, 0.4f, 0.3f), V3(1.2f, 0.6f, 1.1f), 4, 1)};
   OctreeGraph g = buildOctreeGraph(std::move(in));

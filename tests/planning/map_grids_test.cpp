@@ -425,6 +425,74 @@ TEST(GridPlanner, EndpointsOffKnownFloorTakeTheShortestStretchToIt) {
   EXPECT_EQ(both.goal_snapped, false);
 }
 
+// "enclosed" asks whether the agent could leave unknown floor for the map's edge: a gap in a
+// wall narrower than the agent (a sampling hole) keeps the pocket behind it enclosed, a
+// doorway does not.
+TEST(GraphGrid, GapsNarrowerThanTheAgentKeepUnknownFloorEnclosed) {
+  OctreeGraph graph = buildOctreeGraph({boxNode("cabinet", {0.0f, 0.0f, 0}, {0.1f, 0.1f, 0.5f})});
+  const auto ring = [](const char* gap) {
+    return std::vector<std::string>{"...............", ".#######.......", ".#?????#.......",
+                                    std::string(".#?????") + gap[0] + "???????",
+                                    std::string(".#?????") + gap[1] + "???????",
+                                    std::string(".#?????") + gap[2] + "???????",
+                                    ".#?????#.......", ".#######.......", "..............."};
+  };
+  PlannerConfig c = layerCellConfig();
+  graph.floor_layer = layerFromRows(ring("#?#"), 0.1);
+  EXPECT_TRUE(blockedAt(graphGrid(graph, c).grid, 0.45, 0.45));  // a point agent gets out
+  c.agent_radius = 0.1;
+  const MapGrid hole = graphGrid(graph, c);
+  EXPECT_FALSE(blockedAt(hole.grid, 0.45, 0.45));  // this agent does not: enclosed
+  EXPECT_TRUE(blockedAt(hole.grid, 1.15, 0.45));   // the unknown strip reaching the edge
+  graph.floor_layer = layerFromRows(ring("???"), 0.1);
+  const MapGrid door = graphGrid(graph, c);
+  EXPECT_TRUE(blockedAt(door.grid, 0.45, 0.45));  // through a doorway it reaches the edge
+  ASSERT_TRUE(door.open);
+  EXPECT_FALSE(blockedAt(*door.open, 0.45, 0.45));  // but nothing blocks it
+}
+
+// A start on floor the scan never saw (unsupported, open to the map's edge) but clear of
+// obstacles is where the agent stands: the path leaves it by the shortest stretch over open
+// cells to the supported floor, instead of snapping or failing.
+TEST(GridPlanner, EndpointsOnUnseenFloorReachTheMappedFloor) {
+  OctreeGraph graph = buildOctreeGraph({boxNode("cabinet", {0.0f, 0.0f, 0}, {0.1f, 0.1f, 0.5f})});
+  graph.floor_layer = layerFromRows({".................", ".................", "..#######........",
+                                     "..#?????#........", "..#??????????????", "..#??????????????",
+                                     "..#??????????????", "..#?????#........", "..#######........",
+                                     ".................", "................."},
+                                    0.1);
+  PlannerConfig c = layerCellConfig();
+  c.agent_radius = 0.1;
+  c.snap_limit = 0.2;
+  GridPlanner planner = GridPlanner::fromGraph(graph, c);
+  ASSERT_TRUE(planner.openGrid());
+  const Eigen::Vector3d from(0.55, 0.55, 0), to(0.05, 0.05, 0);
+  ASSERT_TRUE(blockedAt(planner.grid(), from.x(), from.y()));
+  const PlanResult r = planner.plan(from, to);
+  ASSERT_TRUE(r.success) << r.reason;
+  EXPECT_FALSE(r.start_snapped);
+  EXPECT_EQ(r.waypoints.front(), from);
+  EXPECT_TRUE(pathFree(*planner.openGrid(), r.waypoints));
+  EXPECT_TRUE(pathFree(planner.grid(), {r.waypoints.begin() + 2, r.waypoints.end()}));
+  EXPECT_GT(r.length, 1.6);  // out through the doorway and round the ring
+  const PlanResult back = planner.plan(to, from);  // the same for a goal
+  ASSERT_TRUE(back.success) << back.reason;
+  EXPECT_EQ(back.waypoints.back(), from);
+
+  c.reach_unseen_endpoints = false;
+  const PlanResult refused = GridPlanner::fromGraph(graph, c).plan(from, to);
+  EXPECT_FALSE(refused.success);
+  EXPECT_NE(refused.reason.find("no free cell lies within snap_limit"), std::string::npos) << refused.reason;
+
+  // Unseen floor walled off from the mapped floor: named, not planned.
+  graph.floor_layer = layerFromRows({"......#????", "......#????", "......#????"}, 0.1);
+  c = layerCellConfig();
+  const PlanResult walled = GridPlanner::fromGraph(graph, c).plan({0.15, 0.15, 0}, {0.95, 0.15, 0});
+  EXPECT_FALSE(walled.success);
+  EXPECT_EQ(walled.reason,
+            "the goal lies off the mapped floor and no free path leads from it to floor that reaches the start");
+}
+
 // The dense baseline takes the same unknown policy: a hole in its floor points enclosed by floor
 // is walkable, unless unknown floor is blocked.
 TEST(CloudGrid, EnclosedHolesInTheFloorAreWalkable) {

@@ -11,14 +11,16 @@
 
 #include "og/core/config.hpp"
 #include "og/core/image.hpp"
+#include "og/core/camera.hpp"
 #include "og/core/point_cloud.hpp"
+#include "og/core/pose.hpp"
 
 namespace og {
 
 /// A cell's state.
 enum class FloorCell : std::uint8_t {
   Unknown = 0,    ///< nothing seen there
-  Observed = 1,   ///< scene points lie on the floor there, none in the obstacle band
+  Observed = 1,   ///< scene points or depth pixels lie on the floor there, no point in the band
   Traversed = 2,  ///< the camera passed over it (the scan was carried there), no obstacle seen
   Occupied = 3,   ///< scene points lie in the obstacle band above it
 };
@@ -52,6 +54,13 @@ struct FloorLayerConfig {
   /// Cameras this far above the floor count as carried over the ground there (hand-held or
   /// robot-mounted); higher ones (a drone) do not.
   double max_camera_height = 2.2;
+  /// Depth pixels landing on the floor (within [floor_z − below, floor_z + above)) make Unknown
+  /// and Traversed cells Observed: a decimated mesh holds few vertices on flat floor, but the
+  /// sensor saw it there.
+  bool depth_floor = true;
+  int depth_frame_step = 4;     ///< … from every this many (strided) frames
+  int depth_pixel_step = 4;     ///< … every this many pixels in x and y
+  double depth_max_range = 4.0;  ///< depth beyond this (metres) is not used
 
   template <class V>
   void fields(V& v) {
@@ -63,6 +72,10 @@ struct FloorLayerConfig {
     v("max_height", max_height);
     v("camera_radius", camera_radius);
     v("max_camera_height", max_camera_height);
+    v("depth_floor", depth_floor);
+    v("depth_frame_step", depth_frame_step);
+    v("depth_pixel_step", depth_pixel_step);
+    v("depth_max_range", depth_max_range);
   }
   void validate() const;
 };
@@ -75,6 +88,13 @@ struct FloorLayerConfig {
 FloorLayer buildFloorLayer(std::span<const Eigen::Vector3f> points,
                            std::span<const Eigen::Vector3d> camera_positions,
                            const FloorLayerConfig& config = {});
+
+/// Marks the cells where every `depth_pixel_step`-th pixel of one depth frame (metres, 0 = none;
+/// `K` its intrinsics, `camera_to_world` its pose) lands within [floor_z − below, floor_z +
+/// above) as Observed, unless Occupied (a scene point in the band always wins). Depths beyond
+/// `depth_max_range`, points outside the layer and non-finite poses are skipped.
+void observeFloorInDepth(FloorLayer& layer, const DepthImage& depth, const Intrinsics& K,
+                         const Pose& camera_to_world, const FloorLayerConfig& config = {});
 
 /// A top-down picture of the layer, `scale` × `scale` pixels per cell, north (+y) up: unknown
 /// black, observed floor light green, traversed blue, occupied red.

@@ -39,6 +39,9 @@ struct MapGrid {
   /// then erosion) rather than dilated, so its outline is the scan's and does not reach one
   /// cell into an unseen patch.
   std::optional<OccupancyGrid> known;
+  /// With config.reach_unseen_endpoints (ground, floor support): the inflated obstacles alone,
+  /// no support required; an endpoint off the supported floor reaches it over this grid.
+  std::optional<OccupancyGrid> open;
   double floor_z = 0.0;
   double build_seconds = 0.0;
 };

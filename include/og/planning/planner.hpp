@@ -36,8 +36,13 @@ class GridPlanner {
  public:
   /// `grid` is planned on as is (already inflated); config gives the algorithm, snapping and
   /// shortening. `known` (same shape, at least as blocked) is tried first when start and goal
-  /// are free and joined on it (MapGrid::known). Throws ConfigError for an invalid config.
-  GridPlanner(OccupancyGrid grid, PlannerConfig config, std::optional<OccupancyGrid> known = {});
+  /// are free and joined on it (MapGrid::known); `open` (same shape, at most as blocked) takes
+  /// an endpoint that is blocked on `grid` but free on it to `grid` (MapGrid::open). Throws
+  /// ConfigError for an invalid config.
+  GridPlanner(OccupancyGrid grid, PlannerConfig config, std::optional<OccupancyGrid> known = {},
+              std::optional<OccupancyGrid> open = {});
+  /// The planner of a MapGrid: its grid, known-floor and open grids.
+  GridPlanner(MapGrid map, PlannerConfig config);
   /// The Octree-Graph grid (graphGrid) for config.
   static GridPlanner fromGraph(const OctreeGraph& graph, const PlannerConfig& config);
   /// The dense point-cloud grid (cloudGrid) at `voxel` metres.
@@ -50,7 +55,9 @@ class GridPlanner {
   /// start and goal, the path keeps to it; with an endpoint off the known floor, the path takes
   /// the shortest stretch (fewest cells, then the nearest) from it to the known floor that
   /// reaches the other endpoint and keeps to known floor from there, so it crosses as little
-  /// unknown floor as it can. Otherwise it plans on the whole grid.
+  /// unknown floor as it can. Otherwise it plans on the whole grid. With an open grid, a start
+  /// or goal with no free cell of the grid within snap_limit but free on the open grid first
+  /// takes the shortest stretch over it to the grid (in the other endpoint's component).
   PlanResult plan(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
                   std::optional<SearchAlgorithm> algorithm = std::nullopt);
 
@@ -62,27 +69,34 @@ class GridPlanner {
   const OccupancyGrid& grid() const noexcept { return grid_; }
   /// The known-floor grid tried first, if any.
   const std::optional<OccupancyGrid>& knownGrid() const noexcept { return known_; }
+  /// The grid an endpoint off the supported floor crosses to reach it, if any.
+  const std::optional<OccupancyGrid>& openGrid() const noexcept { return open_; }
   const PlannerConfig& config() const noexcept { return config_; }
   double floorZ() const noexcept { return grid_.plane_z; }
   double buildSeconds() const noexcept { return build_seconds_; }
 
  private:
+  /// The grids a leg can be searched on.
+  enum Layer : std::size_t { kGrid = 0, kKnown = 1, kOpen = 2 };
   OccupancyGrid grid_;
   PlannerConfig config_;
   GridComponents components_;
-  std::optional<OccupancyGrid> known_;
+  std::optional<OccupancyGrid> known_, open_;
   GridComponents known_components_;
   SearchWorkspace workspace_;
-  std::uint64_t grid_key_ = 0, known_key_ = 0;  ///< gridFingerprint of 3D grids, by the first JPS plan
-  std::optional<FreeBlocks> grid_blocks_, known_blocks_;  ///< built by the first multires plan
+  std::uint64_t keys_[3] = {0, 0, 0};  ///< gridFingerprint of 3D grids, by the first JPS plan
+  std::optional<FreeBlocks> blocks_[3];  ///< built by the first multires plan on each grid
   FreeBlockWorkspace block_workspace_;
-  std::vector<std::uint32_t> seen_;  ///< nearestKnownCell's visit stamps
+  std::vector<std::uint32_t> seen_;  ///< nearestCell's visit stamps
   std::uint32_t stamp_ = 0;
   std::vector<std::size_t> queue_;
 
-  /// The free cell of the grid nearest to `from` (fewest cells over free cells, then the
-  /// nearest) that is free on the known grid and, when part >= 0, in that known component.
-  std::optional<Eigen::Vector3i> nearestKnownCell(const Eigen::Vector3i& from, std::int32_t part);
+  const OccupancyGrid& layer(Layer l) const { return l == kKnown ? *known_ : l == kOpen ? *open_ : grid_; }
+  /// The cell nearest to `from` (fewest cells over the free cells of `over`, then the nearest)
+  /// that is free on `target` and, when part >= 0, in that component of `target_parts`.
+  std::optional<Eigen::Vector3i> nearestCell(const OccupancyGrid& over, const OccupancyGrid& target,
+                                             const GridComponents& target_parts,
+                                             const Eigen::Vector3i& from, std::int32_t part);
   double build_seconds_ = 0.0;
 };
 

@@ -55,6 +55,12 @@ struct PlannerConfig {
   /// of unknown floor, and the whole grid is used only when known floor does not join the two,
   /// so paths keep to what the scan saw wherever they can.
   bool prefer_known_floor = true;
+  /// Ground, with floor_support: a start or goal on no supported floor but clear of obstacles
+  /// (floor the scan never saw, beyond what unknown_floor allows) reaches the supported floor
+  /// by the shortest stretch over obstacle-free cells instead of failing: the agent stands at
+  /// its start, and the paper's planner goes to any empty area. A start or goal in an obstacle
+  /// still snaps first.
+  bool reach_unseen_endpoints = true;
   /// Node labels (lower case) that count as floor: walkable, and the floor support of the grid.
   std::vector<std::string> floor_labels = {"floor", "carpet", "rug", "mat", "floor mat"};
   double cloud_floor_tolerance = 0.1;  ///< point clouds: floor points lie within this below floor
@@ -81,6 +87,7 @@ struct PlannerConfig {
     v("unknown_volume", unknown_volume);
     v("unknown_floor", unknown_floor);
     v("prefer_known_floor", prefer_known_floor);
+    v("reach_unseen_endpoints", reach_unseen_endpoints);
     v("floor_labels", floor_labels);
     v("cloud_floor_tolerance", cloud_floor_tolerance);
     v("max_cells", max_cells);
