@@ -525,6 +525,7 @@ TEST(BuildScanNetRender, ImprovedPresetKeepsTheFloorWhole) {
   struct Result {
     double ap50 = 0, floor_iou = 0;
     std::size_t same_class_pairs = 0;
+    double mirror_held = 0;  ///< the largest share of the mirror's vertices in one instance
   };
   // Vertices and NYU40 class of each annotated object of ≥ 100 vertices that is not structure
   // (wall 1, floor 2, ceiling 22).
@@ -536,7 +537,9 @@ TEST(BuildScanNetRender, ImprovedPresetKeepsTheFloorWhole) {
       ++object_votes[gt.instance[v]][gt.nyu40[v]];
     }
   std::map<std::uint32_t, std::uint32_t> object_class;
+  std::uint32_t mirror = 0;  // NYU40 19: 52 vertices of the decimated mesh
   for (const auto& [o, votes] : object_votes) {
+    if (votes.count(19) && 2 * votes.at(19) > object_size[o]) mirror = o;
     const auto best = std::max_element(votes.begin(), votes.end(),
                                        [](const auto& a, const auto& b) { return a.second < b.second; });
     if (object_size[o] >= 100 && best->first != 1 && best->first != 2 && best->first != 22)
@@ -561,12 +564,16 @@ TEST(BuildScanNetRender, ImprovedPresetKeepsTheFloorWhole) {
       floor_size += floor[v] = gt.nyu40[v] == 2 && seen[v] > 0;
     for (const InstancePrediction& p :
          readInstancePredictions(out / "pred_agnostic" / "scene0000_00.txt", gt.vertexCount())) {
-      std::size_t inter = 0;
+      std::size_t inter = 0, on_mirror = 0;
       std::map<std::uint32_t, std::size_t> held;  // object → its vertices in p
       for (VertexId v : p.vertices) {
         inter += floor[v];
+        on_mirror += mirror != 0 && gt.instance[v] == mirror;
         if (object_class.count(gt.instance[v])) ++held[gt.instance[v]];
       }
+      if (mirror)
+        res.mirror_held = std::max(res.mirror_held, static_cast<double>(on_mirror) /
+                                                        static_cast<double>(object_size[mirror]));
       res.floor_iou = std::max(res.floor_iou, static_cast<double>(inter) /
                                                   static_cast<double>(p.vertices.size() + floor_size - inter));
       // Distinct objects of one class that p holds at least half of.
@@ -579,15 +586,20 @@ TEST(BuildScanNetRender, ImprovedPresetKeepsTheFloorWhole) {
   };
   const Result official = run("scannet"), improved = run("improved");
   std::printf("[ measured ] scene0000_00 dense render: class-agnostic AP50 scannet %.3f, improved "
-              "%.3f; floor IoU %.3f, %.3f; same-class pairs merged %zu, %zu\n",
+              "%.3f; floor IoU %.3f, %.3f; same-class pairs merged %zu, %zu; mirror held %.2f, %.2f\n",
               official.ap50, improved.ap50, official.floor_iou, improved.floor_iou,
-              official.same_class_pairs, improved.same_class_pairs);
-  // Measured: AP50 0.512 → 0.659, floor IoU 0.110 → 0.82, same-class pairs 1 → 0.
+              official.same_class_pairs, improved.same_class_pairs, official.mirror_held, improved.mirror_held);
+  // Measured: AP50 0.512 → 0.815, floor IoU 0.110 → 0.88, same-class pairs 1 → 0.
   EXPECT_GT(improved.ap50, official.ap50 + 0.1);
   EXPECT_GE(improved.ap50, 0.62);
   EXPECT_GE(improved.floor_iou, 0.75);
   EXPECT_LT(official.floor_iou, 0.3);
   EXPECT_EQ(improved.same_class_pairs, 0u);
+  // A small object (the mirror, 52 vertices) stays an instance: the official 25-vertex filters
+  // drop every segment of it. Measured: 0.00 → 0.40.
+  ASSERT_NE(mirror, 0u);
+  EXPECT_EQ(official.mirror_held, 0.0);
+  EXPECT_GE(improved.mirror_held, 0.3);
 }
 
 }  // namespace

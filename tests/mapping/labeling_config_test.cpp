@@ -121,14 +121,16 @@ TEST(Labeling, ChoosesFromTheInstanceFeature) {
   EXPECT_EQ(chooseLabel(inst, v, LabelConfig{}, LabelFeature::Instance).label, 0);
 }
 
-// improved = scannet plus the two documented changes, nothing else.
-TEST(MappingConfig, ImprovedIsScanNetWithThreeChanges) {
+// improved = scannet plus the four documented changes, nothing else.
+TEST(MappingConfig, ImprovedIsScanNetWithFourChanges) {
   MappingConfig i = presets::improved();
   EXPECT_EQ(i.preset, "improved");
   EXPECT_EQ(i.lift.denoise_min_points, 5);
   EXPECT_EQ(i.cgsm.denoise_min_points, 5);
   EXPECT_TRUE(i.surfaces.enabled);
   EXPECT_TRUE(i.cgsm.bridge_guard);
+  EXPECT_EQ(i.lift.min_vertices, 10);
+  EXPECT_EQ(i.cgsm.min_vertices, 10);
   // Options measured worse and left out of the preset (docs/mapping.md#improved).
   EXPECT_EQ(i.cgsm.visibility_frames, "all");
   EXPECT_EQ(i.cgsm.heavy_overlap, "all");
@@ -140,6 +142,7 @@ TEST(MappingConfig, ImprovedIsScanNetWithThreeChanges) {
   s.cgsm.denoise_min_points = i.cgsm.denoise_min_points;
   s.surfaces.enabled = true;
   s.cgsm.bridge_guard = true;
+  s.lift.min_vertices = s.cgsm.min_vertices = 10;
   EXPECT_EQ(toJson(s), toJson(i));
   EXPECT_EQ(toJson(mappingPreset("improved")), toJson(i));
   EXPECT_TRUE(mappingConfigFromJson({{"preset", "improved"}}, "test").surfaces.enabled);

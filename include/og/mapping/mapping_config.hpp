@@ -299,8 +299,9 @@ namespace presets {
 MappingConfig scannet();
 /// ScanNet beyond the official merge (docs/mapping.md#improved): DBSCAN denoising with 5 points
 /// (10 cuts decimated floors into dozens of clusters), masks spanning two dissimilar instances
-/// dropped (bridge_guard), and the pieces of the floor joined after the scan across the
-/// furniture between them (not across walls).
+/// dropped (bridge_guard), the pieces of the floor joined after the scan across the furniture
+/// between them (not across walls), and segments and instances kept from 10 vertices (a
+/// decimated mesh holds a toilet, a towel or a mirror in 20–50).
 MappingConfig improved();
 /// The official Replica behaviour: no border filter or segment DBSCAN, light IoU 0.5, visibility
 /// ratio 0.05, dissimilar share 0.75, no DBSCAN in the loops, no cos weighting in loop F, a
