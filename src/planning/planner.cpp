@@ -170,11 +170,13 @@ PlanResult GridPlanner::plan(const Eigen::Vector3d& from, const Eigen::Vector3d&
   std::optional<Eigen::Vector3i> s = s0, g = g0;
   if (s_off) s = nearestCell(*open_, grid_, components_, *s0, g_off ? -1 : component(*g0));
   if (s && g_off) g = nearestCell(*open_, grid_, components_, *g0, component(*s));
-  if (!s || !g)
+  // Both on unseen floor that reaches no mapped floor: a path over it alone, if one exists.
+  const bool direct = s_off && g_off && (!s || !g);
+  if (!direct && (!s || !g))
     return done(fmt::format("the {} lies off the mapped floor and no free path leads from it to "
                             "floor that reaches the {}",
                             s ? "goal" : "start", s ? "start" : "goal"));
-  if (component(*s) != component(*g))
+  if (!direct && component(*s) != component(*g))
     return done("the goal is not reachable from the start: they lie in different free regions of the map");
 
   // Known floor first: all the way when it joins the two cells; else, from an endpoint off it,
@@ -184,9 +186,10 @@ PlanResult GridPlanner::plan(const Eigen::Vector3d& from, const Eigen::Vector3d&
     Eigen::Vector3i from, to;
   };
   std::vector<Leg> legs;
-  if (*s != *s0) legs.push_back({kOpen, *s0, *s});
+  if (direct) legs.push_back({kOpen, *s0, *g0});
+  if (!direct && *s != *s0) legs.push_back({kOpen, *s0, *s});
   const std::size_t middle = legs.size();
-  if (known_) {
+  if (!direct && known_) {
     const auto knownPart = [&](const Eigen::Vector3i& c) {
       return known_->free(c) ? known_components_.label[known_->index(c)] : -1;
     };
@@ -205,8 +208,8 @@ PlanResult GridPlanner::plan(const Eigen::Vector3d& from, const Eigen::Vector3d&
       }
     }
   }
-  if (legs.size() == middle) legs.push_back({kGrid, *s, *g});
-  if (*g != *g0) legs.push_back({kOpen, *g, *g0});
+  if (!direct && legs.size() == middle) legs.push_back({kGrid, *s, *g});
+  if (!direct && *g != *g0) legs.push_back({kOpen, *g, *g0});
 
   std::vector<Eigen::Vector3d> pts;
   for (std::size_t l = 0; l < legs.size(); ++l) {
@@ -220,7 +223,9 @@ PlanResult GridPlanner::plan(const Eigen::Vector3d& from, const Eigen::Vector3d&
     if (algo == SearchAlgorithm::MultiRes && !blocks) blocks = buildFreeBlocks(grid);
     const auto path = algo == SearchAlgorithm::MultiRes ? searchFreeBlocks(*blocks, leg.from, leg.to, block_workspace_)
                                                         : searchGrid(algo, grid, leg.from, leg.to, workspace_, key);
-    if (!path) return done("the search found no path");
+    if (!path)
+      return done(direct ? "the start and the goal lie off the mapped floor and no free path joins them"
+                         : "the search found no path");
     r.nodes_expanded += path->expanded;
     r.grid_cost += path->cost * grid.resolution;
 

@@ -491,6 +491,15 @@ TEST(GridPlanner, EndpointsOnUnseenFloorReachTheMappedFloor) {
   EXPECT_FALSE(walled.success);
   EXPECT_EQ(walled.reason,
             "the goal lies off the mapped floor and no free path leads from it to floor that reaches the start");
+  // Both ends there: the path keeps to the unseen floor between them; in two walled-off parts it fails.
+  graph.floor_layer = layerFromRows({"......#??#??", "......#??#??", "......#??#??"}, 0.1);
+  GridPlanner pockets = GridPlanner::fromGraph(graph, c);
+  const PlanResult inside = pockets.plan({0.75, 0.05, 0}, {0.85, 0.25, 0});
+  ASSERT_TRUE(inside.success) << inside.reason;
+  EXPECT_TRUE(pathFree(*pockets.openGrid(), inside.waypoints));
+  const PlanResult apart = pockets.plan({0.75, 0.15, 0}, {1.05, 0.15, 0});
+  EXPECT_FALSE(apart.success);
+  EXPECT_EQ(apart.reason, "the start and the goal lie off the mapped floor and no free path joins them");
 }
 
 // The dense baseline takes the same unknown policy: a hole in its floor points enclosed by floor
