@@ -133,24 +133,25 @@ bool wantsKnownGrid(const PlannerConfig& config) {
 }
 
 /// The unknown-floor policy on a planar support mask: "enclosed" supports the cells that are
-/// neither supported nor obstacles and from which the agent (`inflated`: the obstacles grown by
-/// its radius) cannot reach the grid's edge through such cells (4-connected), so sampling gaps
-/// in a wall narrower than the agent do not let a room's unseen floor out; "free" supports
-/// every cell; "blocked" leaves the mask as it is.
-void applyUnknownPolicy(const OccupancyGrid& obstacles, const OccupancyGrid& inflated,
-                        std::vector<std::uint8_t>& support, const std::string& policy) {
+/// neither supported nor blocked for the agent (`inflated`: the obstacles grown by its radius)
+/// and cannot reach the grid's edge through such cells (4-connected), so sampling gaps in a wall
+/// narrower than the agent do not let a room's unseen floor out; cells the agent's centre cannot
+/// occupy stay unsupported, as they are blocked either way. "free" supports every cell;
+/// "blocked" leaves the mask as it is.
+void applyUnknownPolicy(const OccupancyGrid& inflated, std::vector<std::uint8_t>& support,
+                        const std::string& policy) {
   if (policy == "blocked") return;
   if (policy == "free") {
     std::fill(support.begin(), support.end(), 1);
     return;
   }
-  const int nx = obstacles.size.x(), ny = obstacles.size.y();
-  const auto open = [&](std::size_t i) { return !support[i] && !obstacles.blocked[i]; };
+  const int nx = inflated.size.x(), ny = inflated.size.y();
+  const auto open = [&](std::size_t i) { return !support[i] && !inflated.blocked[i]; };
   std::vector<std::uint8_t> outside(support.size(), 0);
   std::vector<std::size_t> stack;
   const auto seed = [&](int x, int y) {
-    const std::size_t i = obstacles.index({x, y, 0});
-    if (open(i) && !inflated.blocked[i] && !outside[i]) {
+    const std::size_t i = inflated.index({x, y, 0});
+    if (open(i) && !outside[i]) {
       outside[i] = 1;
       stack.push_back(i);
     }
@@ -158,17 +159,16 @@ void applyUnknownPolicy(const OccupancyGrid& obstacles, const OccupancyGrid& inf
   for (int x = 0; x < nx; ++x) seed(x, 0), seed(x, ny - 1);
   for (int y = 0; y < ny; ++y) seed(0, y), seed(nx - 1, y);
   while (!stack.empty()) {
-    const Eigen::Vector3i c = obstacles.cell(stack.back());
+    const Eigen::Vector3i c = inflated.cell(stack.back());
     stack.pop_back();
     const int dx[4] = {1, -1, 0, 0}, dy[4] = {0, 0, 1, -1};
     for (int k = 0; k < 4; ++k) {
       const Eigen::Vector3i n(c.x() + dx[k], c.y() + dy[k], 0);
-      if (obstacles.inside(n)) seed(n.x(), n.y());
+      if (inflated.inside(n)) seed(n.x(), n.y());
     }
   }
-  // Cells the agent's centre cannot occupy stay unsupported: they are blocked either way.
   for (std::size_t i = 0; i < support.size(); ++i)
-    if (open(i) && !inflated.blocked[i] && !outside[i]) support[i] = 1;
+    if (open(i) && !outside[i]) support[i] = 1;
 }
 
 /// The walkable-floor support of a ground grid from its known floor cells: dilated by one cell
@@ -179,7 +179,7 @@ void finishSupport(const OccupancyGrid& obstacles, const OccupancyGrid& inflated
   std::vector<std::uint8_t> dilated = dilate(obstacles, support);
   if (wantsKnownGrid(config)) known = closeSeams(obstacles, support, dilated);
   support = std::move(dilated);
-  applyUnknownPolicy(obstacles, inflated, support, config.unknown_floor);
+  applyUnknownPolicy(inflated, support, config.unknown_floor);
 }
 
 /// The floor layer on a planar grid: Occupied cells become obstacles, floor cells (Observed,

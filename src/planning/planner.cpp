@@ -76,9 +76,10 @@ std::int32_t GridPlanner::component(const Eigen::Vector3i& cell) const {
   return grid_.inside(cell) ? components_.label[grid_.index(cell)] : -1;
 }
 
-std::optional<Eigen::Vector3i> GridPlanner::nearestCell(const OccupancyGrid& over, const OccupancyGrid& target,
-                                                        const GridComponents& target_parts,
+std::optional<Eigen::Vector3i> GridPlanner::nearestCell(Layer over_layer, Layer target_layer,
                                                         const Eigen::Vector3i& from, std::int32_t part) {
+  const OccupancyGrid &over = layer(over_layer), &target = layer(target_layer);
+  const GridComponents& target_parts = target_layer == kKnown ? known_components_ : components_;
   // Breadth-first over the free cells of `over`, 8-connected (26 in 3D), from `from`, level by
   // level; in the first level that reaches such a cell, the one nearest to `from` (ties: lowest
   // index).
@@ -121,6 +122,31 @@ std::optional<Eigen::Vector3i> GridPlanner::nearestCell(const OccupancyGrid& ove
 
 std::optional<Eigen::Vector3i> GridPlanner::snap(const Eigen::Vector3d& p, double limit) const {
   return snapOn(grid_, p, limit);
+}
+
+void GridPlanner::floorLegs(const Eigen::Vector3i& s, const Eigen::Vector3i& g, std::vector<Leg>& legs) {
+  if (known_) {
+    const auto knownPart = [&](const Eigen::Vector3i& c) {
+      return known_->free(c) ? known_components_.label[known_->index(c)] : -1;
+    };
+    const std::int32_t ks = knownPart(s), kg = knownPart(g);
+    if (ks >= 0 && ks == kg) {
+      legs.push_back({kKnown, s, g});
+      return;
+    }
+    if (ks < 0 || kg < 0) {
+      const auto entry_s = ks >= 0 ? std::optional(s) : nearestCell(kGrid, kKnown, s, kg);
+      const std::int32_t part = entry_s ? knownPart(*entry_s) : -1;
+      const auto entry_g = kg >= 0 ? std::optional(g) : entry_s ? nearestCell(kGrid, kKnown, g, part) : std::nullopt;
+      if (entry_s && entry_g) {
+        if (*entry_s != s) legs.push_back({kGrid, s, *entry_s});
+        if (*entry_s != *entry_g) legs.push_back({kKnown, *entry_s, *entry_g});
+        if (*entry_g != g) legs.push_back({kGrid, *entry_g, g});
+        return;
+      }
+    }
+  }
+  legs.push_back({kGrid, s, g});
 }
 
 PlanResult GridPlanner::plan(const Eigen::Vector3d& from, const Eigen::Vector3d& to,
@@ -168,48 +194,24 @@ PlanResult GridPlanner::plan(const Eigen::Vector3d& from, const Eigen::Vector3d&
   r.start_snapped = *s0 != grid_.cellOf(a);
   r.goal_snapped = *g0 != grid_.cellOf(b);
   std::optional<Eigen::Vector3i> s = s0, g = g0;
-  if (s_off) s = nearestCell(*open_, grid_, components_, *s0, g_off ? -1 : component(*g0));
-  if (s && g_off) g = nearestCell(*open_, grid_, components_, *g0, component(*s));
+  if (s_off) s = nearestCell(kOpen, kGrid, *s0, g_off ? -1 : component(*g0));
+  if (s && g_off) g = nearestCell(kOpen, kGrid, *g0, component(*s));
+  std::vector<Leg> legs;
   // Both on unseen floor that reaches no mapped floor: a path over it alone, if one exists.
   const bool direct = s_off && g_off && (!s || !g);
-  if (!direct && (!s || !g))
-    return done(fmt::format("the {} lies off the mapped floor and no free path leads from it to "
-                            "floor that reaches the {}",
-                            s ? "goal" : "start", s ? "start" : "goal"));
-  if (!direct && component(*s) != component(*g))
-    return done("the goal is not reachable from the start: they lie in different free regions of the map");
-
-  // Known floor first: all the way when it joins the two cells; else, from an endpoint off it,
-  // the shortest stretch over the rest of the grid to the known floor that reaches the other.
-  struct Leg {
-    Layer on;  ///< the grid the leg is searched on
-    Eigen::Vector3i from, to;
-  };
-  std::vector<Leg> legs;
-  if (direct) legs.push_back({kOpen, *s0, *g0});
-  if (!direct && *s != *s0) legs.push_back({kOpen, *s0, *s});
-  const std::size_t middle = legs.size();
-  if (!direct && known_) {
-    const auto knownPart = [&](const Eigen::Vector3i& c) {
-      return known_->free(c) ? known_components_.label[known_->index(c)] : -1;
-    };
-    const std::int32_t ks = knownPart(*s), kg = knownPart(*g);
-    if (ks >= 0 && ks == kg) {
-      legs.push_back({kKnown, *s, *g});
-    } else if (ks < 0 || kg < 0) {
-      const auto entry_s = ks >= 0 ? s : nearestCell(grid_, *known_, known_components_, *s, kg);
-      const std::int32_t part = entry_s ? knownPart(*entry_s) : -1;
-      const auto entry_g =
-          kg >= 0 ? g : entry_s ? nearestCell(grid_, *known_, known_components_, *g, part) : std::nullopt;
-      if (entry_s && entry_g) {
-        if (*entry_s != *s) legs.push_back({kGrid, *s, *entry_s});
-        if (*entry_s != *entry_g) legs.push_back({kKnown, *entry_s, *entry_g});
-        if (*entry_g != *g) legs.push_back({kGrid, *entry_g, *g});
-      }
-    }
+  if (direct) {
+    legs.push_back({kOpen, *s0, *g0});
+  } else {
+    if (!s || !g)
+      return done(fmt::format("the {} lies off the mapped floor and no free path leads from it to "
+                              "floor that reaches the {}",
+                              s ? "goal" : "start", s ? "start" : "goal"));
+    if (component(*s) != component(*g))
+      return done("the goal is not reachable from the start: they lie in different free regions of the map");
+    if (*s != *s0) legs.push_back({kOpen, *s0, *s});
+    floorLegs(*s, *g, legs);
+    if (*g != *g0) legs.push_back({kOpen, *g, *g0});
   }
-  if (!direct && legs.size() == middle) legs.push_back({kGrid, *s, *g});
-  if (!direct && *g != *g0) legs.push_back({kOpen, *g, *g0});
 
   std::vector<Eigen::Vector3d> pts;
   for (std::size_t l = 0; l < legs.size(); ++l) {

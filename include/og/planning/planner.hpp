@@ -91,12 +91,21 @@ class GridPlanner {
   std::uint32_t stamp_ = 0;
   std::vector<std::size_t> queue_;
 
+  /// A stretch of a path, searched on one grid.
+  struct Leg {
+    Layer on;
+    Eigen::Vector3i from, to;
+  };
+
   const OccupancyGrid& layer(Layer l) const { return l == kKnown ? *known_ : l == kOpen ? *open_ : grid_; }
-  /// The cell nearest to `from` (fewest cells over the free cells of `over`, then the nearest)
-  /// that is free on `target` and, when part >= 0, in that component of `target_parts`.
-  std::optional<Eigen::Vector3i> nearestCell(const OccupancyGrid& over, const OccupancyGrid& target,
-                                             const GridComponents& target_parts,
-                                             const Eigen::Vector3i& from, std::int32_t part);
+  /// The free cell of `over` nearest to `from` (fewest cells over its free cells, then the
+  /// nearest) that is free on `target` (kGrid or kKnown) and, when part >= 0, in that component.
+  std::optional<Eigen::Vector3i> nearestCell(Layer over, Layer target, const Eigen::Vector3i& from,
+                                             std::int32_t part);
+  /// Appends the legs from s to g, both free on the grid and in one component: on known floor
+  /// when it joins them, else from an endpoint off it by the shortest stretch to the known floor
+  /// that reaches the other, else on the whole grid.
+  void floorLegs(const Eigen::Vector3i& s, const Eigen::Vector3i& g, std::vector<Leg>& legs);
   double build_seconds_ = 0.0;
 };
 
