@@ -23,8 +23,10 @@ namespace {
 // ---------------------------------------------------------------------------------------------
 // planning
 
+/// A column group's name: "OG-A*", "PC-JPS", "OG-multires".
 std::string shortName(const PlanningScore& s) {
-  return fmt::format("{}-{}", s.representation == "octree-graph" ? "OG" : "PC", s.algorithm == "astar" ? "A*" : "JPS");
+  const std::string algo = s.algorithm == "astar" ? "A*" : s.algorithm == "jps" ? "JPS" : s.algorithm;
+  return fmt::format("{}-{}", s.representation == "octree-graph" ? "OG" : "PC", algo);
 }
 
 /// Per-scene rows and success rates and times pooled over every scene's pairs.

@@ -196,7 +196,18 @@ TEST_F(BatchCli, DatasetEvaluationsGivePerSceneRowsAndThePooledRow) {
   const auto plan = runCli({"eval", "planning", out.string(), "--pairs", "10", "--no-cloud", "--json",
                             (t_ / "plan.json").string()});
   ASSERT_EQ(plan.exit_code, 0) << plan.err;
-  EXPECT_EQ(readBatchJson(t_ / "plan.json")["dataset"]["scenes"].size(), 3u);
+  const nlohmann::json pj = readBatchJson(t_ / "plan.json");
+  EXPECT_EQ(pj["dataset"]["scenes"].size(), 3u);
+  // One column group per search, each pooled from its own scores (equal pairs: the mean).
+  EXPECT_EQ(pj["dataset"]["columns"].size(), 3u * 4u);
+  for (const std::string algo : {"astar", "jps", "multires"}) {
+    double sum = 0;
+    for (const auto& scene : pj["scenes"])
+      for (const auto& score : scene["scores"])
+        if (score["algorithm"] == algo) sum += score["success_rate"][2].get<double>();
+    const std::string key = algo == "astar" ? "OG-A*" : algo == "jps" ? "OG-JPS" : "OG-multires";
+    EXPECT_NEAR(pj["dataset"]["dataset"][key + " SR@0.25"].get<double>(), sum / 3.0, 1e-12) << key;
+  }
 }
 
 }  // namespace
