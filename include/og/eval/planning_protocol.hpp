@@ -90,7 +90,7 @@ bool collisionFreeInGroundTruthVolume(const GroundTruthSpace& gt, const std::vec
 /// Results of one algorithm on one representation.
 struct PlanningScore {
   std::string representation;  ///< "octree-graph" or "point-cloud"
-  std::string algorithm;       ///< "astar" or "jps"
+  std::string algorithm;       ///< "astar", "jps" or "multires"
   std::size_t plans = 0, planned = 0;  ///< attempted / returned a path
   std::size_t collision_free = 0;      ///< returned paths free on the ground truth
   std::vector<double> success_rate;    ///< per threshold, fraction of all pairs
