@@ -30,6 +30,16 @@ using testing::contains;
 using testing::runCli;
 using Clock = std::chrono::steady_clock;
 
+/// Killed runs per test: enough for 20 kills that land while the command runs.
+constexpr int kMaxKillRuns = 56;
+
+/// A random moment in [0, 0.9 × `run`): when to kill a command whose complete run took `run`
+/// (each command by its own time, so a shorter one is not killed only after it finished).
+std::chrono::microseconds killMoment(std::mt19937& rng, Clock::duration run) {
+  const double us = static_cast<double>(std::chrono::duration_cast<std::chrono::microseconds>(run).count());
+  return std::chrono::microseconds(static_cast<long>(std::uniform_real_distribution<double>(0.0, 0.9)(rng) * us));
+}
+
 /// Every file under `dir` by relative path → its bytes' hash (report.json: present only, it
 /// holds timings). Empty when `dir` does not exist.
 std::map<std::string, std::size_t> fingerprint(const fs::path& dir) {
@@ -97,24 +107,26 @@ class KillCli : public ::testing::Test {
   static fs::path scan() { return *scan_ / "scan"; }
   static fs::path built() { return *scan_ / "built"; }
 
-  /// Runs `a` once to completion into `out`, then 28 times alternately `b` and `a` killed at a
-  /// random moment in [0, 0.9 × a complete run]: after each kill `out` must equal the complete
-  /// output of a or of b. Finally a complete rerun must succeed and leave no temporary.
+  /// Runs `a` once to completion into `out`, then alternately `b` and `a` killed at a random
+  /// moment in [0, 0.9 × that command's complete run] until 20 kills landed before the command
+  /// finished (at most kMaxKillRuns runs, so a loaded machine does not make a run finish first
+  /// too often): after each run `out` must equal the complete output of a or of b. Finally a
+  /// complete rerun must succeed and leave no temporary.
   void killRepeatedly(const fs::path& out, const std::vector<std::string>& a, const std::vector<std::string>& b) {
     const auto t0 = Clock::now();
     ASSERT_EQ(runCli(b).exit_code, 0);
-    const auto full = std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - t0);
+    const auto t1 = Clock::now();
     const auto print_b = fingerprint(out);
     ASSERT_EQ(runCli(a).exit_code, 0);
+    const auto full_b = t1 - t0, full_a = Clock::now() - t1;
     const auto print_a = fingerprint(out);
     ASSERT_FALSE(print_a.empty());
     ASSERT_NE(print_a, print_b) << "the two runs must write different outputs";
     std::mt19937 rng(20261223);
-    std::uniform_int_distribution<long> when(0, static_cast<long>(0.9 * static_cast<double>(full.count())));
     int killed = 0;
     bool is_a = true;
-    for (int i = 0; i < 28; ++i) {
-      const auto delay = std::chrono::microseconds(when(rng));
+    for (int i = 0; i < kMaxKillRuns && killed < 20; ++i) {
+      const auto delay = killMoment(rng, is_a ? full_b : full_a);
       killed += !runAndKill(is_a ? b : a, delay);
       const auto now = fingerprint(out);
       ASSERT_TRUE(now == print_a || now == print_b)
@@ -167,15 +179,15 @@ TEST_F(KillCli, ExportFilesAreAlwaysOneCompleteFile) {
   b.insert(b.end(), {"--leaves", "--features", "--ply", (dir / "s.ply").string()});
   const auto t0 = Clock::now();
   ASSERT_EQ(runCli(b).exit_code, 0);
-  const auto full = std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - t0);
+  const auto t1 = Clock::now();
   const auto print_b = files();
   ASSERT_EQ(runCli(a).exit_code, 0);
+  const auto full_b = t1 - t0, full_a = Clock::now() - t1;
   const auto print_a = files();
   std::mt19937 rng(7);
-  std::uniform_int_distribution<long> when(0, static_cast<long>(0.9 * static_cast<double>(full.count())));
   int killed = 0;
-  for (int i = 0; i < 28; ++i) {
-    killed += !runAndKill(i % 2 ? a : b, std::chrono::microseconds(when(rng)));
+  for (int i = 0; i < kMaxKillRuns && killed < 20; ++i) {
+    killed += !runAndKill(i % 2 ? a : b, killMoment(rng, i % 2 ? full_a : full_b));
     for (const auto& [name, hash] : files()) {
       if (contains(name, ".tmp-")) continue;  // a killed writer's temporary: removed by the next
       const bool is_a = print_a.count(name) && print_a.at(name) == hash;
