@@ -55,7 +55,7 @@ std::function<int()> setupBatch(CLI::App& app, GlobalOptions& global) {
     std::string flag = "--" + name;
     std::replace(flag.begin(), flag.end(), '_', '-');
     const std::string help = "Passed to every scan's `build` (see build --help)";
-    if (name == "stride") app.add_option_function<int>(flag, [&build](int n) { build["stride"] = n; }, help);
+    if (name == "stride") app.add_option_function<std::string>(flag, [&build](const std::string& v) { build["stride"] = batchStride(v); }, help);
     else app.add_option_function<std::string>(flag, [&build, name](const std::string& v) { build[name] = v; }, help);
   }
   app.footer(

@@ -87,7 +87,9 @@ std::function<int()> setupBuild(CLI::App& app, GlobalOptions& global) {
   app.add_option("--config", r->config_file,
                  "JSON build config: stride, width, height, vocabulary, encoder, and 'mapping', 'graph' and "
                  "'segmenter' (builtin segmenter) sections (docs/cli.md#build)");
-  app.add_option("--stride", r->stride, "Use every n-th frame (default 5, the official value)");
+  app.add_option_function<std::string>("--stride", [r](const std::string& v) { r->stride = parseStride(v, "--stride"); },
+      "Every n-th frame, or 'auto' (default; 5 with the scannet and replica presets): the largest stride up to the "
+      "official 5 that keeps used frames within 15 cm and 10 degrees (median)");
   app.add_option("--vocabulary", r->vocabulary,
                  "Label vocabulary: scannet200 (default), scannet20, nyu40, replica, a "
                  "class-table .tsv or a .txt with one class name per line");

@@ -153,7 +153,7 @@ def build_scene(
     perception: Optional[str] = None,
     preset: Optional[str] = None,
     config: Union[None, dict[str, Any], StrPath] = None,
-    stride: Optional[int] = None,
+    stride: Union[None, int, str] = None,  # "auto" or N; None = auto (5 with the authors presets)
     vocabulary: Optional[str] = None,
     encoder: Optional[str] = None,
     data_dir: Optional[StrPath] = None,

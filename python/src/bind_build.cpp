@@ -238,14 +238,17 @@ void bindBuild(py::module_& m) {
 
   m.def("build_scene",
         [](const std::filesystem::path& dataset, std::optional<std::string> perception,
-           std::optional<std::string> preset, const py::object& config, std::optional<int> stride,
+           std::optional<std::string> preset, const py::object& config, const py::object& stride,
            std::optional<std::string> vocabulary, std::optional<std::string> encoder,
            std::optional<std::filesystem::path> data_dir, std::optional<std::filesystem::path> clip,
            std::optional<std::string> protocol, bool quiet, const py::object& progress) {
           BuildRequest r = settingsRequest(preset, config, vocabulary, encoder, data_dir, protocol, quiet, progress);
           r.dataset = dataset;
           r.perception = perception.value_or("");
-          r.stride = stride;
+          if (!stride.is_none())
+            r.stride = parseStride(py::isinstance<py::str>(stride) ? stride.cast<std::string>()
+                                                                   : std::to_string(stride.cast<long long>()),
+                                   "stride");
           r.clip = clip.value_or("");
           return runBuild(r, progress, [&](const BuildRequest& req) { return buildScene(req); });
         },

@@ -32,6 +32,7 @@ DatasetSummary summarizeDataset(const Dataset& ds, int stride, double fusion_vox
     previous = c;
     s.camera_box.extend(c);
   }
+  s.spacing = chooseFrameStride(ds);
   const bool given = ds.hasSceneCloud();
   if (given || fuse) {
     const PointCloud& cloud = ds.sceneCloud(progress);
@@ -60,7 +61,11 @@ nlohmann::json DatasetSummary::toJson() const {
                    {"intrinsics", {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}}},
                    {"depth_scale", depth_scale}};
   j["trajectory"] = {{"finite_poses", finite_poses}, {"non_finite_poses", frames - finite_poses},
-                     {"length", trajectory_length}};
+                     {"length", trajectory_length},
+                     {"spacing", {{"translation_m", spacing.per_frame.translation},
+                                  {"rotation_deg", spacing.per_frame.rotation_deg},
+                                  {"pairs", spacing.per_frame.pairs}}}};
+  j["auto_stride"] = spacing.stride;
   if (finite_poses) {
     j["trajectory"]["min"] = vectorJson(camera_box.min());
     j["trajectory"]["max"] = vectorJson(camera_box.max());
@@ -91,6 +96,11 @@ std::string DatasetSummary::text() const {
   out += finite_poses ? fmt::format("trajectory   {:.3f} m over {} poses, camera centres {} to {}\n", trajectory_length,
                                     finite_poses, v3(camera_box.min()), v3(camera_box.max()))
                       : std::string("trajectory   no finite pose\n");
+  if (spacing.per_frame.pairs)
+    out += fmt::format("             consecutive frames {:.1f} cm and {:.1f}° apart (median): `build --stride auto` "
+                       "{}\n", spacing.per_frame.translation * 100, spacing.per_frame.rotation_deg,
+                       stride > 1 ? fmt::format("would pick stride {} on these frames", spacing.stride)
+                                  : fmt::format("picks stride {}", spacing.stride));
   if (finite_poses < frames) out += fmt::format("             {} frames with a non-finite pose\n", frames - finite_poses);
   if (cloud_source != "none") {
     const std::string source = cloud_source == "given" ? fmt::format("given: {}", cloud_file)

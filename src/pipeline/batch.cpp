@@ -26,6 +26,7 @@
 #include "og/io/atomic_output.hpp"
 #include "og/io/dataset.hpp"
 #include "og/io/file_bytes.hpp"
+#include "og/pipeline/build_scene.hpp"
 
 extern char** environ;
 
@@ -71,7 +72,7 @@ void checkOptions(const nlohmann::json& options, const std::string& where) {
       throw InputError(where, fmt::format("unknown build option '{}' (known: {})", key,
                                           fmt::join(names, ", ")));
     const bool ok = key == "config" ? (value.is_string() || value.is_object())
-                    : key == "stride" ? value.is_number_integer()
+                    : key == "stride" ? (value.is_number_integer() && value.get<long long>() >= 1) || value == "auto"
                                       : value.is_string();
     if (!ok) throw InputError(where, fmt::format("build option '{}' has the wrong type", key));
   }
@@ -315,6 +316,11 @@ std::map<std::string, ScanRecord> recordsIn(const fs::path& dir) {
 }
 
 }  // namespace
+
+nlohmann::json batchStride(const std::string& text) {
+  const int n = parseStride(text, "--stride");
+  return n == kAutoStride ? nlohmann::json("auto") : nlohmann::json(n);
+}
 
 const std::vector<std::string>& batchBuildOptionNames() {
   static const std::vector<std::string> names{"config",   "perception", "preset",  "stride",

@@ -21,6 +21,7 @@
 #include "og/io/atomic_output.hpp"
 #include "og/io/class_names.hpp"
 #include "og/io/dataset.hpp"
+#include "og/io/frame_stride.hpp"
 #include "og/io/npy.hpp"
 #include "og/io/ply.hpp"
 #include "og/mapping/instance_map_file.hpp"
@@ -37,7 +38,7 @@ namespace {
 
 /// The build config file's own keys (mapping and graph sections are read by their stages).
 struct BuildSettings {
-  int stride = 5;           ///< every stride-th frame (the official value)
+  int stride = kAutoStride;  ///< every stride-th frame; kAutoStride = from the camera path
   int width = 0;            ///< image size the frames are read at; 0 = the dataset's own
   int height = 0;
   std::string vocabulary;   ///< see BuildRequest::vocabulary
@@ -56,7 +57,7 @@ struct BuildSettings {
     v("encoder", encoder);
   }
   void validate() const {
-    configCheck(stride >= 1, "stride must be >= 1");
+    configCheck(stride >= 1 || stride == kAutoStride, "stride must be >= 1 or \"auto\"");
     configCheck(protocol == "paper" || protocol == "benchmark",
                 "protocol must be \"paper\" or \"benchmark\"");
     configCheck(width >= 0 && height >= 0 && (width == 0) == (height == 0),
@@ -88,6 +89,13 @@ Settings loadSettings(const BuildRequest& r) {
   nlohmann::json volume_layer =
       j.contains("volume_layer") ? j["volume_layer"] : nlohmann::json::object();
   for (const char* section : {"mapping", "graph", "segmenter", "floor_layer", "volume_layer"}) j.erase(section);
+  const bool config_stride = j.contains("stride");
+  if (config_stride) {
+    const nlohmann::json& v = j["stride"];
+    if (v == "auto") j["stride"] = kAutoStride;
+    else if (!v.is_number_integer() || v.get<long long>() < 1)
+      throw InputError(where, "stride must be a positive integer or \"auto\"");
+  }
   s.build = loadConfig<BuildSettings>(j, where);
   if (!mapping.is_object()) throw InputError(where, "'mapping' must be an object");
   // `build` merges with `improved` unless told otherwise; the library's default stays the
@@ -102,6 +110,7 @@ Settings loadSettings(const BuildRequest& r) {
   s.floor_layer = loadConfig<FloorLayerConfig>(floor_layer, where + ": floor_layer");
   s.volume_layer = loadConfig<VolumeLayerConfig>(volume_layer, where + ": volume_layer");
   if (r.stride) s.build.stride = *r.stride;
+  else if (!config_stride && s.mapping.preset != "improved") s.build.stride = 5;  // the authors' value
   if (!r.vocabulary.empty()) s.build.vocabulary = r.vocabulary;
   if (!r.encoder.empty()) s.build.encoder = r.encoder;
   if (!r.protocol.empty()) s.build.protocol = r.protocol;
@@ -419,6 +428,16 @@ nlohmann::json layerCounts(const OctreeGraph& graph) {
 
 namespace {
 
+nlohmann::json spacingJson(const FrameSpacing& f) {
+  return {{"translation_m", f.translation}, {"rotation_deg", f.rotation_deg}, {"pairs", f.pairs}};
+}
+
+/// The report's record of an automatic stride; null when the stride was given.
+nlohmann::json autoStrideJson(const std::optional<StrideChoice>& c) {
+  if (!c) return nullptr;
+  return {{"per_frame", spacingJson(c->per_frame)}, {"between_used_frames", spacingJson(c->spacing)}};
+}
+
 /// What every build decides before it reads a frame: settings, protocol, vocabularies.
 struct BuildPlan {
   Settings s;
@@ -426,10 +445,11 @@ struct BuildPlan {
   ProtocolRules rules;
   VocabularyTable labels, semantic;
   bool own_semantic = false;
+  std::optional<StrideChoice> auto_stride;  ///< how an automatic stride was chosen
 };
 
 BuildPlan planBuild(const BuildRequest& r) {
-  BuildPlan p{loadSettings(r), {}, {}, {}, {}, false};
+  BuildPlan p{loadSettings(r), {}, {}, {}, {}, false, {}};
   p.protocol = evalProtocolFromName(p.s.build.protocol);
   p.rules = protocolRules(p.protocol);
   p.labels = loadVocabulary(p.s.build.vocabulary);
@@ -500,6 +520,7 @@ SceneBuild runStages(SceneBuild b, const BuildPlan& plan, const BuildRequest& r,
                    {"format", dataset.format()},
                    {"frames", dataset.frameCount()},
                    {"stride", s.build.stride},
+                   {"stride_auto", autoStrideJson(plan.auto_stride)},
                    {"vertices", scene.size()},
                    {"scene_cloud", dataset.hasSceneCloud() ? "given" : "fused from depth"}}},
       {"perception", from.perception_report},
@@ -529,19 +550,27 @@ SceneBuild runStages(SceneBuild b, const BuildPlan& plan, const BuildRequest& r,
 SceneBuild buildScene(const BuildRequest& r) {
   SceneBuild b;
   b.started = std::chrono::steady_clock::now();
-  const BuildPlan plan = planBuild(r);
+  BuildPlan plan = planBuild(r);
   const Settings& s = plan.s;
   const bool live_segmenter = isSegmenterSpec(r.perception);
   Models models = loadModels(r, s, live_segmenter);
   StageClock clock;
   Progress progress(Progress::Options{.quiet = r.quiet, .callback = r.progress});
 
-  // Dataset and scene cloud.
+  // Dataset (its stride from the camera path when asked) and scene cloud.
   DatasetOptions dataset_options;
-  dataset_options.stride = s.build.stride;
+  dataset_options.stride = s.build.stride == kAutoStride ? 1 : s.build.stride;
   dataset_options.width = s.build.width;
   dataset_options.height = s.build.height;
-  std::unique_ptr<Dataset> dataset = clock.run("open", [&] { return openDataset(r.dataset, dataset_options); });
+  std::unique_ptr<Dataset> dataset = clock.run("open", [&] {
+    std::unique_ptr<Dataset> d = openDataset(r.dataset, dataset_options);
+    if (s.build.stride != kAutoStride) return d;
+    plan.auto_stride = chooseFrameStride(*d);
+    plan.s.build.stride = plan.auto_stride->stride;
+    if (plan.s.build.stride == 1) return d;
+    dataset_options.stride = plan.s.build.stride;
+    return openDataset(r.dataset, dataset_options);
+  });
   if (dataset->frameCount() == 0) throw InputError(r.dataset, "the dataset has no frames");
   const PointCloud& scene = clock.run("scene_cloud", [&]() -> const PointCloud& {
     return dataset->sceneCloud(&progress);
@@ -567,7 +596,8 @@ SceneBuild buildScene(const BuildRequest& r) {
 SceneBuild buildScene(const Dataset& dataset, PerceptionSource& perception, const BuildRequest& r) {
   SceneBuild b;
   b.started = std::chrono::steady_clock::now();
-  const BuildPlan plan = planBuild(r);
+  BuildPlan plan = planBuild(r);
+  if (plan.s.build.stride == kAutoStride) plan.s.build.stride = 1;  // the frames as given
   Models models = loadModels(r, plan.s, false);
   StageClock clock;
   Progress progress(Progress::Options{.quiet = r.quiet, .callback = r.progress});
@@ -647,6 +677,32 @@ nlohmann::json writeSceneOutputs(const SceneBuild& b, const fs::path& out_dir) {
   return report;
 }
 
+namespace {
+/// ", chosen: frames 9 cm and 6.6° apart" for an automatic stride.
+std::string autoStrideText(const nlohmann::json& dataset) {
+  const auto it = dataset.find("stride_auto");
+  if (it == dataset.end() || it->is_null()) return "";
+  const nlohmann::json& f = (*it)["per_frame"];
+  if (f["pairs"].get<std::size_t>() == 0) return ", auto: no camera motion to measure";
+  return fmt::format(", auto: consecutive frames {:.0f} cm and {:.1f}° apart",
+                     100.0 * f["translation_m"].get<double>(), f["rotation_deg"].get<double>());
+}
+}  // namespace
+
+int parseStride(const std::string& text, const std::string& where) {
+  if (text == "auto") return kAutoStride;
+  std::size_t used = 0;
+  int n = 0;
+  try {
+    n = std::stoi(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || n < 1)
+    throw InputError(where, "stride must be a positive integer or \"auto\" (got '" + text + "')");
+  return n;
+}
+
 std::string describeSceneBuild(const SceneBuild& b, const nlohmann::json& report,
                                const fs::path& out) {
   std::string stages;
@@ -657,14 +713,14 @@ std::string describeSceneBuild(const SceneBuild& b, const nlohmann::json& report
   const nlohmann::json& d = report["dataset"];
   const nlohmann::json& c = report["counts"];
   return fmt::format(
-      "{}: {} frames (stride {}), {} vertices, perception {}\n"
+      "{}: {} frames (stride {}{}), {} vertices, perception {}\n"
       "{} segments → {} instances ({} merges in {} heavy-merge boundaries), labelled against {} "
       "({} classes, text encoder {}: {})\n"
       "Octree-Graph: {} nodes, {} edges, {} bytes\n{}"
       "wrote {}: instances.npz, vertex_labels.npy, vertex_instances.npy, vertex_visibility.npy, "
       "instances.ply, pred/, "
       "pred_agnostic/, scene.ogx, report.json ({} protocol)\n",
-      b.scene_name, d["frames"].get<std::size_t>(), d["stride"].get<int>(),
+      b.scene_name, d["frames"].get<std::size_t>(), d["stride"].get<int>(), autoStrideText(d),
       d["vertices"].get<std::size_t>(), b.perception_label, c["segments"].get<std::size_t>(),
       c["instances"].get<std::size_t>(), c["loop_merges"].get<std::size_t>(),
       c["heavy_merge_boundaries"].get<std::size_t>(), report["vocabulary"]["source"].get<std::string>(),

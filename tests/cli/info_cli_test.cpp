@@ -22,6 +22,7 @@ TEST(InfoCli, DescribesAScanNetFolder) {
   EXPECT_THAT(r.out, HasSubstr("frames       4"));
   EXPECT_THAT(r.out, HasSubstr("8 × 6"));
   EXPECT_THAT(r.out, HasSubstr("0.300 m"));  // camera steps of 0.1 m
+  EXPECT_THAT(r.out, HasSubstr("consecutive frames 10.0 cm and 0.0° apart (median): `build --stride auto` picks stride 1"));
   EXPECT_THAT(r.out, HasSubstr("fused from depth"));
   EXPECT_THAT(r.out, HasSubstr("ground truth none"));
 }
@@ -40,6 +41,9 @@ TEST(InfoCli, JsonWithStride) {
   EXPECT_EQ(j["depth_scale"], 1000.0);
   EXPECT_NEAR(j["trajectory"]["length"].get<double>(), 0.4, 1e-9);
   EXPECT_NEAR(j["trajectory"]["max"][0].get<double>(), 0.4, 1e-9);
+  EXPECT_NEAR(j["trajectory"]["spacing"]["translation_m"].get<double>(), 0.2, 1e-9);  // of the strided frames
+  EXPECT_EQ(j["trajectory"]["spacing"]["pairs"], 2);
+  EXPECT_EQ(j["auto_stride"], 1);
   EXPECT_EQ(j["scene_cloud"]["source"], "fused");
   EXPECT_GT(j["scene_cloud"]["points"].get<int>(), 0);
   EXPECT_TRUE(j["ground_truth"].is_null());

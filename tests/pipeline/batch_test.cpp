@@ -97,6 +97,11 @@ TEST(BatchManifest, BadListsGiveOneErrorNamingTheSourceAndProblem) {
   EXPECT_TRUE(contains(error({(t / "key.json").string()}), "unknown build option 'presset'"));
   writeFileBytes(t / "type.json", R"({"scans": [{"path": "a", "stride": "two"}]})");
   EXPECT_TRUE(contains(error({(t / "type.json").string()}), "'stride' has the wrong type"));
+  writeFileBytes(t / "zero.json", R"({"scans": [{"path": "a", "stride": 0}]})");
+  EXPECT_TRUE(contains(error({(t / "zero.json").string()}), "'stride' has the wrong type"));
+  EXPECT_EQ(batchStride("auto"), "auto");
+  EXPECT_EQ(batchStride("4"), 4);
+  EXPECT_TRUE(contains(testing::inputErrorOf([] { batchStride("0"); }), "positive integer or \"auto\""));
   writeFileBytes(t / "top.json", R"({"scans": ["a"], "extra": 1})");
   EXPECT_TRUE(contains(error({(t / "top.json").string()}), "unknown key 'extra'"));
   writeFileBytes(t / "dataset.json", R"({"version": 1, "frames": []})");
@@ -161,6 +166,8 @@ TEST(BatchArguments, ScanOptionsBeatTheBatchsWhichBeatTheManifests) {
                                           "--oracle-config", "perfect"};
   EXPECT_EQ(args, expected);
   EXPECT_EQ(readJson(t / "a.config.json")["mapping"]["preset"], "improved");
+  scan.options["stride"] = "auto";
+  EXPECT_EQ(scanBuildArguments(scan, manifest, o, t / "a.config.json")[9], "auto");
 }
 
 TEST(BatchArguments, TheConfigHashFollowsEverythingThatChangesOutputs) {

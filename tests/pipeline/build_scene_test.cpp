@@ -11,6 +11,7 @@
 #include "og/graph/ogx.hpp"
 #include "og/mapping/instance_map_file.hpp"
 #include "og/io/array_dataset.hpp"
+#include "og/io/frame_stride.hpp"
 #include "og/perception/array_perception.hpp"
 #include "og/perception/oracle.hpp"
 #include "og/perception/perception_directory.hpp"
@@ -228,6 +229,51 @@ TEST_F(BuildScene, ScoresAsEvalScoresTheWrittenFolder) {
   EXPECT_EQ(scores["semantic"]["class_table"], semantic["class_table"]);
   EXPECT_GT(scores["agnostic"]["ap50"].get<double>(), 0.5);  // noise-free masks
   EXPECT_NE(testing::inputErrorOf([&] { evaluateSceneBuild(b, dir_->path() / "no-gt"); }), "");
+}
+
+TEST_F(BuildScene, StrideIsChosenFromTheCameraPathUnlessGiven) {
+  // synth frames are about 9 cm and 6° apart, already sparser than stride 5 of 30 fps video.
+  const StrideChoice expected = chooseFrameStride(*openDataset(*scan_));
+  ASSERT_EQ(expected.stride, 1);
+  EXPECT_GT(expected.per_frame.translation, 0.05);
+  BuildRequest r = requestFor(*scan_);
+  r.stride.reset();
+  const SceneBuild b = buildScene(r);
+  const nlohmann::json& d = b.report["dataset"];
+  EXPECT_EQ(d["stride"], 1);
+  EXPECT_EQ(d["frames"], 40);
+  EXPECT_NEAR(d["stride_auto"]["per_frame"]["translation_m"].get<double>(), expected.per_frame.translation, 1e-12);
+  EXPECT_EQ(b.report["config"]["build"]["stride"], 1);
+  EXPECT_NE(describeSceneBuild(b, b.report, "out").find("(stride 1, auto: consecutive frames"), std::string::npos);
+  EXPECT_EQ(b.map.instances.size(), buildScene(requestFor(*scan_)).map.instances.size());
+
+  // The authors' presets keep their stride 5 unless asked.
+  r.preset = "scannet";
+  const SceneBuild official = buildScene(r);
+  EXPECT_EQ(official.report["dataset"]["stride"], 5);
+  EXPECT_EQ(official.report["dataset"]["frames"], 8);
+  EXPECT_TRUE(official.report["dataset"]["stride_auto"].is_null());
+  r.config = {{"stride", "auto"}};
+  EXPECT_EQ(buildScene(r).report["dataset"]["stride"], 1);
+  r.stride = kAutoStride;
+  r.config = nlohmann::json::object();
+  EXPECT_EQ(buildScene(r).report["dataset"]["stride"], 1);
+
+  // Anything else is a named error.
+  for (const nlohmann::json& bad : {nlohmann::json(0), nlohmann::json("fast"), nlohmann::json(2.5)}) {
+    r.stride.reset();
+    r.config = {{"stride", bad}};
+    EXPECT_NE(testing::inputErrorOf([&] { buildScene(r); }).find("stride must be a positive integer or \"auto\""),
+              std::string::npos) << bad;
+  }
+  EXPECT_EQ(parseStride("auto", "--stride"), kAutoStride);
+  EXPECT_EQ(parseStride("3", "--stride"), 3);
+  for (const char* bad : {"0", "-2", "3x", "", "five"})
+    EXPECT_NE(testing::inputErrorOf([&] { parseStride(bad, "--stride"); }).find("--stride"), std::string::npos) << bad;
+  const auto cli = testing::runCli({"build", scan_->string(), "--stride", "0", "--out", (dir_->path() / "s0").string()});
+  EXPECT_EQ(cli.exit_code, 2);
+  EXPECT_NE(cli.err.find("stride must be a positive integer or \"auto\" (got '0')"), std::string::npos) << cli.err;
+  EXPECT_FALSE(fs::exists(dir_->path() / "s0"));
 }
 
 TEST_F(BuildScene, BadInputIsANamedErrorBeforeAnyOutput) {

@@ -40,6 +40,10 @@ def test_build_options_and_config_as_a_dict(scan, data_dir):
     assert b.report["config"]["graph"]["complete_max_nodes"] == 2
     with pytest.raises(og.InputError, match="unknown key 'no_such_key'"):
         og.build_scene(scan, config={"no_such_key": 1})
+    auto = og.build_scene(scan, stride="auto", preset="scannet", data_dir=data_dir).report["dataset"]
+    assert auto["stride"] == 1 and auto["stride_auto"]["per_frame"]["translation_m"] > 0.05  # synth: sparse
+    with pytest.raises(og.InputError, match=r'stride must be a positive integer or "auto" \(got \'0\'\)'):
+        og.build_scene(scan, stride=0)
 
     @dataclasses.dataclass
     class Graph:

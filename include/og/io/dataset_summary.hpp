@@ -7,6 +7,7 @@
 #include <string>
 
 #include "og/io/dataset.hpp"
+#include "og/io/frame_stride.hpp"
 
 namespace og {
 
@@ -21,6 +22,7 @@ struct DatasetSummary {
   std::size_t finite_poses = 0;
   double trajectory_length = 0;     ///< metres between consecutive finite camera centres
   Eigen::AlignedBox3d camera_box;   ///< of the finite camera centres
+  StrideChoice spacing;             ///< camera spacing of the frames read, and `build`'s auto stride
   std::string cloud_source = "none";  ///< given, fused or none
   std::string cloud_file;             ///< the given cloud's file
   double fusion_voxel = 0;            ///< the fused cloud's voxel, metres

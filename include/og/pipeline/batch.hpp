@@ -30,6 +30,9 @@ struct BatchManifest {
   nlohmann::json options = nlohmann::json::object();  ///< the JSON manifest's "options"
 };
 
+/// A `--stride` value as build options hold it: "auto" or the integer (InputError otherwise).
+nlohmann::json batchStride(const std::string& text);
+
 /// The `build` options a manifest or the batch command may set (names without dashes).
 const std::vector<std::string>& batchBuildOptionNames();
 

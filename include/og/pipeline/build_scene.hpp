@@ -55,12 +55,22 @@ struct BuildRequest {
   /// Evaluation protocol of pred/, pred_agnostic/ and vertex_labels.npy: "paper" or
   /// "benchmark"; empty: the config's, else "paper".
   std::string protocol;
-  std::optional<int> stride;       ///< overrides the config's frame stride
+  /// Overrides the config's frame stride; kAutoStride = chosen from the camera path
+  /// (chooseFrameStride). Unset in both: auto with `improved`, the official 5 with the
+  /// authors' presets (scannet, replica).
+  std::optional<int> stride;
   std::filesystem::path data_dir;  ///< shared data (the CLIP table)
   bool quiet = false;              ///< no progress lines
   /// Receives the progress lines instead of the terminal (Progress::Options::callback).
   Progress::Callback progress{};
 };
+
+/// BuildRequest::stride (and the config's "stride": "auto"): pick the stride from the camera path.
+inline constexpr int kAutoStride = 0;
+
+/// Parses a stride as given on the command line or in a batch: "auto" or a positive integer.
+/// Throws InputError naming `where` otherwise.
+int parseStride(const std::string& text, const std::string& where);
 
 /// What buildScene made, in memory.
 struct SceneBuild {
