@@ -94,6 +94,14 @@ GroundTruthScene readObjectsJson(const fs::path& path) {
     obj.id = o["id"].get<std::uint32_t>();
     if (!ids.emplace(obj.id, true).second)
       throw InputError(file, fmt::format("{}: id {} appears twice", where, obj.id));
+    if (o.contains("vertices") && !o["vertices"].is_number_unsigned())
+      throw InputError(file, where + ".vertices must be a non-negative integer");
+    // An object the scan holds no point of (a ceiling light no frame looked up at) is not in
+    // the scan's annotation, as in ScanNet's: no query names it.
+    if (o.contains("vertices") && o["vertices"].get<std::uint64_t>() == 0) {
+      ++scene.unobserved;
+      continue;
+    }
     obj.label = o["label"].get<std::string>();
     const Eigen::Vector3f lo = vec3(o["bbox_min"], file, where + ".bbox_min");
     const Eigen::Vector3f hi = vec3(o["bbox_max"], file, where + ".bbox_max");

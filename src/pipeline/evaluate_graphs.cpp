@@ -212,8 +212,10 @@ EvalOutcome evaluateRetrievalOnGraphs(const RetrievalEvalRequest& r) {
   const RetrievalEvaluation ev = evaluateRetrieval(Retriever(graph, *encoder.encoder, r.retrieval), scene, queries);
 
   EvalOutcome out{toJson(ev, queries), {}, {}};
-  out.text = fmt::format("scene {} ({} objects) vs {} ({} nodes); encoder {} ({})\n{} queries generated (seed {})\n\n",
-                         scene.name, scene.objects.size(), r.gt_graph ? "its ground-truth graph" : r.graph,
+  const std::string unobserved =
+      scene.unobserved ? fmt::format("; {} more that the scan holds no point of, left out", scene.unobserved) : "";
+  out.text = fmt::format("scene {} ({} objects{}) vs {} ({} nodes); encoder {} ({})\n{} queries generated (seed {})\n\n",
+                         scene.name, scene.objects.size(), unobserved, r.gt_graph ? "its ground-truth graph" : r.graph,
                          graph.nodes.size(), encoder.encoder->name(), encoder.reason, queries.size(),
                          r.generator.seed) +
              formatRetrievalTable(ev) +
@@ -226,6 +228,7 @@ EvalOutcome evaluateRetrievalOnGraphs(const RetrievalEvalRequest& r) {
   if (r.list) out.text += queryList(ev, queries);
   out.json["kind"] = "retrieval";
   out.json["scene"] = scene.name;
+  out.json["unobserved_objects"] = scene.unobserved;
   out.json["graph"] = r.gt_graph ? "ground truth" : r.graph;
   out.json["encoder"] = encoder.encoder->name();
   out.json["generator"] = toJson(r.generator);

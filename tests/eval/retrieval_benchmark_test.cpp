@@ -256,6 +256,23 @@ TEST(GroundTruthObjects, ObjectsJson) {
     EXPECT_THAT(e.what(), HasSubstr("objects[0]: missing \"bbox_min\" / \"bbox_max\""));
   }
   EXPECT_THROW(loadBenchmarkScene(dir / "nothing"), InputError);
+
+  // An object the scan holds no point of is left out; queries cannot name it.
+  testing::writeFileBytes(dir / "unseen.json", R"({"objects": [
+      {"id": 1, "label": "table", "bbox_min": [0, 0, 0], "bbox_max": [1, 1, 0.7], "vertices": 120},
+      {"id": 2, "label": "ceiling light", "bbox_min": [0, 0, 2.5], "bbox_max": [0.3, 0.3, 2.6], "vertices": 0},
+      {"id": 3, "label": "lamp", "bbox_min": [2, 0, 0], "bbox_max": [2.3, 0.3, 1.5]}]})");
+  const GroundTruthScene seen = loadBenchmarkScene(dir / "unseen.json");
+  ASSERT_EQ(seen.objects.size(), 2u);
+  EXPECT_EQ(seen.objects[0].id, 1u);
+  EXPECT_EQ(seen.objects[1].id, 3u);  // no count: kept
+  EXPECT_EQ(seen.unobserved, 1u);
+  for (const BenchmarkQuery& q : generateQueries(seen, {}))
+    for (std::uint32_t a : q.anchor_ids) EXPECT_NE(a, 2u) << q.utterance;
+  testing::writeFileBytes(dir / "count.json", R"({"objects": [
+      {"id": 1, "label": "table", "bbox_min": [0, 0, 0], "bbox_max": [1, 1, 0.7], "vertices": -3}]})");
+  EXPECT_THAT(testing::inputErrorOf([&] { loadBenchmarkScene(dir / "count.json"); }),
+              HasSubstr("objects[0].vertices must be a non-negative integer"));
 }
 
 TEST(GroundTruthObjects, FromPerVertexGroundTruth) {

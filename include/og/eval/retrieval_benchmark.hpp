@@ -31,9 +31,11 @@ struct GroundTruthScene {
   std::string source;  ///< the file or folder read
   std::vector<GroundTruthObject> objects;
   bool has_support = false;  ///< supported_by is known (synthetic scans)
+  std::size_t unobserved = 0;  ///< objects left out: the scan holds none of their points
 };
 
 /// A scan's gt/objects.json (docs/synth.md); `path` is the scan folder or the file itself.
+/// Objects whose "vertices" count is 0 are left out (counted in `unobserved`).
 GroundTruthScene readObjectsJson(const std::filesystem::path& path);
 
 /// Objects of per-vertex ground truth: one per instance id > 0, bbox of its vertices, label = the
