@@ -684,7 +684,7 @@ std::string autoStrideText(const nlohmann::json& dataset) {
   if (it == dataset.end() || it->is_null()) return "";
   const nlohmann::json& f = (*it)["per_frame"];
   if (f["pairs"].get<std::size_t>() == 0) return ", auto: no camera motion to measure";
-  return fmt::format(", auto: consecutive frames {:.0f} cm and {:.1f}° apart",
+  return fmt::format(", auto: consecutive frames {:.1f} cm and {:.1f}° apart",
                      100.0 * f["translation_m"].get<double>(), f["rotation_deg"].get<double>());
 }
 }  // namespace

@@ -269,8 +269,18 @@ MapGrid graphGrid(const OctreeGraph& graph, const PlannerConfig& config) {
   OccupancyGrid& obstacles = out.obstacles;
 
   if (!ground) {
+    const bool clear = volume && volume->carved() && config.seen_free_clears_leaves;
+    std::vector<std::uint8_t> leaves(clear ? obstacles.cellCount() : 0, 0);
     for (const GraphNode& node : graph.nodes)
-      for (const Box3f& leaf : node.octree.leafBoxes()) markBox(obstacles, leaf, obstacles.blocked);
+      for (const Box3f& leaf : node.octree.leafBoxes()) markBox(obstacles, leaf, clear ? leaves : obstacles.blocked);
+    if (clear)
+      for (std::size_t i = 0; i < leaves.size(); ++i) {
+        if (!leaves[i]) continue;
+        const Eigen::Vector3i v =
+            ((obstacles.centre(obstacles.cell(i)) - volume->origin) / volume->resolution).array().floor().cast<int>();
+        const bool inside = (v.array() >= 0).all() && (v.array() < volume->size.array()).all();
+        if (!inside || !volume->freeAt(v.x(), v.y(), v.z())) obstacles.blocked[i] = 1;
+      }
     if (volume) {
       for (int z = 0; z < volume->size.z(); ++z)
         for (int y = 0; y < volume->size.y(); ++y)

@@ -219,6 +219,50 @@ TEST(GraphGrid, DroneKeepsToObservedFreeSpaceWhenAsked) {
   EXPECT_THROW(cfg.validate(), ConfigError);
 }
 
+// A leaf box over-approximates its points; where the depth rays saw the space free, the drone
+// may fly through it. A wall node across the room whose voxels the rays crossed (its points are
+// not in the layer's scene) is flown through with seen_free_clears_leaves; off, it is flown
+// over. Where its points are in the layer (occupied voxels) it blocks either way.
+TEST(GraphGrid, SeenFreeSpaceClearsOctreeLeavesForTheDrone) {
+  auto [graph, scene] = emptyRoom();
+  const std::vector<Eigen::Vector3f> room_scene = scene;
+  auto inputs = roomInputs();
+  inputs.pop_back();
+  inputs.push_back(boxNode("ceiling", {0, 0, 2.5f}, {4, 3, 2.5f}, 0.05f));
+  inputs.push_back(boxNode("wall", {1.95f, 0, 0}, {2.05f, 3, 1.2f}, 0.05f));
+  graph = buildOctreeGraph(inputs);
+  const auto carvedAll = [](VolumeLayer layer) {
+    layer.observed_free.assign(layer.occupied.size(), 0);
+    for (std::size_t i = 0; i < layer.occupied.size(); ++i) layer.observed_free[i] = !layer.occupied[i];
+    return layer;
+  };
+  PlannerConfig cfg;
+  cfg.agent = "drone";
+  cfg.resolution = 0.1;
+  cfg.agent_radius = 0.2;
+  const auto top = [](const PlanResult& r) {
+    double z = 0;
+    for (const auto& w : r.waypoints) z = std::max(z, w.z());
+    return z;
+  };
+  graph.volume_layer = carvedAll(buildVolumeLayer(room_scene));  // rays crossed the wall's place
+  const PlanResult through = GridPlanner::fromGraph(graph, cfg).plan({0.5, 1.5, 0.6}, {3.5, 1.5, 0.6});
+  ASSERT_TRUE(through.success) << through.reason;
+  EXPECT_NEAR(through.length, 3.0, 1e-6);
+  cfg.seen_free_clears_leaves = false;
+  const PlanResult leaves = GridPlanner::fromGraph(graph, cfg).plan({0.5, 1.5, 0.6}, {3.5, 1.5, 0.6});
+  ASSERT_TRUE(leaves.success) << leaves.reason;
+  EXPECT_GT(top(leaves), 1.2 + 0.2 - 0.05);
+
+  cfg.seen_free_clears_leaves = true;
+  std::vector<Eigen::Vector3f> with_wall = room_scene;
+  for (const auto& p : inputs.back().points) with_wall.push_back(p);
+  graph.volume_layer = carvedAll(buildVolumeLayer(with_wall));
+  const PlanResult over = GridPlanner::fromGraph(graph, cfg).plan({0.5, 1.5, 0.6}, {3.5, 1.5, 0.6});
+  ASSERT_TRUE(over.success) << over.reason;
+  EXPECT_GT(top(over), 1.2 + 0.2 - 0.05);
+}
+
 TEST(GraphGrid, DroneFliesOverAWallTheGroundRobotCannotPass) {
   auto inputs = roomInputs();
   inputs.pop_back();  // no box

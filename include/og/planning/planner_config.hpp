@@ -46,6 +46,10 @@ struct PlannerConfig {
   /// "free" (default): the drone flies through any space not seen occupied, as the paper's
   /// planner; "blocked": only through space the scan saw free (safe, but it reaches less).
   std::string unknown_volume = "free";
+  /// Drone, with a carved volume layer: an octree leaf's box blocks only the cells whose voxel
+  /// the depth rays did not see free. A leaf over-approximates its points (a leaf at a doorway's
+  /// edge reaches into the opening); the points themselves lie in occupied voxels, which block.
+  bool seen_free_clears_leaves = true;
   /// Ground, with floor_support: cells neither known floor nor obstacle. "enclosed" (default):
   /// walkable when surrounded by known floor and obstacles (not connected to the map's edge
   /// through other such cells); "blocked": never; "free": always.
@@ -85,6 +89,7 @@ struct PlannerConfig {
     v("use_floor_layer", use_floor_layer);
     v("use_volume_layer", use_volume_layer);
     v("unknown_volume", unknown_volume);
+    v("seen_free_clears_leaves", seen_free_clears_leaves);
     v("unknown_floor", unknown_floor);
     v("prefer_known_floor", prefer_known_floor);
     v("reach_unseen_endpoints", reach_unseen_endpoints);
