@@ -678,7 +678,7 @@ nlohmann::json writeSceneOutputs(const SceneBuild& b, const fs::path& out_dir) {
 }
 
 namespace {
-/// ", chosen: frames 9 cm and 6.6° apart" for an automatic stride.
+/// ", auto: consecutive frames 9.0 cm and 6.6° apart" for an automatic stride.
 std::string autoStrideText(const nlohmann::json& dataset) {
   const auto it = dataset.find("stride_auto");
   if (it == dataset.end() || it->is_null()) return "";
