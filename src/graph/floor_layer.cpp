@@ -98,7 +98,7 @@ FloorLayer buildFloorLayer(std::span<const Eigen::Vector3f> points,
 
 void observeFloorInDepth(FloorLayer& layer, const DepthImage& depth, const Intrinsics& K,
                          const Pose& camera_to_world, const FloorLayerConfig& config) {
-  if (layer.empty() || depth.empty() || !K.valid() || !camera_to_world.matrix.allFinite()) return;
+  if (layer.empty() || depth.empty() || !K.valid() || !camera_to_world.isFinite()) return;
   const int step = std::max(1, config.depth_pixel_step);
   for (int v = step / 2; v < depth.height(); v += step)
     for (int u = step / 2; u < depth.width(); u += step) {

@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <set>
+#include <vector>
+
+#include "og/core/config.hpp"
 
 namespace og {
 namespace {
@@ -23,8 +26,10 @@ DatasetSummary summarizeDataset(const Dataset& ds, int stride, double fusion_vox
   s.intrinsics = ds.intrinsics();
   s.depth_scale = ds.depthScale();
   std::optional<Eigen::Vector3d> previous;  // the trajectory over the frames with a finite pose
+  std::vector<Pose> poses;
+  poses.reserve(s.frames);
   for (std::size_t i = 0; i < s.frames; ++i) {
-    const Pose p = ds.pose(i);
+    const Pose& p = poses.emplace_back(ds.pose(i));
     if (!p.isFinite()) continue;
     ++s.finite_poses;
     const Eigen::Vector3d c = p.translation();
@@ -32,7 +37,7 @@ DatasetSummary summarizeDataset(const Dataset& ds, int stride, double fusion_vox
     previous = c;
     s.camera_box.extend(c);
   }
-  s.spacing = chooseFrameStride(ds);
+  s.spacing = chooseFrameStride(poses);
   const bool given = ds.hasSceneCloud();
   if (given || fuse) {
     const PointCloud& cloud = ds.sceneCloud(progress);
@@ -62,9 +67,7 @@ nlohmann::json DatasetSummary::toJson() const {
                    {"depth_scale", depth_scale}};
   j["trajectory"] = {{"finite_poses", finite_poses}, {"non_finite_poses", frames - finite_poses},
                      {"length", trajectory_length},
-                     {"spacing", {{"translation_m", spacing.per_frame.translation},
-                                  {"rotation_deg", spacing.per_frame.rotation_deg},
-                                  {"pairs", spacing.per_frame.pairs}}}};
+                     {"spacing", og::toJson(spacing.per_frame)}};
   j["auto_stride"] = spacing.stride;
   if (finite_poses) {
     j["trajectory"]["min"] = vectorJson(camera_box.min());

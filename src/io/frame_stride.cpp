@@ -5,7 +5,6 @@
 #include <vector>
 
 #include "og/core/config.hpp"
-#include "og/core/pose.hpp"
 #include "og/io/dataset.hpp"
 
 namespace og {
@@ -25,7 +24,7 @@ std::vector<Pose> posesOf(const Dataset& dataset) {
   return poses;
 }
 
-FrameSpacing spacingOf(const std::vector<Pose>& poses, int step) {
+FrameSpacing spacingOf(std::span<const Pose> poses, int step) {
   std::vector<double> moves, turns;
   const auto s = static_cast<std::size_t>(step);
   for (std::size_t i = 0; i + s < poses.size(); ++i) {
@@ -51,14 +50,15 @@ void AutoStrideConfig::validate() const {
               "max_translation and max_rotation_deg must be positive");
 }
 
-FrameSpacing frameSpacing(const Dataset& dataset, int step) {
+FrameSpacing frameSpacing(std::span<const Pose> poses, int step) {
   configCheck(step >= 1, "the frame step must be >= 1");
-  return spacingOf(posesOf(dataset), step);
+  return spacingOf(poses, step);
 }
 
-StrideChoice chooseFrameStride(const Dataset& dataset, const AutoStrideConfig& config) {
+FrameSpacing frameSpacing(const Dataset& dataset, int step) { return frameSpacing(posesOf(dataset), step); }
+
+StrideChoice chooseFrameStride(std::span<const Pose> poses, const AutoStrideConfig& config) {
   config.validate();
-  const std::vector<Pose> poses = posesOf(dataset);
   StrideChoice choice;
   choice.per_frame = spacingOf(poses, 1);
   if (choice.per_frame.pairs == 0) {  // nothing to measure: the official value
@@ -75,6 +75,10 @@ StrideChoice chooseFrameStride(const Dataset& dataset, const AutoStrideConfig& c
     }
   }
   return choice;
+}
+
+StrideChoice chooseFrameStride(const Dataset& dataset, const AutoStrideConfig& config) {
+  return chooseFrameStride(posesOf(dataset), config);
 }
 
 }  // namespace og

@@ -428,14 +428,10 @@ nlohmann::json layerCounts(const OctreeGraph& graph) {
 
 namespace {
 
-nlohmann::json spacingJson(const FrameSpacing& f) {
-  return {{"translation_m", f.translation}, {"rotation_deg", f.rotation_deg}, {"pairs", f.pairs}};
-}
-
 /// The report's record of an automatic stride; null when the stride was given.
 nlohmann::json autoStrideJson(const std::optional<StrideChoice>& c) {
   if (!c) return nullptr;
-  return {{"per_frame", spacingJson(c->per_frame)}, {"between_used_frames", spacingJson(c->spacing)}};
+  return {{"per_frame", toJson(c->per_frame)}, {"between_used_frames", toJson(c->spacing)}};
 }
 
 /// What every build decides before it reads a frame: settings, protocol, vocabularies.

@@ -269,18 +269,19 @@ MapGrid graphGrid(const OctreeGraph& graph, const PlannerConfig& config) {
   OccupancyGrid& obstacles = out.obstacles;
 
   if (!ground) {
+    // Whether the depth rays saw the voxel under cell i's centre free.
+    const auto seenFree = [&](std::size_t i) {
+      const Eigen::Vector3i v =
+          ((obstacles.centre(obstacles.cell(i)) - volume->origin) / volume->resolution).array().floor().cast<int>();
+      const bool inside = (v.array() >= 0).all() && (v.array() < volume->size.array()).all();
+      return inside && volume->freeAt(v.x(), v.y(), v.z());
+    };
     const bool clear = volume && volume->carved() && config.seen_free_clears_leaves;
     std::vector<std::uint8_t> leaves(clear ? obstacles.cellCount() : 0, 0);
     for (const GraphNode& node : graph.nodes)
       for (const Box3f& leaf : node.octree.leafBoxes()) markBox(obstacles, leaf, clear ? leaves : obstacles.blocked);
-    if (clear)
-      for (std::size_t i = 0; i < leaves.size(); ++i) {
-        if (!leaves[i]) continue;
-        const Eigen::Vector3i v =
-            ((obstacles.centre(obstacles.cell(i)) - volume->origin) / volume->resolution).array().floor().cast<int>();
-        const bool inside = (v.array() >= 0).all() && (v.array() < volume->size.array()).all();
-        if (!inside || !volume->freeAt(v.x(), v.y(), v.z())) obstacles.blocked[i] = 1;
-      }
+    for (std::size_t i = 0; i < leaves.size(); ++i)
+      if (leaves[i] && !seenFree(i)) obstacles.blocked[i] = 1;
     if (volume) {
       for (int z = 0; z < volume->size.z(); ++z)
         for (int y = 0; y < volume->size.y(); ++y)
@@ -292,12 +293,8 @@ MapGrid graphGrid(const OctreeGraph& graph, const PlannerConfig& config) {
           }
       // Unobserved space: a cell whose centre no depth ray saw free (inside the layer or not).
       if (volume->carved() && config.unknown_volume == "blocked")
-        for (std::size_t i = 0; i < obstacles.cellCount(); ++i) {
-          const Eigen::Vector3i v =
-              ((obstacles.centre(obstacles.cell(i)) - volume->origin) / volume->resolution).array().floor().cast<int>();
-          const bool inside = (v.array() >= 0).all() && (v.array() < volume->size.array()).all();
-          if (!inside || !volume->freeAt(v.x(), v.y(), v.z())) obstacles.blocked[i] = 1;
-        }
+        for (std::size_t i = 0; i < obstacles.cellCount(); ++i)
+          if (!seenFree(i)) obstacles.blocked[i] = 1;
     }
     finish(out, inflate(obstacles, config.agent_radius), nullptr, std::nullopt, config);
     out.build_seconds = secondsSince(t0);

@@ -2,6 +2,9 @@
 // The frame stride from the camera path: the official stride 5 is meant for 30 fps video, where
 // five frames are a few centimetres apart; scans that are already sparse keep every frame.
 #include <cstddef>
+#include <span>
+
+#include "og/core/pose.hpp"
 
 namespace og {
 
@@ -12,6 +15,13 @@ struct FrameSpacing {
   double translation = 0.0;   ///< metres
   double rotation_deg = 0.0;  ///< degrees of the relative rotation
   std::size_t pairs = 0;      ///< frame pairs measured
+
+  template <class V>
+  void fields(V& v) {  // toJson(spacing): the report's and `info`'s record
+    v("translation_m", translation);
+    v("rotation_deg", rotation_deg);
+    v("pairs", pairs);
+  }
 };
 
 /// How `chooseFrameStride` picks: the largest stride ≤ max_stride whose median step stays within
@@ -31,11 +41,15 @@ struct StrideChoice {
   FrameSpacing per_frame;  ///< between consecutive frames of the dataset
 };
 
-/// Camera spacing of `dataset` (read at stride 1) for frames `step` apart; reads poses only.
+/// Camera spacing of frames `step` apart along `poses` (one per frame, in order).
+FrameSpacing frameSpacing(std::span<const Pose> poses, int step);
+/// The same over the poses of `dataset` (read at stride 1); reads poses only.
 FrameSpacing frameSpacing(const Dataset& dataset, int step);
 
-/// The stride for `dataset` (read at stride 1): max_stride when fewer than two finite poses say
+/// The stride for the frames of `poses`: max_stride when fewer than two finite poses say
 /// otherwise, 1 when even consecutive frames are further apart than the limits.
+StrideChoice chooseFrameStride(std::span<const Pose> poses, const AutoStrideConfig& config = {});
+/// The same over the poses of `dataset` (read at stride 1).
 StrideChoice chooseFrameStride(const Dataset& dataset, const AutoStrideConfig& config = {});
 
 }  // namespace og
