@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <deque>
+#include <map>
 #include <stdexcept>
 
 #include "og/mapping/lifting.hpp"
@@ -222,6 +223,75 @@ void filterBySize(std::vector<Instance>& list, int min_vertices, bool median) {
     ++w;
   }
   list.resize(w);
+}
+
+std::size_t keepSharedWithMostDetections(std::vector<Instance>& list, const CgsmConfig& c,
+                                         std::size_t vertex_count, const SceneClusterer* denoise) {
+  const auto min_points = static_cast<std::size_t>(c.denoise_min_points);
+  const auto min_cluster = static_cast<std::size_t>(c.denoise_min_cluster);
+  // Holders of every vertex (CSR): instance and position in its set.
+  std::vector<std::uint32_t> start(vertex_count + 1, 0);
+  for (const Instance& inst : list)
+    for (VertexId v : inst.vertices) {
+      if (v >= vertex_count)
+        throw std::out_of_range("keepSharedWithMostDetections: vertex id out of range");
+      ++start[v + 1];
+    }
+  for (std::size_t v = 0; v < vertex_count; ++v) start[v + 1] += start[v];
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> holders(start[vertex_count]);
+  {
+    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < list.size(); ++i)
+      for (std::size_t k = 0; k < list[i].size(); ++k)
+        holders[fill[list[i].vertices[k]]++] = {static_cast<std::uint32_t>(i),
+                                                static_cast<std::uint32_t>(k)};
+  }
+  const auto norms = featureNorms(list);
+  std::map<std::pair<std::uint32_t, std::uint32_t>, bool> dissimilar;  // per holder pair
+  const auto apart = [&](std::uint32_t a, std::uint32_t b) {
+    const auto key = std::minmax(a, b);
+    if (const auto it = dissimilar.find(key); it != dissimilar.end()) return it->second;
+    const bool d = pairCosine(list[a], list[b], norms[a], norms[b]) <=
+                   static_cast<float>(c.bridge_cosine);
+    dissimilar.emplace(key, d);
+    return d;
+  };
+  std::vector<std::vector<std::uint8_t>> keep(list.size());
+  std::size_t dropped = 0;
+  for (std::size_t v = 0; v < vertex_count; ++v) {
+    if (start[v + 1] - start[v] < 2) continue;
+    const auto* h = holders.data() + start[v];
+    const std::size_t n = start[v + 1] - start[v];
+    std::size_t top = 0;
+    for (std::size_t q = 1; q < n; ++q)
+      if (list[h[q].first].counts[h[q].second] > list[h[top].first].counts[h[top].second]) top = q;
+    const std::uint32_t best = list[h[top].first].counts[h[top].second];
+    for (std::size_t q = 0; q < n; ++q) {
+      const auto [i, k] = h[q];
+      if (list[i].counts[k] >= best || !apart(i, h[top].first)) continue;
+      if (keep[i].empty()) keep[i].assign(list[i].size(), 1);
+      keep[i][k] = 0;
+      ++dropped;
+    }
+  }
+  SceneClusterer::Workspace ws;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    if (keep[i].empty()) continue;
+    // What the given-up vertices cut off is not the instance's own either: it keeps its largest
+    // piece (the clean-up's denoise). Its detections shrink with it, so the size filter's median
+    // rule judges it as before.
+    Instance& inst = list[i];
+    const std::uint64_t before = inst.size();
+    keepVertices(inst, keep[i]);
+    if (denoise && !inst.empty()) {
+      const auto piece = largestClusterMask(*denoise, inst.vertices, min_points, min_cluster,
+                                            false, ws);
+      if (!piece.empty()) keepVertices(inst, piece);
+    }
+    for (std::uint32_t& d : inst.detection_sizes)
+      d = static_cast<std::uint32_t>(d * std::uint64_t{inst.size()} / before);
+  }
+  return dropped;
 }
 
 std::vector<std::uint32_t> undersegmentedInstances(std::span<const Instance> list,
@@ -573,6 +643,10 @@ HeavyMergeReport Cgsm::heavyMerge(std::size_t frame) {
   else
     filterByVisibility(instances_, visible_count_, c.visibility_ratio);
   filterBySize(instances_, c.min_vertices, c.median_filter);
+  if (c.exclusive_dissimilar) {
+    rep.exclusive_dropped = keepSharedWithMostDetections(instances_, c, vertex_count_, denoise_);
+    if (rep.exclusive_dropped > 0) filterBySize(instances_, c.min_vertices, c.median_filter);
+  }
   rep.after_cleanup = instances_.size();
   // B. under-segment removal.
   const auto deleted = undersegmentedInstances(instances_, c, vertex_count_);

@@ -127,6 +127,7 @@ nlohmann::json MappingReport::toJson() const {
     heavy.push_back({{"frame", h.frame},
                      {"instances_before", h.instances_before},
                      {"after_cleanup", h.after_cleanup},
+                     {"exclusive_dropped", h.exclusive_dropped},
                      {"undersegment_deleted", h.undersegment_deleted},
                      {"centred_set", h.centred_set},
                      {"rest_set", h.rest_set},

@@ -128,6 +128,7 @@ MappingConfig improved() {
   c.cgsm.denoise_min_points = 5;
   c.surfaces.enabled = true;
   c.cgsm.bridge_guard = true;
+  c.cgsm.exclusive_dissimilar = true;
   c.lift.min_vertices = 10;
   c.cgsm.min_vertices = 10;
   return c;

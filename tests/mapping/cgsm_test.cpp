@@ -619,6 +619,108 @@ TEST(Cgsm, LoopOnEmptyListIsSafe) {
   EXPECT_EQ(rep.instances_after, 0u);
 }
 
+// ---------------------------------------------------------------- A. shared vertices
+
+// `base` over [a, b) with `extra` more detections over [a, c) (c ≤ b): counts 1 + extra there.
+Instance detectedOften(VertexId a, VertexId b, VertexId c, int extra, double cosine) {
+  Instance s = seg(a, b, cosine);
+  for (int k = 0; k < extra; ++k) mergeInto(s, seg(a, c, cosine));
+  s.detection_sizes = {10};
+  return s;
+}
+
+// A wall [0, 300) that a bridging mask gave a bookshelf's [200, 300) once, and the bookshelf
+// [200, 300) seen twice on its own.
+std::vector<Instance> wallAndBookshelf(double between) {
+  std::vector<Instance> list;
+  list.push_back(detectedOften(0, 300, 200, 2, 1.0));
+  list.push_back(detectedOften(200, 300, 300, 1, between));
+  return list;
+}
+
+TEST(Cgsm, SharedVerticesOfDissimilarInstancesStayWithTheStrongerHolder) {
+  auto list = wallAndBookshelf(0.85);
+  EXPECT_EQ(keepSharedWithMostDetections(list, CgsmConfig{}, kN), 100u);
+  EXPECT_EQ(list[0].vertices, range(0, 200));
+  EXPECT_EQ(list[0].counts, std::vector<std::uint32_t>(200, 3));
+  EXPECT_EQ(list[1].vertices, range(200, 300));
+  EXPECT_EQ(list[0].detection_sizes, std::vector<std::uint32_t>{6});  // 10 × 200 / 300
+  // Alike instances (cos 0.95 > 0.9) may be two pieces of one object: both keep the vertices.
+  auto alike = wallAndBookshelf(0.95);
+  EXPECT_EQ(keepSharedWithMostDetections(alike, CgsmConfig{}, kN), 0u);
+  EXPECT_EQ(alike[0].vertices, range(0, 300));
+}
+
+// Giving up [100, 150) cuts the holder in two: it keeps its largest piece, [150, 300), and its
+// detection sizes shrink with it (10 × 150 / 300), so the median rule does not delete it.
+TEST(Cgsm, AHolderCutInPiecesBySharedVerticesKeepsItsLargestPiece) {
+  std::vector<Instance> list;
+  list.push_back(seg(0, 300, 1.0));
+  list.push_back(detectedOften(100, 150, 150, 1, 0.5));
+  EXPECT_EQ(keepSharedWithMostDetections(list, CgsmConfig{}, kN, &clusterer()), 50u);
+  EXPECT_EQ(list[0].vertices, range(150, 300));
+  EXPECT_EQ(list[0].detection_sizes, std::vector<std::uint32_t>{5});
+  EXPECT_EQ(list[1].vertices, range(100, 150));
+  // Without a clusterer both pieces stay.
+  std::vector<Instance> plain;
+  plain.push_back(seg(0, 300, 1.0));
+  plain.push_back(detectedOften(100, 150, 150, 1, 0.5));
+  keepSharedWithMostDetections(plain, CgsmConfig{}, kN);
+  EXPECT_EQ(plain[0].vertices, unite(range(0, 100), range(150, 300)));
+}
+
+TEST(Cgsm, SharedVerticesWithEqualCountsStayWithBoth) {
+  std::vector<Instance> list;
+  list.push_back(seg(0, 200, 1.0));
+  list.push_back(seg(100, 300, 0.5));
+  EXPECT_EQ(keepSharedWithMostDetections(list, CgsmConfig{}, kN), 0u);
+  EXPECT_EQ(list[0].vertices, range(0, 200));
+  EXPECT_EQ(list[1].vertices, range(100, 300));
+}
+
+// The top holder decides: of three holders, one alike to it keeps the vertex, one dissimilar
+// gives it up.
+TEST(Cgsm, SharedVerticesAreJudgedAgainstTheirTopHolder) {
+  std::vector<Instance> list;
+  list.push_back(detectedOften(0, 100, 100, 2, 1.0));  // counts 3
+  list.push_back(seg(50, 150, 0.97));                  // alike, counts 1
+  list.push_back(seg(50, 250, 0.5));                   // dissimilar, counts 1
+  EXPECT_EQ(keepSharedWithMostDetections(list, CgsmConfig{}, kN), 50u);
+  EXPECT_EQ(list[0].vertices, range(0, 100));
+  EXPECT_EQ(list[1].vertices, range(50, 150));
+  EXPECT_EQ(list[2].vertices, range(100, 250));
+  std::vector<Instance> bad;
+  bad.push_back(seg(0, 10));
+  EXPECT_THROW(keepSharedWithMostDetections(bad, CgsmConfig{}, 5), std::out_of_range);
+}
+
+// Through the shared vertices the loops join the two (the bookshelf is wholly in the wall, cos
+// 0.85 passes the loops' floor); with exclusive_dissimilar they stay two objects.
+TEST(Cgsm, HeavyMergeKeepsABridgedObjectOutOfTheOther) {
+  for (const bool exclusive : {false, true}) {
+    CgsmConfig c;
+    c.exclusive_dissimilar = exclusive;
+    Fixture f(c);
+    const auto all = allVertices();
+    f.cgsm.observe(all);
+    f.cgsm.lightMerge(wallAndBookshelf(0.85), all);
+    const auto rep = f.cgsm.heavyMerge(5);
+    EXPECT_EQ(rep.exclusive_dropped, exclusive ? 100u : 0u);
+    const auto& out = f.cgsm.instances();
+    if (!exclusive) {
+      ASSERT_EQ(out.size(), 1u);
+      EXPECT_EQ(out[0].vertices, range(0, 300));
+      continue;
+    }
+    ASSERT_EQ(out.size(), 2u);
+    EXPECT_EQ(out[0].vertices, range(0, 200));
+    EXPECT_EQ(out[1].vertices, range(200, 300));
+  }
+  EXPECT_FALSE(presets::scannet().cgsm.exclusive_dissimilar);
+  EXPECT_FALSE(presets::replica().cgsm.exclusive_dissimilar);
+  EXPECT_TRUE(presets::improved().cgsm.exclusive_dissimilar);
+}
+
 // ---------------------------------------------------------------- heavy merge and finish
 
 TEST(Cgsm, HeavyMergeOnNothingIsSafe) {

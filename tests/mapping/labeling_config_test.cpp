@@ -121,14 +121,15 @@ TEST(Labeling, ChoosesFromTheInstanceFeature) {
   EXPECT_EQ(chooseLabel(inst, v, LabelConfig{}, LabelFeature::Instance).label, 0);
 }
 
-// improved = scannet plus the four documented changes, nothing else.
-TEST(MappingConfig, ImprovedIsScanNetWithFourChanges) {
+// improved = scannet plus the five documented changes, nothing else.
+TEST(MappingConfig, ImprovedIsScanNetWithFiveChanges) {
   MappingConfig i = presets::improved();
   EXPECT_EQ(i.preset, "improved");
   EXPECT_EQ(i.lift.denoise_min_points, 5);
   EXPECT_EQ(i.cgsm.denoise_min_points, 5);
   EXPECT_TRUE(i.surfaces.enabled);
   EXPECT_TRUE(i.cgsm.bridge_guard);
+  EXPECT_TRUE(i.cgsm.exclusive_dissimilar);
   EXPECT_EQ(i.lift.min_vertices, 10);
   EXPECT_EQ(i.cgsm.min_vertices, 10);
   // Options measured worse and left out of the preset (docs/mapping.md#improved).
@@ -142,6 +143,7 @@ TEST(MappingConfig, ImprovedIsScanNetWithFourChanges) {
   s.cgsm.denoise_min_points = i.cgsm.denoise_min_points;
   s.surfaces.enabled = true;
   s.cgsm.bridge_guard = true;
+  s.cgsm.exclusive_dissimilar = true;
   s.lift.min_vertices = s.cgsm.min_vertices = 10;
   EXPECT_EQ(toJson(s), toJson(i));
   EXPECT_EQ(toJson(mappingPreset("improved")), toJson(i));

@@ -62,6 +62,7 @@ struct HeavyMergeReport {
   std::size_t frame = 0;  ///< strided frame index
   std::size_t instances_before = 0;
   std::size_t after_cleanup = 0;        ///< A
+  std::size_t exclusive_dropped = 0;    ///< A, exclusive_dissimilar: shared vertices given up
   std::size_t undersegment_deleted = 0;  ///< B
   std::size_t centred_set = 0, rest_set = 0;  ///< C: |F|, |A|
   MergeLoopReport loop_centred, loop_rest, loop_all;  ///< D, E, F
@@ -80,6 +81,14 @@ void filterByOwnVisibility(std::vector<Instance>& instances, const FrameVisibili
                            double ratio);
 /// A. Keeps instances with |S| > min_vertices and (when median) |S| > median detection size.
 void filterBySize(std::vector<Instance>& instances, int min_vertices, bool median);
+/// A, exclusive_dissimilar. For every vertex held by several instances: a holder whose count
+/// there is below the top holder's, with cos(holder, top) ≤ bridge_cosine, gives the vertex up
+/// (ties keep it). A holder that gave vertices up then keeps its largest DBSCAN piece (when
+/// `denoise` is given, with the clean-up's parameters), and its detection sizes shrink in
+/// proportion. Returns the vertices given up to a top holder.
+std::size_t keepSharedWithMostDetections(std::vector<Instance>& instances, const CgsmConfig& config,
+                                         std::size_t vertex_count,
+                                         const SceneClusterer* denoise = nullptr);
 /// B. Indices (ascending) of the instances the under-segment rule deletes.
 std::vector<std::uint32_t> undersegmentedInstances(std::span<const Instance> instances,
                                                    const CgsmConfig& config,

@@ -85,6 +85,11 @@ struct CgsmConfig {
   double bridge_cover = 0.5;
   int bridge_min_vertices = 25;
   double bridge_cosine = 0.9;  ///< the official "dissimilar" cosine (contained_cosine)
+  /// At each heavy merge, a vertex that dissimilar instances share (cos ≤ bridge_cosine) stays
+  /// only with the one whose detections covered it more often: a bridging mask merged before the
+  /// second object had an instance leaves that object's vertices in the first, and the loops
+  /// would join the two through them. Off in the official presets.
+  bool exclusive_dissimilar = false;
   // Group boundaries.
   int group_interval = 0;  ///< frames per group; 0 = the official rule (about four groups)
   /// Also run the heavy merge at a boundary frame that produced no segment (the official code
@@ -146,6 +151,7 @@ struct CgsmConfig {
     v("bridge_cover", bridge_cover);
     v("bridge_min_vertices", bridge_min_vertices);
     v("bridge_cosine", bridge_cosine);
+    v("exclusive_dissimilar", exclusive_dissimilar);
     v("group_interval", group_interval);
     v("merge_on_empty_frames", merge_on_empty_frames);
     v("denoise_eps", denoise_eps);
