@@ -177,7 +177,9 @@ nlohmann::json MappingReport::toJson() const {
         {"floor_merges", surfaces.floor_merges},
         {"contact_merges", surfaces.contact_merges},
         {"walled_off", surfaces.walled_off},
-        {"merged", surfaces.merged}}},
+        {"merged", surfaces.merged},
+        {"peeled", surfaces.peeled},
+        {"peeled_from", surfaces.peeled_from}}},
       {"neighbour_graph_bytes", neighbour_graph_bytes},
       {"warnings", warnings},
   };

@@ -103,6 +103,7 @@ void SurfaceMergeConfig::validate() const {
   configCheck(min_contact >= 1, "surfaces.min_contact must be ≥ 1");
   configCheck(contact_cosine >= -1 && contact_cosine <= 1,
               "surfaces.contact_cosine must be in [-1, 1]");
+  configCheck(wall_bottom >= 0, "surfaces.wall_bottom must be ≥ 0");
 }
 
 void LabelConfig::validate() const { checkUnit(visual_weight, "labels.visual_weight"); }
@@ -129,6 +130,7 @@ MappingConfig improved() {
   c.surfaces.enabled = true;
   c.cgsm.bridge_guard = true;
   c.cgsm.exclusive_dissimilar = true;
+  c.surfaces.peel = true;
   c.lift.min_vertices = 10;
   c.cgsm.min_vertices = 10;
   return c;

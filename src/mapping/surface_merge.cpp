@@ -5,7 +5,9 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numbers>
+#include <stdexcept>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -89,6 +91,66 @@ WallColumns wallColumns(std::span<const Eigen::Vector3f> points, double floor_z,
 }
 
 }  // namespace
+
+void peelSurfaces(std::vector<Instance>& list, std::span<const std::optional<SurfacePlane>> plane,
+                  std::span<const Eigen::Vector3f> points, double floor_z,
+                  const SurfaceMergeConfig& c, SurfaceMergeReport& rep) {
+  if (plane.size() != list.size())
+    throw std::invalid_argument("peelSurfaces: one plane (or none) per instance");
+  const double max_z = std::sin(c.max_angle_deg * std::numbers::pi / 180.0);
+  const double min_z = std::cos(c.max_angle_deg * std::numbers::pi / 180.0);
+  const auto min_contact = static_cast<std::size_t>(c.min_contact);
+  std::vector<std::size_t> takers, others;  // walls and floor pieces; the non-surfaces
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    if (plane[i]) {
+      if (plane[i]->normal.z() >= min_z &&
+          std::abs(plane[i]->centroid.z() - floor_z) <= c.max_offset) {
+        takers.push_back(i);  // a floor piece
+        continue;
+      }
+      if (std::abs(plane[i]->normal.z()) > max_z) continue;
+      float top = -std::numeric_limits<float>::infinity();
+      float bottom = std::numeric_limits<float>::infinity();
+      for (VertexId v : list[i].vertices) {
+        top = std::max(top, points[v].z());
+        bottom = std::min(bottom, points[v].z());
+      }
+      if (static_cast<double>(top) >= floor_z + c.wall_to &&
+          static_cast<double>(bottom) <= floor_z + c.wall_bottom)
+        takers.push_back(i);  // a wall
+    } else if (list[i].size() >= static_cast<std::size_t>(c.min_vertices)) {
+      const auto own = fitSurfacePlane(points, list[i].vertices, c.plane_tolerance);
+      if (!own || own->inlier_share < c.min_inlier_share) others.push_back(i);
+    }
+  }
+  for (std::size_t i : others) {
+    bool gave = false;
+    for (std::size_t s : takers) {
+      Instance& inst = list[i];
+      const SurfacePlane& p = *plane[s];
+      Instance piece;
+      piece.merge_count = 0;
+      std::vector<VertexId> ids;
+      std::vector<std::uint8_t> keep(inst.size(), 1);
+      for (std::size_t k = 0; k < inst.size(); ++k)
+        if (std::abs(p.normal.dot(points[inst.vertices[k]].cast<double>() - p.centroid)) <=
+            c.plane_tolerance) {
+          keep[k] = 0;
+          ids.push_back(inst.vertices[k]);
+          piece.counts.push_back(inst.counts[k]);
+        }
+      if (ids.size() < min_contact) continue;
+      piece.vertices = VertexSet::fromSorted(std::move(ids));
+      if (contactCount(points, piece.vertices, list[s].vertices, c.contact_distance) < min_contact)
+        continue;
+      rep.peeled += piece.size();
+      keepVertices(inst, keep);
+      mergeInto(list[s], piece);
+      gave = true;
+    }
+    rep.peeled_from += gave;
+  }
+}
 
 std::optional<SurfacePlane> fitSurfacePlane(std::span<const Eigen::Vector3f> points,
                                             const VertexSet& vertices, double tolerance) {
@@ -215,10 +277,15 @@ SurfaceMergeReport mergeSurfaces(std::vector<Instance>& list, std::span<const Ei
   std::size_t w = 0;
   for (std::size_t i = 0; i < list.size(); ++i) {
     if (absorbed[i]) continue;
-    if (w != i) list[w] = std::move(list[i]);
+    if (w != i) {
+      list[w] = std::move(list[i]);
+      plane[w] = plane[i];  // a component keeps its first member's plane (they agree)
+    }
     ++w;
   }
   list.resize(w);
+  plane.resize(w);
+  if (c.peel && floor_z) peelSurfaces(list, plane, points, *floor_z, c, rep);
   return rep;
 }
 

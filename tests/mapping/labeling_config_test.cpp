@@ -121,8 +121,8 @@ TEST(Labeling, ChoosesFromTheInstanceFeature) {
   EXPECT_EQ(chooseLabel(inst, v, LabelConfig{}, LabelFeature::Instance).label, 0);
 }
 
-// improved = scannet plus the five documented changes, nothing else.
-TEST(MappingConfig, ImprovedIsScanNetWithFiveChanges) {
+// improved = scannet plus the six documented changes, nothing else.
+TEST(MappingConfig, ImprovedIsScanNetWithSixChanges) {
   MappingConfig i = presets::improved();
   EXPECT_EQ(i.preset, "improved");
   EXPECT_EQ(i.lift.denoise_min_points, 5);
@@ -130,6 +130,7 @@ TEST(MappingConfig, ImprovedIsScanNetWithFiveChanges) {
   EXPECT_TRUE(i.surfaces.enabled);
   EXPECT_TRUE(i.cgsm.bridge_guard);
   EXPECT_TRUE(i.cgsm.exclusive_dissimilar);
+  EXPECT_TRUE(i.surfaces.peel);
   EXPECT_EQ(i.lift.min_vertices, 10);
   EXPECT_EQ(i.cgsm.min_vertices, 10);
   // Options measured worse and left out of the preset (docs/mapping.md#improved).
@@ -144,6 +145,7 @@ TEST(MappingConfig, ImprovedIsScanNetWithFiveChanges) {
   s.surfaces.enabled = true;
   s.cgsm.bridge_guard = true;
   s.cgsm.exclusive_dissimilar = true;
+  s.surfaces.peel = true;
   s.lift.min_vertices = s.cgsm.min_vertices = 10;
   EXPECT_EQ(toJson(s), toJson(i));
   EXPECT_EQ(toJson(mappingPreset("improved")), toJson(i));

@@ -172,5 +172,99 @@ TEST(SurfaceMerge, SmallOrCurvedInstancesAreNotSurfaces) {
   EXPECT_EQ(mergeSurfaces(two, s.points, 0.0, on()).merged, 1u);
 }
 
+// A couch that a mask over couch and wall gave the left half of the wall behind it (x = 0); the
+// wall instance holds the right half. The couch (its seat and front off the plane: 1650 of its
+// 2450 points on it, under min_inlier_share 0.7) is no surface.
+struct CouchAndWall {
+  Scene s;
+  VertexSet wall_left, wall_right, couch_body;
+  CouchAndWall(float wall_bottom, float wall_height) {
+    const int rows = static_cast<int>(std::lround((wall_height - wall_bottom) / 0.04f)) + 1;
+    wall_right = s.patch({0, 1.0f, wall_bottom}, Y, Z, 25, rows);  // y 1.00 … 1.96
+    wall_left = s.patch({0, 0, 0}, Y, Z, 25, 66);                  // y 0 … 0.96, z 0 … 2.60
+    std::vector<VertexId> body;
+    for (VertexId v : s.patch({0.1f, 0, 0.45f}, X, Y, 20, 25)) body.push_back(v);  // seat
+    for (VertexId v : s.patch({0.9f, 0, 0}, Y, Z, 25, 12)) body.push_back(v);      // front
+    couch_body = VertexSet::fromSorted(std::move(body));
+  }
+  std::vector<Instance> instances() const {
+    return {instance(wall_right), instance(setUnion(wall_left, couch_body), 0.5)};
+  }
+};
+
+SurfaceMergeConfig peeling() {
+  SurfaceMergeConfig c = on();
+  c.peel = true;
+  return c;
+}
+
+TEST(SurfaceMerge, AWallTakesBackItsPlaneFromTheInstanceTouchingIt) {
+  const CouchAndWall scene(0.0f, 2.6f);
+  auto list = scene.instances();
+  const SurfaceMergeReport rep = mergeSurfaces(list, scene.s.points, 0.0, peeling());
+  EXPECT_EQ(rep.surfaces, 1u);
+  EXPECT_EQ(rep.peeled, scene.wall_left.size());
+  EXPECT_EQ(rep.peeled_from, 1u);
+  ASSERT_EQ(list.size(), 2u);
+  EXPECT_EQ(list[0].vertices, setUnion(scene.wall_right, scene.wall_left));
+  EXPECT_EQ(list[0].merge_count, 1u);  // the vertices came without a detection
+  EXPECT_EQ(list[1].vertices, scene.couch_body);
+  // Off (the default), or without a floor height, nothing moves.
+  for (const bool peel : {false, true}) {
+    auto same = scene.instances();
+    SurfaceMergeConfig c = on();
+    c.peel = peel;
+    const auto r = mergeSurfaces(same, scene.s.points, peel ? std::nullopt : std::optional{0.0}, c);
+    EXPECT_EQ(r.peeled, 0u);
+    EXPECT_EQ(same[1].vertices, setUnion(scene.wall_left, scene.couch_body));
+  }
+}
+
+// Only walls take vertices back: a surface from under wall_bottom (0.5 m) to over wall_to
+// (2.3 m) above the floor. A window (from its sill at 0.9 m) and a door (up to 2.0 m) do not.
+TEST(SurfaceMerge, OnlyWallsTakeTheirPlaneBack) {
+  for (const auto& [bottom, top] : {std::pair{0.92f, 2.6f}, std::pair{0.0f, 2.0f}}) {
+    const CouchAndWall scene(bottom, top);
+    auto list = scene.instances();
+    const SurfaceMergeReport rep = mergeSurfaces(list, scene.s.points, 0.0, peeling());
+    EXPECT_EQ(rep.surfaces, 1u);
+    EXPECT_EQ(rep.peeled, 0u);
+    EXPECT_EQ(list[1].vertices, setUnion(scene.wall_left, scene.couch_body));
+  }
+  // A wall whose lowest 0.4 m the furniture hides is still a wall.
+  const CouchAndWall hidden(0.4f, 2.6f);
+  auto list = hidden.instances();
+  EXPECT_EQ(mergeSurfaces(list, hidden.s.points, 0.0, peeling()).peeled, hidden.wall_left.size());
+}
+
+// The floor takes back a strip of floor that an object holds beside it.
+TEST(SurfaceMerge, TheFloorTakesBackItsPlane) {
+  Scene s;
+  const VertexSet floor = s.patch({0, 0, 0}, X, Y, 25, 25);            // x, y 0 … 0.96
+  const VertexSet strip = s.patch({1.0f, 0, 0.01f}, X, Y, 5, 25);       // x 1.00 … 1.16
+  const VertexSet side = s.patch({1.2f, 0, 0.05f}, Z, Y, 15, 25);       // 0.6 m tall
+  const VertexSet top = s.patch({1.24f, 0, 0.61f}, X, Y, 10, 25);        // and its top
+  const VertexSet body = setUnion(side, top);
+  std::vector<Instance> list{instance(floor), instance(setUnion(strip, body), 0.5)};
+  const SurfaceMergeReport rep = mergeSurfaces(list, s.points, 0.0, peeling());
+  EXPECT_EQ(rep.floor_pieces, 1u);
+  EXPECT_EQ(rep.peeled, strip.size());
+  EXPECT_EQ(list[0].vertices, setUnion(floor, strip));
+  EXPECT_EQ(list[1].vertices, body);
+  SurfaceMergeReport r;
+  EXPECT_THROW(peelSurfaces(list, {}, s.points, 0.0, peeling(), r), std::invalid_argument);
+}
+
+// The piece on the wall's plane must touch the wall (≥ min_contact vertices within
+// contact_distance): the same plane across the room is another wall.
+TEST(SurfaceMerge, APieceOnTheWallsPlaneMustTouchIt) {
+  CouchAndWall scene(0.0f, 2.6f);
+  const VertexSet far_wall = scene.s.patch({0, 3.0f, 0}, Y, Z, 25, 66);  // y 3.0 … 3.96
+  std::vector<Instance> list{instance(far_wall),
+                             instance(setUnion(scene.wall_left, scene.couch_body), 0.5)};
+  EXPECT_EQ(mergeSurfaces(list, scene.s.points, 0.0, peeling()).peeled, 0u);
+  EXPECT_EQ(list[1].vertices, setUnion(scene.wall_left, scene.couch_body));
+}
+
 }  // namespace
 }  // namespace og

@@ -208,6 +208,15 @@ struct SurfaceMergeConfig {
   double contact_distance = 0.10;  ///< metres (the DBSCAN eps)
   int min_contact = 25;            ///< vertices of one within contact_distance of the other
   double contact_cosine = 0.90;
+  /// Walls and the floor take back what another instance holds of their plane: the vertices of
+  /// a non-surface instance (≥ min_vertices, its own best plane under min_inlier_share) within
+  /// plane_tolerance of a wall's or floor piece's plane, when ≥ min_contact of them lie within
+  /// contact_distance of it (a couch that a mask over couch and wall gave the wall behind it and
+  /// a strip of floor). A wall is a vertical surface from below wall_bottom above the floor
+  /// (under a window's sill; furniture may hide a wall's lowest part) to over wall_to (over
+  /// doors); a floor piece is horizontal within max_offset of the floor height.
+  bool peel = false;
+  double wall_bottom = 0.5;
 
   template <class V>
   void fields(V& v) {
@@ -226,6 +235,8 @@ struct SurfaceMergeConfig {
     v("contact_distance", contact_distance);
     v("min_contact", min_contact);
     v("contact_cosine", contact_cosine);
+    v("peel", peel);
+    v("wall_bottom", wall_bottom);
   }
   void validate() const;
 };

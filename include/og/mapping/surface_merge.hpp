@@ -39,6 +39,8 @@ struct SurfaceMergeReport {
   std::size_t contact_merges = 0; ///< pairs joined by the contact rule
   std::size_t walled_off = 0;     ///< floor-piece pairs kept apart by a wall between them
   std::size_t merged = 0;         ///< instances absorbed into others
+  std::size_t peeled = 0;         ///< vertices given back to walls (peel)
+  std::size_t peeled_from = 0;    ///< instances that gave some
 };
 
 /// Joins surface instances (≥ min_vertices, ≥ min_inlier_share of them within
@@ -51,9 +53,22 @@ struct SurfaceMergeReport {
 /// Two floor pieces with scene points of a wall (config wall_from … wall_to above the floor) on
 /// the line between their centroids are never joined: the floors of two rooms stay apart.
 /// Joined pairs form connected components; each merges into its first member (mergeInto, in
-/// index order); the survivors keep their order.
+/// index order); the survivors keep their order. Then, with `peel` and a floor height, walls and
+/// floor pieces take back the vertices of their plane that other instances touching them hold
+/// (peelSurfaces).
 SurfaceMergeReport mergeSurfaces(std::vector<Instance>& instances,
                                  std::span<const Eigen::Vector3f> points,
                                  std::optional<double> floor_z, const SurfaceMergeConfig& config);
+/// The peel step of mergeSurfaces: `plane` holds the plane of each instance that is a surface
+/// (nullopt for the others). Each non-surface instance of ≥ min_vertices, in index order, gives
+/// each wall and floor piece, in index order, its vertices within plane_tolerance of that
+/// surface's plane when ≥ min_contact of them lie within contact_distance of the surface. A
+/// wall is within max_angle_deg of vertical with vertices ≤ wall_bottom and ≥ wall_to above
+/// `floor_z`; a floor piece within max_angle_deg of horizontal, within max_offset of `floor_z`.
+/// Counts into `report.peeled` and `report.peeled_from`.
+void peelSurfaces(std::vector<Instance>& instances,
+                  std::span<const std::optional<SurfacePlane>> plane,
+                  std::span<const Eigen::Vector3f> points, double floor_z,
+                  const SurfaceMergeConfig& config, SurfaceMergeReport& report);
 
 }  // namespace og
