@@ -129,16 +129,16 @@ TEST_F(BuildEndToEnd, NoiseFreeOracleFindsEveryObject) {
   const Figures paper = figures(out, "paper", "noise-free oracle");
   const Figures b = figures(bench, "benchmark", "noise-free oracle");
   // Every object found: the benchmark protocol's class-agnostic AP (annotated objects only) and
-  // ScanNet200 AP50 are 1.000; its mIoU 0.882 official (wall points behind pictures and books
-  // pass the official 0.1 m depth test), 0.910 with predictions counted on evaluated GT.
+  // ScanNet200 AP50 are 1.000; its mIoU 0.901 official (wall points behind pictures and books
+  // pass the official 0.1 m depth test), 0.927 with predictions counted on evaluated GT.
   EXPECT_GE(b.agnostic["ap50"].get<double>(), 0.95);
   EXPECT_GE(b.aware["ap50"].get<double>(), 0.95);
   EXPECT_GE(b.agnostic["ap25"].get<double>(), 0.95);
   EXPECT_GE(b.semantic["miou"].get<double>(), 0.86);
   EXPECT_GE(b.evaluated_only["miou"].get<double>(), 0.9);
   EXPECT_GE(b.semantic["macc"].get<double>(), 0.93);
-  // The paper protocol, measured: class-agnostic AP50 0.899 (wall, floor, ceiling and the
-  // unannotated vertices count as instances), ScanNet200 AP50 1.000, mIoU 0.616 on the 20
+  // The paper protocol, measured: class-agnostic AP50 1.000 (wall, floor, ceiling and the
+  // unannotated vertices count as instances), ScanNet200 AP50 1.000, mIoU 0.618 on the 20
   // ScanNet classes (objects of other classes take one of the 20 labels, and larger instances
   // painted later cover smaller ones).
   EXPECT_GE(paper.agnostic["ap50"].get<double>(), 0.85);
@@ -155,9 +155,10 @@ TEST_F(BuildEndToEnd, DefaultErrorModelFigures) {
   const Figures paper = figures(out, "paper", "default error model");
   const Figures b = figures(bench, "benchmark", "default error model");
   // Lower bounds a regression would break, a margin below what was measured. Paper: AP50
-  // 0.797 class-agnostic, 0.929 ScanNet200, mIoU 0.566, mAcc 0.787; benchmark: 0.889, 0.929,
-  // mIoU 0.786, mAcc 0.882.
-  EXPECT_GE(paper.agnostic["ap50"].get<double>(), 0.70);
+  // 1.000 class-agnostic (0.957 without the merge rules exclusive_dissimilar and
+  // surfaces.peel), 1.000 ScanNet200, mIoU 0.615, mAcc 0.784; benchmark: 1.000, 1.000, mIoU
+  // 0.879, mAcc 0.948.
+  EXPECT_GE(paper.agnostic["ap50"].get<double>(), 0.90);
   EXPECT_GE(paper.aware["ap50"].get<double>(), 0.80);
   EXPECT_GE(paper.semantic["miou"].get<double>(), 0.50);
   EXPECT_GE(paper.semantic["macc"].get<double>(), 0.72);
@@ -165,6 +166,28 @@ TEST_F(BuildEndToEnd, DefaultErrorModelFigures) {
   EXPECT_GE(b.aware["ap50"].get<double>(), 0.80);
   EXPECT_GE(b.semantic["miou"].get<double>(), 0.72);
   EXPECT_GE(b.semantic["macc"].get<double>(), 0.82);
+}
+
+// Text queries on the graph `build` makes, against the oracle bound (the best node of any
+// label). Measured: Acc@0.1 0.903, Acc@0.25 0.667, bound 0.667 at 0.25; without the merge rules
+// exclusive_dissimilar and surfaces.peel 0.833 and 0.597 (docs/retrieval.md).
+TEST_F(BuildEndToEnd, DefaultBuildAnswersQueriesAsWellAsItsNodesAllow) {
+  const fs::path out = dir() / "retrieval";
+  build(out, {});
+  const fs::path json = out / "retrieval.json";
+  const auto r = runCli({"eval", "retrieval", (out / "scene.ogx").string(), "--gt",
+                         scan().string(), "--per-relation", "0", "--json", json.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto overall = readJson(json)["overall"];
+  std::printf("[ measured ] retrieval on the default build: Acc@0.1 %.3f Acc@0.25 %.3f, bound "
+              "%.3f / %.3f, %d queries\n",
+              overall["acc_010"].get<double>(), overall["acc_025"].get<double>(),
+              overall["bound_010"].get<double>(), overall["bound_025"].get<double>(),
+              overall["queries"].get<int>());
+  EXPECT_GE(overall["queries"].get<int>(), 50);
+  EXPECT_GE(overall["acc_025"].get<double>(), overall["bound_025"].get<double>() - 0.05);
+  EXPECT_GE(overall["acc_025"].get<double>(), 0.63);
+  EXPECT_GE(overall["acc_010"].get<double>(), 0.87);
 }
 
 TEST_F(BuildEndToEnd, OutputsAgreeWithEachOther) {
