@@ -229,23 +229,17 @@ std::size_t keepSharedWithMostDetections(std::vector<Instance>& list, const Cgsm
                                          std::size_t vertex_count, const SceneClusterer* denoise) {
   const auto min_points = static_cast<std::size_t>(c.denoise_min_points);
   const auto min_cluster = static_cast<std::size_t>(c.denoise_min_cluster);
-  // Holders of every vertex (CSR): instance and position in its set.
-  std::vector<std::uint32_t> start(vertex_count + 1, 0);
   for (const Instance& inst : list)
-    for (VertexId v : inst.vertices) {
-      if (v >= vertex_count)
-        throw std::out_of_range("keepSharedWithMostDetections: vertex id out of range");
-      ++start[v + 1];
-    }
-  for (std::size_t v = 0; v < vertex_count; ++v) start[v + 1] += start[v];
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> holders(start[vertex_count]);
-  {
-    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t i = 0; i < list.size(); ++i)
-      for (std::size_t k = 0; k < list[i].size(); ++k)
-        holders[fill[list[i].vertices[k]]++] = {static_cast<std::uint32_t>(i),
-                                                static_cast<std::uint32_t>(k)};
-  }
+    if (!inst.empty() && inst.vertices.ids().back() >= vertex_count)
+      throw std::out_of_range("keepSharedWithMostDetections: vertex id out of range");
+  VertexSetIndex holders(vertex_count);
+  holders.rebuild(list);
+  // The detection count of instance i at vertex v (which it holds).
+  const auto countAt = [&](std::uint32_t i, VertexId v) {
+    const auto ids = list[i].vertices.ids();
+    return list[i].counts[static_cast<std::size_t>(std::lower_bound(ids.begin(), ids.end(), v) -
+                                                   ids.begin())];
+  };
   const auto norms = featureNorms(list);
   std::map<std::pair<std::uint32_t, std::uint32_t>, bool> dissimilar;  // per holder pair
   const auto apart = [&](std::uint32_t a, std::uint32_t b) {
@@ -258,22 +252,19 @@ std::size_t keepSharedWithMostDetections(std::vector<Instance>& list, const Cgsm
   };
   std::vector<std::vector<std::uint8_t>> keep(list.size());
   std::size_t dropped = 0;
-  for (std::size_t v = 0; v < vertex_count; ++v) {
-    if (start[v + 1] - start[v] < 2) continue;
-    const auto* h = holders.data() + start[v];
-    const std::size_t n = start[v + 1] - start[v];
-    std::size_t top = 0;
-    for (std::size_t q = 1; q < n; ++q)
-      if (list[h[q].first].counts[h[q].second] > list[h[top].first].counts[h[top].second]) top = q;
-    const std::uint32_t best = list[h[top].first].counts[h[top].second];
-    for (std::size_t q = 0; q < n; ++q) {
-      const auto [i, k] = h[q];
-      if (list[i].counts[k] >= best || !apart(i, h[top].first)) continue;
+  for (std::size_t i = 0; i < list.size(); ++i)
+    for (std::size_t k = 0; k < list[i].size(); ++k) {
+      const VertexId v = list[i].vertices[k];
+      const auto h = holders.setsOf(v);
+      if (h.size() < 2) continue;
+      std::uint32_t top = h[0], best = countAt(h[0], v);
+      for (std::size_t q = 1; q < h.size(); ++q)
+        if (const std::uint32_t n = countAt(h[q], v); n > best) top = h[q], best = n;
+      if (list[i].counts[k] >= best || !apart(static_cast<std::uint32_t>(i), top)) continue;
       if (keep[i].empty()) keep[i].assign(list[i].size(), 1);
       keep[i][k] = 0;
       ++dropped;
     }
-  }
   SceneClusterer::Workspace ws;
   for (std::size_t i = 0; i < list.size(); ++i) {
     if (keep[i].empty()) continue;

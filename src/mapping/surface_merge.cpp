@@ -119,8 +119,7 @@ void peelSurfaces(std::vector<Instance>& list, std::span<const std::optional<Sur
           static_cast<double>(bottom) <= floor_z + c.wall_bottom)
         takers.push_back(i);  // a wall
     } else if (list[i].size() >= static_cast<std::size_t>(c.min_vertices)) {
-      const auto own = fitSurfacePlane(points, list[i].vertices, c.plane_tolerance);
-      if (!own || own->inlier_share < c.min_inlier_share) others.push_back(i);
+      others.push_back(i);  // large enough to be a surface, and its fit said it is none
     }
   }
   for (std::size_t i : others) {

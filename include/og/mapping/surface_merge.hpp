@@ -60,7 +60,8 @@ SurfaceMergeReport mergeSurfaces(std::vector<Instance>& instances,
                                  std::span<const Eigen::Vector3f> points,
                                  std::optional<double> floor_z, const SurfaceMergeConfig& config);
 /// The peel step of mergeSurfaces: `plane` holds the plane of each instance that is a surface
-/// (nullopt for the others). Each non-surface instance of ≥ min_vertices, in index order, gives
+/// under `config` (nullopt for the others, as mergeSurfaces fits them). Each other instance of
+/// ≥ min_vertices, in index order, gives
 /// each wall and floor piece, in index order, its vertices within plane_tolerance of that
 /// surface's plane when ≥ min_contact of them lie within contact_distance of the surface. A
 /// wall is within max_angle_deg of vertical with vertices ≤ wall_bottom and ≥ wall_to above
