@@ -146,6 +146,17 @@ function(og_check_stage_layers)
   endforeach()
 endfunction()
 
+# Extra compile flags for the test executables' own code, after the build type's: the sanitized
+# build compiles them at -O0 (half the compile time of -O1; the code under test is the stage
+# libraries, compiled at the build type's level). docs/building.md.
+set(OG_TEST_CXX_FLAGS "" CACHE STRING "Extra compile flags for the test executables (e.g. -O0)")
+function(og_test_compile_flags target)
+  if(OG_TEST_CXX_FLAGS)
+    separate_arguments(_flags UNIX_COMMAND "${OG_TEST_CXX_FLAGS}")
+    target_compile_options(${target} PRIVATE ${_flags})
+  endif()
+endfunction()
+
 # og_add_stage_test(name): test_<name> from tests/<name>/*.cpp, one CTest entry per test case.
 # A stage test links only its own stage (and what that stage needs), so a half-finished stage
 # elsewhere does not stop it building. The "cli" suite runs the octree-graph program.
@@ -157,6 +168,7 @@ function(og_add_stage_test name)
   endif()
   add_executable(test_${name} ${_srcs})
   og_unity_build(test_${name})
+  og_test_compile_flags(test_${name})
   if(name STREQUAL "cli")
     target_link_libraries(test_${name} PRIVATE octree_graph)
     add_dependencies(test_${name} octree-graph)
