@@ -353,6 +353,7 @@ class Parse {
     }
     if (atEnd()) throw Fail{"empty target"};
     QueryPlan plan = parseChain(0, Role::Target);
+    parseSecondSentence(plan);
 
     // Trailing viewpoint: "..., facing it" / "when facing the bed".
     std::size_t save = pos_;
@@ -464,8 +465,15 @@ class Parse {
       }
       return out;
     }();
+    static const WordSet kThis{"this", "it", "that", "here"};
     for (;;) {
       skipCommas();
+      // "this is a brown chair", "it's the lamp …": only before an article, so that "it is
+      // next to the bed" still says that 'it' names nothing.
+      if (in(pos_, kThis) && is(pos_ + 1, "is") && in(pos_ + 2, kArticles)) {
+        pos_ += 2;
+        continue;
+      }
       const std::size_t n = matchPhrases(pos_, kLeading);
       if (n == 0) return;
       pos_ += n;
@@ -836,43 +844,89 @@ class Parse {
     if (parseWithClause(plan, depth)) return plan;
     auto m = matchClauseRelation(pos_, role != Role::Anchor);
     if (!m) return plan;
+    parseRelation(plan, *m, depth);
+    return plan;
+  }
+
+  // The relation `m` (matched at pos_) of `plan` and its anchors.
+  void parseRelation(QueryPlan& plan, const RelationMatch& m, int depth) {
     checkDepth(depth);
     const std::size_t relation_begin = pos_;
-    pos_ += m->length;
-    plan.relation = m->relation;
-    const std::string phrase = quote(m->phrase);
+    pos_ += m.length;
+    plan.relation = m.relation;
+    const std::string phrase = quote(m.phrase);
 
-    if (m->relation == QueryRelation::Between) {
+    if (m.relation == QueryRelation::Between) {
       parseBetween(plan, depth, phrase);
-      return plan;
+      return;
     }
-    if (m->mode == AnchorMode::Pronoun) {
+    if (m.mode == AnchorMode::Pronoun) {
       plan.anchors.push_back(viewpointRef(quote(joinTokens(relation_begin, pos_)) +
                                           ": 'its' has nothing to refer to; say 'facing the Y, ...'"));
-      return plan;
+      return;
     }
-    if (m->mode == AnchorMode::Possessive) {
+    if (m.mode == AnchorMode::Possessive) {
       const std::size_t after = pos_;
-      pos_ = m->anchor_begin;
+      pos_ = m.anchor_begin;
       NounPhrase owner = parseNoun(Role::Anchor);
       pos_ = after;
       if (owner.words.empty()) throw Fail{phrase + " needs an anchor"};
       plan.anchors.push_back(makeNoun(owner));
-      return plan;
+      return;
     }
     // Explicit: the anchor follows; a direction without one refers to the viewpoint.
     const std::size_t probe = pos_;
-    if (m->mode == AnchorMode::Implied ||
-        (isDirectional(m->relation) &&
+    if (m.mode == AnchorMode::Implied ||
+        (isDirectional(m.relation) &&
          (atEnd(probe) || commaAt(probe) || matchFrameIntro(probe) || is(probe, "please")))) {
       plan.anchors.push_back(viewpointRef(phrase + " needs an anchor: say 'the X " +
-                                          directionPhrase(m->relation, "the Y") +
+                                          directionPhrase(m.relation, "the Y") +
                                           "' or 'facing the Y, the X " +
-                                          directionPhrase(m->relation, "it") + "'"));
-      return plan;
+                                          directionPhrase(m.relation, "it") + "'"));
+      return;
     }
     plan.anchors.push_back(parseAnchor(depth, phrase));
-    return plan;
+  }
+
+  // A second sentence that places the target the first one named (ScanRefer-style):
+  // "this is a brown chair. it is next to the table", "a lamp; the lamp sits on the desk".
+  // Its subject is "it", "this", "that" or the target's head noun with a determiner; nothing
+  // is consumed when no relation follows the subject.
+  void parseSecondSentence(QueryPlan& plan) {
+    if (!commaAt(pos_)) return;
+    const std::size_t subject = pos_;
+    const std::size_t j = secondSentenceSubjectEnd(plan, pos_);
+    if (j == subject) return;
+    auto m = matchClauseRelation(j);
+    if (!m) return;
+    if (plan.relation) throw Fail{secondRelationReason(plan, subject, j + m->length)};
+    pos_ = j;
+    parseRelation(plan, *m, 0);
+  }
+
+  // The end of a second sentence's subject that starts at or after the commas at i ("it",
+  // "this", "that", "the [brown] chair"), or i when there is none.
+  std::size_t secondSentenceSubjectEnd(const QueryPlan& plan, std::size_t i) const {
+    std::size_t j = i;
+    while (commaAt(j)) ++j;
+    if (j == i) return i;
+    if (in(j, kDeterminers)) {
+      const std::string head = lastWord(plan.target);
+      for (std::size_t k = j + 1; k < j + 4 && !atEnd(k) && !commaAt(k); ++k)
+        if (t_[k].word == head) return k + 1;
+    }
+    if (is(j, "it") || is(j, "this") || is(j, "that")) return j + 1;
+    return i;
+  }
+
+  std::string secondRelationReason(const QueryPlan& plan, std::size_t begin, std::size_t end) const {
+    return quote(joinTokens(begin, end)) + " gives " + quote(nounText(plan)) +
+           " a second relation: one relation per object is supported";
+  }
+
+  static std::string lastWord(const std::string& text) {
+    const auto space = text.rfind(' ');
+    return space == std::string::npos ? text : text.substr(space + 1);
   }
 
   // The relation of X to Y when Y is in `r` to X ("a tv on the cabinet" → the cabinet under it).
@@ -990,6 +1044,17 @@ class Parse {
     }
     if (contains(kOtherPrepositions, w)) {
       return "unsupported relation word " + quote(w) + " after " + quote(last);
+    }
+    if (commaAt(pos_ - 1)) {
+      // A further sentence about the target: a second relation, or no relation at all.
+      const std::size_t j = secondSentenceSubjectEnd(plan, pos_ - 1);
+      if (j != pos_ - 1) {
+        if (auto m = matchClauseRelation(j)) return secondRelationReason(plan, pos_, j + m->length);
+        std::size_t end = j;
+        while (!atEnd(end) && !commaAt(end)) rejectUnsupported(end++);
+        return "the sentence " + quote(joinTokens(pos_, end)) + " gives " + quote(nounText(plan)) +
+               " no spatial relation: say where it is ('it is next to the Y')";
+      }
     }
     if (pronounAt(pos_)) return "unexpected " + quote(w) + " after " + quote(last);
     if (auto m = matchClauseRelation(pos_)) {

@@ -171,6 +171,43 @@ INSTANTIATE_TEST_SUITE_P(
                       "I am looking for the chair that is closest to the door",
                       "the chair closest to door", "chair closest to door"));
 
+// --- descriptions in two sentences (ScanRefer style) ------------------------------------------
+
+class TwoSentences : public ::testing::TestWithParam<Case> {};
+TEST_P(TwoSentences, TheSecondPlacesTheTarget) { expectPlan(QueryParser{}, GetParam()); }
+INSTANTIATE_TEST_SUITE_P(
+    Descriptions, TwoSentences,
+    ::testing::Values(
+        Case{"this is a brown chair. it is next to the table.",
+             R"({"target":"brown chair","relation":"near","anchors":["table"]})"},
+        Case{"This is a tall bookshelf. It's beside the door.",
+             R"({"target":"tall bookshelf","relation":"near","anchors":["door"]})"},
+        Case{"this is a white pillow. the pillow is on the bed.",
+             R"({"target":"white pillow","relation":"on","anchors":["bed"]})"},
+        Case{"a black office chair. this chair sits in front of the desk",
+             R"({"target":"black office chair","relation":"front","anchors":["desk"]})"},
+        Case{"it's the lamp on the nightstand",
+             R"({"target":"lamp","relation":"on","anchors":["nightstand"]})"},
+        Case{"it is the lamp closest to the bed",
+             R"({"target":"lamp","relation":"closest","anchors":["bed"]})"},
+        Case{"there is a trash can. it is between the desk and the bed.",
+             R"({"target":"trash can","relation":"between","anchors":["desk","bed"]})"},
+        Case{"this is a lamp. it is on the nightstand closest to the bed.",
+             R"({"target":"lamp","relation":"on","anchors":[
+                 {"target":"nightstand","relation":"closest","anchors":["bed"]}]})"}));
+
+TEST(Parser, SecondSentenceSubjectIsTheTargetsHeadNoun) {
+  // "the pillow is on the bed" after "a white pillow": the subject is the target; after "a lamp"
+  // it is another object, so the two sentences name two objects with no relation between them.
+  const ParseResult other = parseQuery("this is a lamp. the pillow is on the bed.");
+  ASSERT_FALSE(other.ok());
+  EXPECT_EQ(other.failure().reason, "no relation word found between 'lamp' and 'pillow'");
+  // A trailing viewpoint is not a second sentence.
+  const ParseResult facing = parseQuery("the lamp to the left of the bed, facing it");
+  ASSERT_TRUE(facing.ok()) << facing.failure().reason;
+  EXPECT_EQ(toJson(facing.plan())["frame"]["facing"], json("bed"));
+}
+
 // --- plurals and multi-word class names -----------------------------------------------------
 
 TEST(Singularize, RegularAndIrregular) {
@@ -382,6 +419,14 @@ INSTANTIATE_TEST_SUITE_P(
                     "a second relation ('near') after 'bed': one relation per object is "
                     "supported"},
         FailureCase{"the lamp that is red", "expected a relation after 'that is', found 'red'"},
+        FailureCase{"this is a brown chair. it is next to the table. it is in front of the window.",
+                    "'it is in front of' gives 'brown chair' a second relation: one relation per "
+                    "object is supported"},
+        FailureCase{"this is a brown chair. it has four legs.",
+                    "the sentence 'it has four legs' gives 'brown chair' no spatial relation: say "
+                    "where it is ('it is next to the Y')"},
+        FailureCase{"the chair next to the table. it is not near the door.",
+                    "negation ('not') is not supported"},
         FailureCase{"the lamp with the shade", "unsupported relation word 'with' after 'lamp'"},
         FailureCase{"the chair against the wall",
                     "unsupported relation word 'against' after 'chair'"},
