@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <unordered_map>
 #include <stdexcept>
 
 #include "og/core/error.hpp"
@@ -69,6 +70,9 @@ struct Candidate {
   std::uint32_t node = 0;
   float weight = 1;
   float semantic = 0;
+  /// One of several guesses at one object (the top nodes by score when no node carries the
+  /// label, a nested plan's answers), not one of the nodes that carry the label.
+  bool alternative = false;
 };
 
 struct NodeSet {
@@ -80,6 +84,7 @@ struct NodeSet {
 struct Scored {
   RankedNode node;
   float weight = 1;
+  bool alternative = false;  // as Candidate::alternative
 };
 
 struct Pair {
@@ -463,6 +468,7 @@ struct Retriever::Impl {
       if (c.semantic < best - r.config_.score_margin) break;
       Candidate k = c;
       k.weight = static_cast<float>(std::exp((c.semantic - best) / r.config_.score_temperature));
+      k.alternative = true;
       set.nodes.push_back(k);
     }
     set.how = fmt::format("no node labelled '{}': the top {} by score (within {:g} of the best)",
@@ -495,13 +501,14 @@ struct Retriever::Impl {
     std::vector<Candidate> out;
     if (list.empty()) return out;
     if (!anchor.relation) {
-      for (const Scored& s : list) out.push_back({s.node.index, s.weight, s.node.semantic});
+      for (const Scored& s : list)
+        out.push_back({s.node.index, s.weight, s.node.semantic, s.alternative});
       return out;
     }
     const float best = list.front().node.score;
     for (const Scored& s : list) {
       if (out.size() >= static_cast<std::size_t>(r.config_.anchor_candidates)) break;
-      out.push_back({s.node.index, best > 0 ? s.node.score / best : 1.0f, s.node.semantic});
+      out.push_back({s.node.index, best > 0 ? s.node.score / best : 1.0f, s.node.semantic, true});
     }
     return out;
   }
@@ -631,7 +638,8 @@ struct Retriever::Impl {
     const std::string noun = "'" + nounText(plan) + "'";
     std::vector<Scored> targets;
     targets.reserve(set.nodes.size());
-    for (const Candidate& c : set.nodes) targets.push_back({ranked(c.node, c.semantic), c.weight});
+    for (const Candidate& c : set.nodes)
+      targets.push_back({ranked(c.node, c.semantic), c.weight, c.alternative});
     answer.steps.push_back(fmt::format("{}{}: {}: {}", where, noun, set.how, listNodes(targets)));
     if (!plan.relation) return targets;
 
@@ -667,13 +675,22 @@ struct Retriever::Impl {
     if (rel == QueryRelation::Between || rel == QueryRelation::Closest ||
         rel == QueryRelation::Farthest || rel == QueryRelation::Near) {
       // Relative relations: a cost per (target, anchor(s)) pair; the fit falls off with the
-      // cost's distance from the best pair's, over every pair (so with several anchor
-      // candidates the best pair overall wins).
+      // cost's distance from the best pair's, over every pair of label-carrying anchors (so
+      // with several of them the best pair overall wins) and, with fit_per_guess, over the
+      // pairs of each guessed anchor on its own (a guess is a hypothesis about the anchor, and
+      // "closest" compares targets, not hypotheses).
       struct Option {
         std::size_t k;
         float weight, cost;
         bool holds;
         std::uint32_t a1, a2;
+        std::uint64_t group = 0;  // options ranked together
+      };
+      auto groupOf = [&](const Candidate& a1, const Candidate* a2) {
+        const auto key = [&](const Candidate& a) -> std::uint64_t {
+          return c.fit_per_guess && a.alternative ? std::uint64_t{a.node} + 1 : 0;
+        };
+        return key(a1) << 32 | (a2 ? key(*a2) : 0);
       };
       std::vector<Option> options;
       if (rel == QueryRelation::Between) {
@@ -692,7 +709,8 @@ struct Retriever::Impl {
               const float u = len2 > 0 ? (q - p1).dot(seg) / len2 : 0.0f;
               const float cost = (q - (p1 + std::clamp(u, 0.0f, 1.0f) * seg)).norm();
               const bool inside = u > 0 && u < 1 && cost <= 0.5f * std::sqrt(len2);
-              options.push_back({k, a1.weight * a2.weight, cost, inside, a1.node, a2.node});
+              options.push_back({k, a1.weight * a2.weight, cost, inside, a1.node, a2.node,
+                                 groupOf(a1, &a2)});
             }
           }
       } else {
@@ -707,8 +725,8 @@ struct Retriever::Impl {
             const float d = surface ? p.surface : p.distance;
             extreme = rel == QueryRelation::Farthest ? std::max(extreme, d) : std::min(extreme, d);
             const bool near = surface && p.rel.has(Relation::Near);
-            options.push_back(
-                {k, a.weight, rel == QueryRelation::Farthest ? -d : d, near, a.node, kNone});
+            options.push_back({k, a.weight, rel == QueryRelation::Farthest ? -d : d, near, a.node,
+                               kNone, groupOf(a, nullptr)});
           }
           // closest / farthest hold for the extreme candidate of each anchor
           if (rel != QueryRelation::Near)
@@ -716,10 +734,14 @@ struct Retriever::Impl {
               options[o].holds = std::abs(options[o].cost) == std::abs(extreme);
         }
       }
-      float best = kInf;
-      for (const Option& o : options) best = std::min(best, o.cost);
+      std::unordered_map<std::uint64_t, float> best;
       for (const Option& o : options) {
-        const float fit = static_cast<float>(std::exp(-(o.cost - best) / c.distance_scale));
+        auto [it, added] = best.emplace(o.group, o.cost);
+        if (!added) it->second = std::min(it->second, o.cost);
+      }
+      for (const Option& o : options) {
+        const float fit =
+            static_cast<float>(std::exp(-(o.cost - best.at(o.group)) / c.distance_scale));
         offer(o.k, o.weight * fit, fit, o.holds, o.a1, o.a2);
       }
     } else {

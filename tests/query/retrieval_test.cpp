@@ -308,6 +308,49 @@ TEST(Retrieval, SplitAnchorCountsAsOne) {
   EXPECT_EQ(g.nodes[a.best().anchors[0]].id, 2u);
 }
 
+TEST(Retrieval, EachGuessAtAnUnlabelledAnchorRanksTheTargetsOnItsOwn) {
+  // No node is labelled "cup": the anchor guesses are a candle whose features are the cup's
+  // (score 1) and a table that scores 0.95 (weight exp(−0.05 / 0.05) = 0.37). Chair 3 is the
+  // chair closest to the candle (2 m); chair 4 stands 0.9 m from the table. "Closest" compares
+  // chairs for one guess, so chair 3 wins; ranked over all pairs, chair 4's short distance to
+  // the weaker guess would win.
+  HashTextEncoder enc;
+  const std::vector<retrieval_test::StagedObject> objects{
+      {1, "candle", {0, 0, 0.7f}, {0.1f, 0.1f, 0.8f}},
+      {2, "table", {5, 0, 0}, {6, 1, 0.75f}},
+      {3, "chair", {1.8f, -0.2f, 0}, {2.3f, 0.3f, 0.9f}},
+      {4, "chair", {6.2f, 0.2f, 0}, {6.6f, 0.6f, 0.9f}},
+  };
+  std::vector<NodeInput> inputs = labelledInputs(objects, enc);
+  const FeatureMatrix m = enc.encode({"cup", "table"});
+  const auto row = [&](std::size_t i) {
+    const auto r = m.row(i);
+    return Eigen::VectorXf(Eigen::Map<const Eigen::VectorXf>(r.data(), static_cast<Eigen::Index>(r.size())));
+  };
+  const Eigen::VectorXf cup = row(0);
+  Eigen::VectorXf table = row(1);
+  table = (table - table.dot(cup) * cup).normalized();
+  const Eigen::VectorXf cupish = 0.95f * cup + std::sqrt(1.0f - 0.95f * 0.95f) * table;
+  inputs[0].visual_feature.assign(cup.data(), cup.data() + cup.size());
+  inputs[1].visual_feature.assign(cupish.data(), cupish.data() + cupish.size());
+  for (int k : {0, 1}) inputs[k].caption_feature = inputs[k].visual_feature;
+  const OctreeGraph g = buildOctreeGraph(inputs);
+
+  const Retriever r(g, enc);
+  const Answer a = r.query("the chair closest to the cup").answer();
+  EXPECT_THAT(a.steps[1], HasSubstr("no node labelled 'cup'"));
+  EXPECT_EQ(a.best().id, 3u);
+  ASSERT_EQ(a.best().anchors.size(), 1u);
+  EXPECT_EQ(g.nodes[a.best().anchors[0]].id, 1u);
+  EXPECT_NEAR(a.best().score, 1.0f, 1e-5f);
+  EXPECT_NEAR(a.ranked[1].score, std::exp(-1.0f), 1e-3f);  // chair 4: the table's weight × 1
+
+  RetrievalConfig overall;
+  overall.fit_per_guess = false;
+  EXPECT_EQ(Retriever(g, enc, overall).query("the chair closest to the cup").answer().best().id, 4u);
+  // Label matches are ranked together either way: the bed halves of SplitAnchorCountsAsOne.
+}
+
 TEST(Retrieval, CanonicalNoun) {
   EXPECT_EQ(canonicalNoun("Office Chairs"), "office chair");
   EXPECT_EQ(canonicalNoun("  book-shelves "), "book shelf");

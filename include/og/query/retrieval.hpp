@@ -38,6 +38,11 @@ struct RetrievalConfig {
   int anchor_candidates = 3;
   /// Fall-off of closest / farthest / near / between fits beyond the best candidate's.
   double distance_scale = 0.5;
+  /// Those fits against anchors that are guesses at one object (the top nodes by score when
+  /// no node carries the anchor's label, a nested plan's answers): true = each guess ranks the
+  /// targets on its own (its best target fits 1, times the guess's weight); false = one ranking
+  /// over every (target, anchor) pair, as for the nodes that carry the label.
+  bool fit_per_guess = true;
   /// Fall-off of on / under / above / below fits with the vertical gap.
   double vertical_scale = 0.1;
   /// Among candidates that satisfy a relation, nearer ones fit better: exp(−surface / this).
@@ -55,6 +60,7 @@ struct RetrievalConfig {
     v("score_temperature", score_temperature);
     v("anchor_candidates", anchor_candidates);
     v("distance_scale", distance_scale);
+    v("fit_per_guess", fit_per_guess);
     v("vertical_scale", vertical_scale);
     v("proximity_scale", proximity_scale);
     v("distance", distance);
