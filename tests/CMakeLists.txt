@@ -16,6 +16,7 @@ endfunction()
 add_library(og_testing STATIC support/testing.cpp)
 target_include_directories(og_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(og_testing PUBLIC og_core GTest::gtest og_options)
+og_test_compile_flags(og_testing)
 target_compile_definitions(og_testing PRIVATE OG_DATA_DIR="${OG_DATA_DIR}"
   OG_CLI_PATH="$<TARGET_FILE:octree-graph>")
 

@@ -25,7 +25,7 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 [[ $prepare == 0 || -n $work ]] || { echo "serve_load: --prepare needs --work DIR" >&2; exit 2; }
-[[ $prepare == 1 ]] || command -v wrk >/dev/null || { echo "serve_load: wrk is not installed (scripts/install-deps)" >&2; exit 1; }
+command -v wrk >/dev/null || { echo "serve_load: wrk is not installed (scripts/install-deps)" >&2; exit 1; }
 own_work=0
 if [[ -z $work ]]; then work=$(mktemp -d "${TMPDIR:-/tmp}/og-load.XXXXXX"); own_work=1; fi
 pid=""

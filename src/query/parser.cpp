@@ -380,6 +380,7 @@ class Parse {
     } else {
       pos_ = save;
     }
+    parseSecondSentence(plan);  // "this is a lamp, facing the bed. it is on the left"
     skipTrailing();
     if (!atEnd()) throw Fail{leftoverReason(plan)};
 
@@ -897,11 +898,17 @@ class Parse {
     const std::size_t subject = pos_;
     const std::size_t j = secondSentenceSubjectEnd(plan, pos_);
     if (j == subject) return;
-    auto m = matchClauseRelation(j);
-    if (!m) return;
-    if (plan.relation) throw Fail{secondRelationReason(plan, subject, j + m->length)};
-    pos_ = j;
-    parseRelation(plan, *m, 0);
+    if (auto m = matchClauseRelation(j)) {
+      if (plan.relation) throw Fail{secondRelationReason(plan, subject, j + m->length)};
+      pos_ = j;
+      parseRelation(plan, *m, 0);
+      return;
+    }
+    // "this is a table. it has a lamp on it"
+    if (!plan.relation && (is(j, "has") || is(j, "have"))) {
+      pos_ = j;
+      if (!parseWithClause(plan, 0, true)) pos_ = subject;
+    }
   }
 
   // The end of a second sentence's subject that starts at or after the commas at i ("it",
@@ -911,9 +918,17 @@ class Parse {
     while (commaAt(j)) ++j;
     if (j == i) return i;
     if (in(j, kDeterminers)) {
+      // "the [brown] chair" followed by what a clause starts with (not "the chair's back",
+      // not "the desk lamp" after "a desk")
       const std::string head = lastWord(plan.target);
-      for (std::size_t k = j + 1; k < j + 4 && !atEnd(k) && !commaAt(k); ++k)
-        if (t_[k].word == head) return k + 1;
+      for (std::size_t k = j + 1; k < j + 4 && !atEnd(k) && !commaAt(k); ++k) {
+        if (t_[k].word != head) continue;
+        const std::size_t n = k + 1;
+        if (!t_[k].possessive && (in(n, kClauseWords) || in(n, kParticiples) || is(n, "has") ||
+                                  is(n, "have") || matchRelation(n)))
+          return n;
+        break;
+      }
     }
     if (is(j, "it") || is(j, "this") || is(j, "that")) return j + 1;
     return i;
@@ -945,12 +960,15 @@ class Parse {
 
   // "the X with a Y on (top of) it", "the X that has a Y on top", "having a Y under it": X is in
   // the inverse relation to Y. Consumes the clause and returns true, or leaves pos_ unchanged.
-  bool parseWithClause(QueryPlan& plan, int depth) {
+  // bare_has: "has" / "have" with no clause word before it (a second sentence's "it has").
+  bool parseWithClause(QueryPlan& plan, int depth, bool bare_has = false) {
     std::size_t j = pos_;
     if (is(j, "with") || is(j, "having")) {
       ++j;
     } else if (in(j, kClauseWords) && (is(j + 1, "has") || is(j + 1, "have"))) {
       j += 2;
+    } else if (bare_has && (is(j, "has") || is(j, "have"))) {
+      ++j;
     } else {
       return false;
     }
@@ -1035,6 +1053,21 @@ class Parse {
         return "'and' cannot join two relations: one relation per object is supported";
       return "'and' can only join the two anchors of 'between' (found after " + quote(last) + ")";
     }
+    if (pos_ > 0 && commaAt(pos_ - 1)) {
+      // A further sentence about the target: a second relation, or no relation at all.
+      const std::size_t j = secondSentenceSubjectEnd(plan, pos_ - 1);
+      if (j != pos_ - 1) {
+        const auto m = matchClauseRelation(j);
+        if (m && plan.relation) return secondRelationReason(plan, pos_, j + m->length);
+        if (!m) {
+          std::size_t end = j;
+          while (!atEnd(end) && !commaAt(end)) rejectUnsupported(end++);
+          return "the sentence " + quote(joinTokens(pos_, end)) + " gives " +
+                 quote(nounText(plan)) + " no spatial relation: say where it is ('it is next " +
+                 "to the Y')";
+        }
+      }
+    }
     if (contains(kClauseWords, w)) {
       std::size_t j = pos_;
       while (in(j, kClauseWords) || in(j, kParticiples)) ++j;
@@ -1044,17 +1077,6 @@ class Parse {
     }
     if (contains(kOtherPrepositions, w)) {
       return "unsupported relation word " + quote(w) + " after " + quote(last);
-    }
-    if (commaAt(pos_ - 1)) {
-      // A further sentence about the target: a second relation, or no relation at all.
-      const std::size_t j = secondSentenceSubjectEnd(plan, pos_ - 1);
-      if (j != pos_ - 1) {
-        if (auto m = matchClauseRelation(j)) return secondRelationReason(plan, pos_, j + m->length);
-        std::size_t end = j;
-        while (!atEnd(end) && !commaAt(end)) rejectUnsupported(end++);
-        return "the sentence " + quote(joinTokens(pos_, end)) + " gives " + quote(nounText(plan)) +
-               " no spatial relation: say where it is ('it is next to the Y')";
-      }
     }
     if (pronounAt(pos_)) return "unexpected " + quote(w) + " after " + quote(last);
     if (auto m = matchClauseRelation(pos_)) {

@@ -192,6 +192,10 @@ INSTANTIATE_TEST_SUITE_P(
              R"({"target":"lamp","relation":"closest","anchors":["bed"]})"},
         Case{"there is a trash can. it is between the desk and the bed.",
              R"({"target":"trash can","relation":"between","anchors":["desk","bed"]})"},
+        Case{"this is a table. it has a lamp on it",
+             R"({"target":"table","relation":"under","anchors":["lamp"]})"},
+        Case{"this is a lamp, facing the bed. it is on the left",
+             R"({"target":"lamp","relation":"left","anchors":["bed"],"frame":{"facing":"bed"}})"},
         Case{"this is a lamp. it is on the nightstand closest to the bed.",
              R"({"target":"lamp","relation":"on","anchors":[
                  {"target":"nightstand","relation":"closest","anchors":["bed"]}]})"}));
@@ -202,6 +206,11 @@ TEST(Parser, SecondSentenceSubjectIsTheTargetsHeadNoun) {
   const ParseResult other = parseQuery("this is a lamp. the pillow is on the bed.");
   ASSERT_FALSE(other.ok());
   EXPECT_EQ(other.failure().reason, "no relation word found between 'lamp' and 'pillow'");
+  // The head noun as a possessive or the start of a compound is not the subject.
+  EXPECT_EQ(parseQuery("a lamp. the lamp's shade is above the table").failure().reason,
+            "no relation word found between 'lamp' and 'lamp'");
+  EXPECT_EQ(parseQuery("this is a desk. the desk lamp is on it").failure().reason,
+            "no relation word found between 'desk' and 'desk lamp'");
   // A trailing viewpoint is not a second sentence.
   const ParseResult facing = parseQuery("the lamp to the left of the bed, facing it");
   ASSERT_TRUE(facing.ok()) << facing.failure().reason;
@@ -421,6 +430,9 @@ INSTANTIATE_TEST_SUITE_P(
         FailureCase{"the lamp that is red", "expected a relation after 'that is', found 'red'"},
         FailureCase{"this is a brown chair. it is next to the table. it is in front of the window.",
                     "'it is in front of' gives 'brown chair' a second relation: one relation per "
+                    "object is supported"},
+        FailureCase{"this is a chair. it is next to the table. that is in front of the door",
+                    "'that is in front of' gives 'chair' a second relation: one relation per "
                     "object is supported"},
         FailureCase{"this is a brown chair. it has four legs.",
                     "the sentence 'it has four legs' gives 'brown chair' no spatial relation: say "

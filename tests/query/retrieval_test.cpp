@@ -338,6 +338,7 @@ TEST(Retrieval, EachGuessAtAnUnlabelledAnchorRanksTheTargetsOnItsOwn) {
 
   const Retriever r(g, enc);
   const Answer a = r.query("the chair closest to the cup").answer();
+  ASSERT_GE(a.steps.size(), 2u);
   EXPECT_THAT(a.steps[1], HasSubstr("no node labelled 'cup'"));
   EXPECT_EQ(a.best().id, 3u);
   ASSERT_EQ(a.best().anchors.size(), 1u);
@@ -348,7 +349,20 @@ TEST(Retrieval, EachGuessAtAnUnlabelledAnchorRanksTheTargetsOnItsOwn) {
   RetrievalConfig overall;
   overall.fit_per_guess = false;
   EXPECT_EQ(Retriever(g, enc, overall).query("the chair closest to the cup").answer().best().id, 4u);
-  // Label matches are ranked together either way: the bed halves of SplitAnchorCountsAsOne.
+
+  // Nodes that carry the label are ranked together: with both labelled "cup", the chair
+  // nearest either of them wins (ranked per node, both chairs would fit 1).
+  std::vector<NodeInput> labelled = labelledInputs(objects, enc);
+  for (int k : {0, 1}) {
+    labelled[k].label = "cup";
+    labelled[k].visual_feature = inputs[0].visual_feature;
+    labelled[k].caption_feature = inputs[0].visual_feature;
+  }
+  const OctreeGraph cups = buildOctreeGraph(labelled);
+  const Answer b = Retriever(cups, enc).query("the chair closest to the cup").answer();
+  EXPECT_THAT(b.steps[1], HasSubstr("2 nodes labelled 'cup'"));
+  EXPECT_EQ(b.best().id, 4u);
+  EXPECT_LT(b.ranked[1].score, 0.5f);
 }
 
 TEST(Retrieval, CanonicalNoun) {
