@@ -84,19 +84,12 @@ endif()
 
 # `serve` under load on loopback (bench/load/serve_load.sh, bounded: 200 connections for 5 s plus
 # 70 slow clients): no failed request, no 5xx, slow clients cut off, memory flat. Needs wrk.
-# The scene is built first, beside other tests; only the load itself runs alone.
 og_suite_enabled(load _load_enabled)
 if(_load_enabled)
-  set(_load_work ${CMAKE_CURRENT_BINARY_DIR}/load-work)
-  set(_load_script bash ${CMAKE_SOURCE_DIR}/bench/load/serve_load.sh --bin $<TARGET_FILE:octree-graph>
-                   --data ${OG_DATA_DIR} --work ${_load_work})
-  add_test(NAME load.BuildTheServedScene COMMAND ${_load_script} --prepare)
-  set_tests_properties(load.BuildTheServedScene PROPERTIES TIMEOUT 600 COST 40 FIXTURES_SETUP og_load_scene)
-  add_test(NAME load.ServeUnderLoad COMMAND ${_load_script} --connections 200 --seconds 5)
-  set_tests_properties(load.ServeUnderLoad PROPERTIES TIMEOUT 300 COST 30 RUN_SERIAL TRUE
-                       FIXTURES_REQUIRED og_load_scene)
-  add_test(NAME load.RemoveTheServedScene COMMAND ${CMAKE_COMMAND} -E rm -rf ${_load_work})
-  set_tests_properties(load.RemoveTheServedScene PROPERTIES FIXTURES_CLEANUP og_load_scene)
+  add_test(NAME load.ServeUnderLoad
+           COMMAND bash ${CMAKE_SOURCE_DIR}/bench/load/serve_load.sh --bin $<TARGET_FILE:octree-graph>
+                   --connections 200 --seconds 5 --data ${OG_DATA_DIR})
+  set_tests_properties(load.ServeUnderLoad PROPERTIES TIMEOUT 300 COST 30 RUN_SERIAL TRUE)
 endif()
 
 # Browser tests of the viewer (Chromium + playwright-core); not in the sanitized build.

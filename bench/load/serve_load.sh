@@ -6,13 +6,12 @@
 # 5xx or unexpected status, a slow client that is not cut off, or RSS growth over 50 MB during
 # the run (measured after a warm-up run that touches every worker).
 #   bench/load/serve_load.sh [--bin BIN] [--connections C] [--seconds S] [--data DIR] [--work DIR]
-# The scene (synth small seed 1, then build) is made in DIR/built unless it is there already;
-# --prepare makes it afresh and stops (CTest runs that part beside other tests, the load alone).
+# The scene (synth small seed 1, then build) is made in DIR/built unless it is there already.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 bin="$root/build/test/apps/octree-graph/octree-graph"
-connections=1000 seconds=30 data="${OG_DATA_DIR:-$root/../shared/data}" work="" prepare=0
+connections=1000 seconds=30 data="${OG_DATA_DIR:-$root/../shared/data}" work=""
 while [[ $# -gt 0 ]]; do
   case $1 in
     --bin) bin=$2; shift 2 ;;
@@ -20,11 +19,9 @@ while [[ $# -gt 0 ]]; do
     --seconds) seconds=$2; shift 2 ;;
     --data) data=$2; shift 2 ;;
     --work) work=$2; shift 2 ;;
-    --prepare) prepare=1; shift ;;
-    *) echo "usage: $0 [--bin BIN] [--connections C] [--seconds S] [--data DIR] [--work DIR] [--prepare]" >&2; exit 2 ;;
+    *) echo "usage: $0 [--bin BIN] [--connections C] [--seconds S] [--data DIR] [--work DIR]" >&2; exit 2 ;;
   esac
 done
-[[ $prepare == 0 || -n $work ]] || { echo "serve_load: --prepare needs --work DIR" >&2; exit 2; }
 command -v wrk >/dev/null || { echo "serve_load: wrk is not installed (scripts/install-deps)" >&2; exit 1; }
 own_work=0
 if [[ -z $work ]]; then work=$(mktemp -d "${TMPDIR:-/tmp}/og-load.XXXXXX"); own_work=1; fi
@@ -35,12 +32,10 @@ cleanup() {
 }
 trap cleanup EXIT
 
-if [[ $prepare == 1 ]]; then rm -rf "$work/scan" "$work/built"; fi
 if [[ ! -f $work/built/scene.ogx ]]; then
   "$bin" synth --preset small --seed 1 --data "$data" --out "$work/scan" -q
   "$bin" build "$work/scan" --data "$data" --out "$work/built" -q
 fi
-[[ $prepare == 0 ]] || exit 0
 ulimit -n 65536 2>/dev/null || ulimit -n 4096 2>/dev/null || true
 # Under AddressSanitizer (the sanitized CTest run) freed memory waits in a 256 MB quarantine,
 # which would read as growth: keep it small, so that RSS still shows what the server holds.
