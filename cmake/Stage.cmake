@@ -147,9 +147,8 @@ function(og_check_stage_layers)
 endfunction()
 
 # Extra compile flags for the stage and CLI test executables and their helper library, after the
-# build type's: the sanitized
-# build compiles them at -O0 (half the compile time of -O1; the code under test is the stage
-# libraries, compiled at the build type's level). docs/building.md.
+# build type's: the sanitized build compiles them at -O0 (half the compile time of -O1; the code
+# under test is the stage libraries, compiled at the build type's level). docs/building.md.
 set(OG_TEST_CXX_FLAGS "" CACHE STRING "Extra compile flags for the test executables (e.g. -O0)")
 function(og_test_compile_flags target)
   if(OG_TEST_CXX_FLAGS)

@@ -234,11 +234,10 @@ std::size_t keepSharedWithMostDetections(std::vector<Instance>& list, const Cgsm
       throw std::out_of_range("keepSharedWithMostDetections: vertex id out of range");
   VertexSetIndex holders(vertex_count);
   holders.rebuild(list);
-  // The detection count of instance i at vertex v (which it holds).
-  const auto countAt = [&](std::uint32_t i, VertexId v) {
+  // The position of vertex v in the set of instance i (which holds it).
+  const auto positionIn = [&](std::uint32_t i, VertexId v) {
     const auto ids = list[i].vertices.ids();
-    return list[i].counts[static_cast<std::size_t>(std::lower_bound(ids.begin(), ids.end(), v) -
-                                                   ids.begin())];
+    return static_cast<std::size_t>(std::lower_bound(ids.begin(), ids.end(), v) - ids.begin());
   };
   const auto norms = featureNorms(list);
   std::map<std::pair<std::uint32_t, std::uint32_t>, bool> dissimilar;  // per holder pair
@@ -252,19 +251,27 @@ std::size_t keepSharedWithMostDetections(std::vector<Instance>& list, const Cgsm
   };
   std::vector<std::vector<std::uint8_t>> keep(list.size());
   std::size_t dropped = 0;
-  for (std::size_t i = 0; i < list.size(); ++i)
-    for (std::size_t k = 0; k < list[i].size(); ++k) {
-      const VertexId v = list[i].vertices[k];
-      const auto h = holders.setsOf(v);
-      if (h.size() < 2) continue;
-      std::uint32_t top = h[0], best = countAt(h[0], v);
-      for (std::size_t q = 1; q < h.size(); ++q)
-        if (const std::uint32_t n = countAt(h[q], v); n > best) top = h[q], best = n;
-      if (list[i].counts[k] >= best || !apart(static_cast<std::uint32_t>(i), top)) continue;
+  // Each shared vertex once: its top holder (the first with the most detections there), then
+  // the holders with fewer that are dissimilar to it give it up.
+  std::vector<std::size_t> at;  // the vertex's position in each holder's set
+  for (std::size_t v = 0; v < vertex_count; ++v) {
+    const auto h = holders.setsOf(static_cast<VertexId>(v));
+    if (h.size() < 2) continue;
+    at.resize(h.size());
+    std::size_t top = 0;
+    for (std::size_t q = 0; q < h.size(); ++q) {
+      at[q] = positionIn(h[q], static_cast<VertexId>(v));
+      if (list[h[q]].counts[at[q]] > list[h[top]].counts[at[top]]) top = q;
+    }
+    const std::uint32_t best = list[h[top]].counts[at[top]];
+    for (std::size_t q = 0; q < h.size(); ++q) {
+      const std::uint32_t i = h[q];
+      if (list[i].counts[at[q]] >= best || !apart(i, h[top])) continue;
       if (keep[i].empty()) keep[i].assign(list[i].size(), 1);
-      keep[i][k] = 0;
+      keep[i][at[q]] = 0;
       ++dropped;
     }
+  }
   SceneClusterer::Workspace ws;
   for (std::size_t i = 0; i < list.size(); ++i) {
     if (keep[i].empty()) continue;
