@@ -252,13 +252,18 @@ TEST_F(BuildEndToEnd, OutputsAgreeWithEachOther) {
 // or the grid — every output file but the report is byte-identical.
 TEST_F(BuildEndToEnd, FastPathsGiveByteIdenticalOutputs) {
   const fs::path fast = dir() / "paths_fast", slow = dir() / "paths_slow";
-  build(fast, {});
+  {
+    // Threads on, whatever the test runner sets (scripts/test runs tests on one thread each).
+    const testing::ScopedEnv threads("OMP_NUM_THREADS", "4");
+    build(fast, {});
+  }
   const fs::path config = dir() / "slow_paths.json";
   testing::writeFileBytes(config, R"({"mapping": {"ifa": {"visibility_cache_mb": 0},
       "cgsm": {"neighbour_graph_max_neighbours": 1e9}}})");
-  ::setenv("OMP_NUM_THREADS", "1", 1);
-  build(slow, {"--config", config.string()});
-  ::unsetenv("OMP_NUM_THREADS");
+  {
+    const testing::ScopedEnv threads("OMP_NUM_THREADS", "1");
+    build(slow, {"--config", config.string()});
+  }
   const auto fast_report = readJson(fast / "report.json")["mapping"];
   const auto slow_report = readJson(slow / "report.json")["mapping"];
   EXPECT_GT(fast_report["visibility_cache"]["frames"].get<int>(), 0);

@@ -299,6 +299,7 @@ exit 3
 };
 
 TEST_F(BatchRun, BuildsEveryScanRecordsFailuresAndGoesOn) {
+  const testing::ScopedEnv threads("OMP_NUM_THREADS", std::nullopt);  // threads_per_job decides
   std::vector<std::string> finished;
   const BatchSummary s = runBatch(manifest(), options(), [&](const ScanRecord& r, std::size_t, std::size_t total) {
     EXPECT_EQ(total, 4u);
@@ -327,6 +328,14 @@ TEST_F(BatchRun, BuildsEveryScanRecordsFailuresAndGoesOn) {
   EXPECT_EQ(summary["scans"][2]["error"], broken.error);
   EXPECT_TRUE(contains(readFileBytes(out / "summary.csv"), "broken2,failed,failed,"));
   EXPECT_EQ(readJson(out / "logs/s1.json")["status"], "ok");
+}
+
+TEST_F(BatchRun, AnOmpNumThreadsInTheEnvironmentWinsOverThreadsPerJob) {
+  const testing::ScopedEnv threads("OMP_NUM_THREADS", "5");
+  const BatchSummary s = runBatch(manifest({"s0"}), options());
+  EXPECT_EQ(s.ok, 1u);
+  const std::string log = readFileBytes(t_ / "out" / "logs/s0.log");
+  EXPECT_TRUE(contains(log, "OMP_NUM_THREADS=5")) << log;
 }
 
 TEST_F(BatchRun, ARerunSkipsCompleteScansAndRetriesTheRest) {
