@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <array>
+#include <sstream>
 #include <stdexcept>
 #include <unordered_set>
 
@@ -751,14 +752,7 @@ class Parse {
     if (words.back() == "of") throw Fail{"noun phrase " + quote(np.text()) + " ends in 'of'"};
     if (words.size() == 1 && contains(kEmptyNouns, words[0]))
       throw Fail{"empty target: " + quote(words[0]) + " names no object"};
-    // The head noun is the last word, or the word before "of" ("case of water bottles").
-    std::size_t head = words.size() - 1;
-    for (std::size_t k = 1; k < words.size(); ++k) {
-      if (words[k] == "of") {
-        head = k - 1;
-        break;
-      }
-    }
+    const std::size_t head = headIndex(words);
     std::vector<std::string> singular = words;
     singular[head] = singularize(words[head]);
     QueryPlan plan;
@@ -781,16 +775,25 @@ class Parse {
     return plan;
   }
 
+  // The head noun of a phrase: the last word, or the word before "of" ("case of water bottles").
+  static std::size_t headIndex(const std::vector<std::string>& words) {
+    for (std::size_t k = 1; k < words.size(); ++k)
+      if (words[k] == "of") return k - 1;
+    return words.empty() ? 0 : words.size() - 1;
+  }
+
+  // The head noun of a plan's target ("case" of "case of water bottles").
+  static std::string headNoun(const std::string& target) {
+    std::vector<std::string> words;
+    std::istringstream in(target);
+    for (std::string w; in >> w;) words.push_back(std::move(w));
+    return words.empty() ? std::string() : words[headIndex(words)];
+  }
+
   bool isPlural(const NounPhrase& np) const {
     if (np.words.empty()) return false;
-    std::size_t head = np.words.size() - 1;
-    for (std::size_t k = 1; k < np.words.size(); ++k) {
-      if (np.words[k] == "of") {
-        head = k - 1;
-        break;
-      }
-    }
-    return singularize(np.words[head]) != np.words[head];
+    const std::string& head = np.words[headIndex(np.words)];
+    return singularize(head) != head;
   }
 
   QueryPlan viewpointRef(const std::string& message) {
@@ -920,7 +923,7 @@ class Parse {
     if (in(j, kDeterminers)) {
       // "the [brown] chair" followed by what a clause starts with (not "the chair's back",
       // not "the desk lamp" after "a desk")
-      const std::string head = lastWord(plan.target);
+      const std::string head = headNoun(plan.target);
       for (std::size_t k = j + 1; k < j + 4 && !atEnd(k) && !commaAt(k); ++k) {
         if (t_[k].word != head) continue;
         const std::size_t n = k + 1;
@@ -937,11 +940,6 @@ class Parse {
   std::string secondRelationReason(const QueryPlan& plan, std::size_t begin, std::size_t end) const {
     return quote(joinTokens(begin, end)) + " gives " + quote(nounText(plan)) +
            " a second relation: one relation per object is supported";
-  }
-
-  static std::string lastWord(const std::string& text) {
-    const auto space = text.rfind(' ');
-    return space == std::string::npos ? text : text.substr(space + 1);
   }
 
   // The relation of X to Y when Y is in `r` to X ("a tv on the cabinet" → the cabinet under it).

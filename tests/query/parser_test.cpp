@@ -192,6 +192,8 @@ INSTANTIATE_TEST_SUITE_P(
              R"({"target":"lamp","relation":"closest","anchors":["bed"]})"},
         Case{"there is a trash can. it is between the desk and the bed.",
              R"({"target":"trash can","relation":"between","anchors":["desk","bed"]})"},
+        Case{"a case of water bottles. the case is on the table",
+             R"({"target":"case of water bottles","relation":"on","anchors":["table"]})"},
         Case{"this is a table. it has a lamp on it",
              R"({"target":"table","relation":"under","anchors":["lamp"]})"},
         Case{"this is a lamp, facing the bed. it is on the left",
