@@ -89,10 +89,7 @@ if(_load_enabled)
   add_test(NAME load.ServeUnderLoad
            COMMAND bash ${CMAKE_SOURCE_DIR}/bench/load/serve_load.sh --bin $<TARGET_FILE:octree-graph>
                    --connections 200 --seconds 5 --data ${OG_DATA_DIR})
-  # It runs alone, so its scene build may use every core (scripts/test gives tests one thread).
-  cmake_host_system_information(RESULT _cores QUERY NUMBER_OF_LOGICAL_CORES)
-  set_tests_properties(load.ServeUnderLoad PROPERTIES TIMEOUT 300 COST 30 RUN_SERIAL TRUE
-                       ENVIRONMENT "OMP_NUM_THREADS=${_cores}")
+  set_tests_properties(load.ServeUnderLoad PROPERTIES TIMEOUT 300 COST 30 RUN_SERIAL TRUE)
 endif()
 
 # Browser tests of the viewer (Chromium + playwright-core); not in the sanitized build.

@@ -775,7 +775,8 @@ class Parse {
     return plan;
   }
 
-  // The head noun of a phrase: the last word, or the word before "of" ("case of water bottles").
+  // The head noun of a non-empty phrase: the last word, or the word before "of" ("case of water
+  // bottles").
   static std::size_t headIndex(const std::vector<std::string>& words) {
     for (std::size_t k = 1; k < words.size(); ++k)
       if (words[k] == "of") return k - 1;

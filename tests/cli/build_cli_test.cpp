@@ -2,7 +2,6 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <cstdlib>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -247,13 +246,13 @@ TEST_F(BuildEndToEnd, OutputsAgreeWithEachOther) {
   EXPECT_FALSE(report["mapping"]["heavy_merges"].empty());
 }
 
-// Speed must not move a vertex: the ordered pipeline on 1 thread or all, IFA reusing the
+// Speed must not move a vertex: the ordered pipeline on 1 thread or 4, IFA reusing the
 // lifting pass's visibility or re-projecting depth, DBSCAN through the scene's neighbour graph
 // or the grid — every output file but the report is byte-identical.
 TEST_F(BuildEndToEnd, FastPathsGiveByteIdenticalOutputs) {
   const fs::path fast = dir() / "paths_fast", slow = dir() / "paths_slow";
   {
-    // Threads on, whatever the test runner sets (scripts/test runs tests on one thread each).
+    // Threads on, whatever the environment of the test run says.
     const testing::ScopedEnv threads("OMP_NUM_THREADS", "4");
     build(fast, {});
   }

@@ -213,6 +213,9 @@ TEST(Parser, SecondSentenceSubjectIsTheTargetsHeadNoun) {
             "no relation word found between 'lamp' and 'lamp'");
   EXPECT_EQ(parseQuery("this is a desk. the desk lamp is on it").failure().reason,
             "no relation word found between 'desk' and 'desk lamp'");
+  // The head noun of "X of Y" is X.
+  EXPECT_EQ(parseQuery("a case of water bottles. the bottles are on the table").failure().reason,
+            "no relation word found between 'case of water bottles' and 'bottles'");
   // A trailing viewpoint is not a second sentence.
   const ParseResult facing = parseQuery("the lamp to the left of the bed, facing it");
   ASSERT_TRUE(facing.ok()) << facing.failure().reason;

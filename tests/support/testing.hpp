@@ -23,7 +23,8 @@ class TempDir {
 };
 
 /// Sets (or, with nullopt, unsets) an environment variable of this process and the programs it
-/// starts; restores the previous value when destroyed.
+/// starts; restores the previous value when destroyed. OpenMP reads OMP_NUM_THREADS once, at
+/// start: in-process code takes omp_set_num_threads, programs the test starts take this.
 class ScopedEnv {
  public:
   ScopedEnv(std::string name, const std::optional<std::string>& value);
