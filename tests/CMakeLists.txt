@@ -83,12 +83,13 @@ if(_install_enabled AND NOT OG_SANITIZE)  # what users install: the optimised bu
 endif()
 
 # `serve` under load on loopback (bench/load/serve_load.sh, bounded: 200 connections for 5 s plus
-# 70 slow clients): no failed request, no 5xx, slow clients cut off, memory flat. Needs wrk.
+# 70 slow clients, on a scene of 60 frames): no failed request, no 5xx, slow clients cut off,
+# memory flat. Needs wrk.
 og_suite_enabled(load _load_enabled)
 if(_load_enabled)
   add_test(NAME load.ServeUnderLoad
            COMMAND bash ${CMAKE_SOURCE_DIR}/bench/load/serve_load.sh --bin $<TARGET_FILE:octree-graph>
-                   --connections 200 --seconds 5 --data ${OG_DATA_DIR})
+                   --connections 200 --seconds 5 --frames 60 --data ${OG_DATA_DIR})
   set_tests_properties(load.ServeUnderLoad PROPERTIES TIMEOUT 300 COST 30 RUN_SERIAL TRUE)
 endif()
 

@@ -6,12 +6,14 @@
 # 5xx or unexpected status, a slow client that is not cut off, or RSS growth over 50 MB during
 # the run (measured after a warm-up run that touches every worker).
 #   bench/load/serve_load.sh [--bin BIN] [--connections C] [--seconds S] [--data DIR] [--work DIR]
-# The scene (synth small seed 1, then build) is made in DIR/built unless it is there already.
+#                            [--frames N]
+# The scene (synth small seed 1, N frames of its path, default all; then build) is made in
+# DIR/built unless it is there already.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../.." && pwd)
 bin="$root/build/test/apps/octree-graph/octree-graph"
-connections=1000 seconds=30 data="${OG_DATA_DIR:-$root/../shared/data}" work=""
+connections=1000 seconds=30 data="${OG_DATA_DIR:-$root/../shared/data}" work="" frames=0
 while [[ $# -gt 0 ]]; do
   case $1 in
     --bin) bin=$2; shift 2 ;;
@@ -19,7 +21,8 @@ while [[ $# -gt 0 ]]; do
     --seconds) seconds=$2; shift 2 ;;
     --data) data=$2; shift 2 ;;
     --work) work=$2; shift 2 ;;
-    *) echo "usage: $0 [--bin BIN] [--connections C] [--seconds S] [--data DIR] [--work DIR]" >&2; exit 2 ;;
+    --frames) frames=$2; shift 2 ;;
+    *) echo "usage: $0 [--bin BIN] [--connections C] [--seconds S] [--data DIR] [--work DIR] [--frames N]" >&2; exit 2 ;;
   esac
 done
 command -v wrk >/dev/null || { echo "serve_load: wrk is not installed (scripts/install-deps)" >&2; exit 1; }
@@ -33,7 +36,7 @@ cleanup() {
 trap cleanup EXIT
 
 if [[ ! -f $work/built/scene.ogx ]]; then
-  "$bin" synth --preset small --seed 1 --data "$data" --out "$work/scan" -q
+  "$bin" synth --preset small --seed 1 --frames "$frames" --data "$data" --out "$work/scan" -q
   "$bin" build "$work/scan" --data "$data" --out "$work/built" -q
 fi
 ulimit -n 65536 2>/dev/null || ulimit -n 4096 2>/dev/null || true
