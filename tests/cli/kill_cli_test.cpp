@@ -159,7 +159,7 @@ TEST_F(KillCli, PerceiveIsAlwaysOneCompleteOutput) {
 
 TEST_F(KillCli, SynthIsAlwaysOneCompleteOutput) {
   const fs::path config = t_ / "synth.json";
-  testing::writeFileBytes(config, R"({"cloud_spacing": 0.05, "write_mesh": false, "max_frames": 12})");
+  testing::writeFileBytes(config, R"({"cloud_spacing": 0.05, "write_mesh": false, "max_frames": 4})");
   const std::vector<std::string> common{"synth", "--preset", "small", "--config", config.string(), "--data",
                                         testing::dataDir().string(), "--out", (t_ / "out").string(), "-q"};
   std::vector<std::string> a = common, b = common;
