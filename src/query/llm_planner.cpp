@@ -39,6 +39,8 @@ std::vector<Example> examples() {
   facing.facing = targetPlan("wardrobe");
   QueryPlan pillow = relationPlan("pillow", QueryRelation::On, {targetPlan("couch")});
   pillow.attributes = {"red"};
+  QueryPlan lamp = relationPlan("lamp", QueryRelation::On, {targetPlan("desk")});
+  lamp.size = SizeOrder::Tallest;
   return {
       {"I'd like to see the sofa", targetPlan("sofa")},
       {"grab me that mug sitting on top of the coffee table",
@@ -51,6 +53,7 @@ std::vector<Example> examples() {
                     {targetPlan("desk"), targetPlan("bookshelf")})},
       {"stand in front of the wardrobe, looking at it; the plant on your left", std::move(facing)},
       {"that red pillow lying on the couch", std::move(pillow)},
+      {"the taller of the lamps on the desk", std::move(lamp)},
   };
 }
 
@@ -219,6 +222,10 @@ std::string llmSystemPrompt(const std::vector<std::string>& vocabulary, int max_
        "the class name, e.g. [\"red\"] for \"the red chair\".\n"
        "- \"relation\" (string, optional): one of the relation names below. Without it the plan "
        "is Query(target).\n"
+       "- \"size\" (string, optional): \"largest\", \"smallest\", \"tallest\" or \"shortest\" for "
+       "\"the biggest chair\", \"the shorter lamp\": among the target's candidates (those the "
+       "relation holds for, when there is one), the one with the largest or smallest box volume "
+       "or height.\n"
        "- \"anchors\" (array, required exactly when there is a relation): the reference "
        "objects, exactly 2 for \"between\" and exactly 1 for every other relation. An anchor is "
        "a class name string (short for {\"target\": \"<class>\"}) or a nested plan object, "
@@ -235,7 +242,7 @@ std::string llmSystemPrompt(const std::vector<std::string>& vocabulary, int max_
        "The target is the object the person wants; every other object mentioned is an anchor "
        "or inside one.\n";
   p += "If the request cannot be written with these functions (for example counting, "
-       "negation, ordinals, size comparisons, or no object to find), reply "
+       "negation, ordinals, sizes other than the four above, or no object to find), reply "
        "{\"understood\": false, \"reason\": \"<short reason>\"} instead of guessing.\n\n";
   p += "Examples (request => reply):\n";
   for (const auto& example : examples())

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cctype>
 #include <array>
+#include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_set>
@@ -42,9 +44,16 @@ const WordSet kNegations{"not", "no", "isnt", "arent", "never", "without", "exce
                          "excluding", "neither", "nor", "none"};
 const WordSet kOrdinals{"first", "second", "third", "fourth", "fifth", "sixth", "last",
                         "1st",   "2nd",    "3rd",   "4th",    "5th",   "penultimate"};
-const WordSet kSizeWords{"largest", "biggest", "smallest", "tallest", "shortest", "widest",
-                         "longest", "highest", "lowest",   "larger",  "bigger",   "smaller",
-                         "taller",  "shorter", "wider",    "longer",  "thinnest", "thickest"};
+// Size words the language has (a SizeOrder on the noun) and those it has not.
+const std::map<std::string, SizeOrder, std::less<>> kSizeOrderWords{
+    {"largest", SizeOrder::Largest},   {"biggest", SizeOrder::Largest},
+    {"larger", SizeOrder::Largest},    {"bigger", SizeOrder::Largest},
+    {"smallest", SizeOrder::Smallest}, {"littlest", SizeOrder::Smallest},
+    {"tiniest", SizeOrder::Smallest},  {"smaller", SizeOrder::Smallest},
+    {"tallest", SizeOrder::Tallest},   {"taller", SizeOrder::Tallest},
+    {"shortest", SizeOrder::Shortest}, {"shorter", SizeOrder::Shortest}};
+const WordSet kSizeWords{"widest", "longest", "highest", "lowest",  "wider",
+                         "longer", "thinnest", "thickest", "narrowest"};
 // Verbs that end the noun phrase of a leading "facing the Y" clause.
 const WordSet kVerbs{"find", "choose", "select", "pick", "show", "locate", "identify", "grab",
                      "fetch", "bring", "point", "please", "get", "give", "highlight"};
@@ -317,6 +326,7 @@ struct NounPhrase {
   std::vector<std::string> words;
   std::string pronoun;  // "it", "its", ... when the phrase is a pronoun
   bool count_two = false;
+  std::optional<SizeOrder> size;  // "the largest chair"
   bool empty() const { return words.empty() && pronoun.empty(); }
   std::string text() const {
     std::string out;
@@ -679,8 +689,8 @@ class Parse {
     if (contains(kNegations, w)) throw Fail{"negation (" + quote(w) + ") is not supported"};
     if (contains(kOrdinals, w)) throw Fail{"ordinals (" + quote(w) + ") are not supported"};
     if (contains(kSizeWords, w)) {
-      throw Fail{"size comparisons (" + quote(w) +
-                 ") are not supported, only spatial relations are"};
+      throw Fail{"size comparisons other than largest, smallest, tallest and shortest (" +
+                 quote(w) + ") are not supported"};
     }
     if (w == "or") throw Fail{"'or' is not supported: name one object"};
   }
@@ -721,6 +731,13 @@ class Parse {
         ++pos_;
         continue;
       }
+      if (const auto s = kSizeOrderWords.find(word(pos_)); s != kSizeOrderWords.end()) {
+        if (np.size)
+          throw Fail{"two size words in one noun phrase (" + quote(word(pos_)) + ")"};
+        np.size = s->second;
+        ++pos_;
+        continue;
+      }
       rejectUnsupported(pos_);
       std::size_t vocab_length = 0;
       if (vocabularyPhraseAt(pos_, vocab_length)) {
@@ -746,8 +763,14 @@ class Parse {
 
   std::string nounTextOf(const QueryPlan& plan) const { return nounText(plan); }
 
-  // The plan node of a noun phrase: class name, attributes, vocabulary lookup.
+  // The plan node of a noun phrase: class name, attributes, size, vocabulary lookup.
   QueryPlan makeNoun(const NounPhrase& np) const {
+    QueryPlan plan = nounPlan(np);
+    plan.size = np.size;
+    return plan;
+  }
+
+  QueryPlan nounPlan(const NounPhrase& np) const {
     std::vector<std::string> words = np.words;
     if (words.back() == "of") throw Fail{"noun phrase " + quote(np.text()) + " ends in 'of'"};
     if (words.size() == 1 && contains(kEmptyNouns, words[0]))

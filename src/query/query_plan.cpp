@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <utility>
 
 #include "og/core/config.hpp"
 #include "og/core/error.hpp"
@@ -31,6 +32,13 @@ constexpr std::array<RelationInfo, 14> kRelations{{
     {QueryRelation::Contains, "contains"},
 }};
 
+constexpr std::array<std::pair<SizeOrder, std::string_view>, 4> kSizeOrders{{
+    {SizeOrder::Largest, "largest"},
+    {SizeOrder::Smallest, "smallest"},
+    {SizeOrder::Tallest, "tallest"},
+    {SizeOrder::Shortest, "shortest"},
+}};
+
 std::string knownRelationNames() {
   std::string out;
   for (const auto& info : kRelations) {
@@ -50,8 +58,8 @@ std::string at(const std::string& path, const std::string& problem) {
 }
 
 bool isBare(const QueryPlan& plan) {
-  return plan.attributes.empty() && !plan.relation && plan.anchors.empty() && !plan.facing &&
-         !plan.unknown;
+  return plan.attributes.empty() && !plan.relation && !plan.size && plan.anchors.empty() &&
+         !plan.facing && !plan.unknown;
 }
 
 std::optional<std::string> validateNode(const QueryPlan& plan, const std::string& path) {
@@ -108,14 +116,14 @@ QueryPlan anchorFromJson(const nlohmann::json& json, const std::string& path) {
 }
 
 QueryPlan nodeFromJson(const nlohmann::json& json, const std::string& path) {
-  static const std::array<std::string_view, 6> kKeys{"target", "attributes", "relation",
+  static const std::array<std::string_view, 7> kKeys{"target", "attributes", "relation", "size",
                                                        "anchors", "frame", "unknown"};
   if (!json.is_object()) throw InvalidPlan(at(path, "a plan must be a JSON object"));
   for (auto it = json.begin(); it != json.end(); ++it) {
     if (std::find(kKeys.begin(), kKeys.end(), it.key()) == kKeys.end()) {
       throw InvalidPlan(at(path, "unknown key '" + it.key() +
-                                     "' (known: target, attributes, relation, anchors, frame, "
-                                     "unknown)"));
+                                     "' (known: target, attributes, relation, size, anchors, "
+                                     "frame, unknown)"));
     }
   }
   QueryPlan plan;
@@ -165,6 +173,13 @@ QueryPlan nodeFromJson(const nlohmann::json& json, const std::string& path) {
       throw InvalidPlan(at(where, expected));
     }
   }
+  if (auto size = json.find("size"); size != json.end()) {
+    const std::string expected =
+        "must be \"largest\", \"smallest\", \"tallest\" or \"shortest\"";
+    if (!size->is_string()) throw InvalidPlan(at(join(path, "size"), expected));
+    plan.size = sizeOrderFromName(size->get<std::string>());
+    if (!plan.size) throw InvalidPlan(at(join(path, "size"), expected));
+  }
   if (auto unknown = json.find("unknown"); unknown != json.end()) {
     if (!unknown->is_boolean())
       throw InvalidPlan(at(join(path, "unknown"), "must be true or false"));
@@ -199,6 +214,7 @@ void describe(const QueryPlan& plan, const std::string& label, int indent, std::
     for (const auto& a : plan.attributes) out += " " + a;
     out += "\n";
   }
+  if (plan.size) out += pad + "  size: " + std::string(sizeOrderName(*plan.size)) + "\n";
   if (!plan.relation) return;
   out += pad + "  relation: " + std::string(relationName(*plan.relation));
   out += plan.facing ? "  (facing the front of " + nounText(*plan.facing) + ")\n"
@@ -233,6 +249,18 @@ std::optional<QueryRelation> relationFromName(std::string_view name) {
   for (const auto& info : kRelations) {
     if (info.name == name) return info.relation;
   }
+  return std::nullopt;
+}
+
+std::string_view sizeOrderName(SizeOrder order) {
+  for (const auto& [o, name] : kSizeOrders)
+    if (o == order) return name;
+  return "?";
+}
+
+std::optional<SizeOrder> sizeOrderFromName(std::string_view name) {
+  for (const auto& [o, n] : kSizeOrders)
+    if (n == name) return o;
   return std::nullopt;
 }
 
@@ -292,6 +320,7 @@ nlohmann::json toJson(const QueryPlan& plan) {
   json["target"] = plan.target;
   if (!plan.attributes.empty()) json["attributes"] = plan.attributes;
   if (plan.relation) json["relation"] = std::string(relationName(*plan.relation));
+  if (plan.size) json["size"] = std::string(sizeOrderName(*plan.size));
   if (!plan.anchors.empty()) {
     nlohmann::json anchors = nlohmann::json::array();
     for (const auto& anchor : plan.anchors) anchors.push_back(anchorJson(anchor));
@@ -318,7 +347,8 @@ std::optional<std::string> validatePlanJson(const nlohmann::json& json, int max_
 }
 
 std::string formatPlan(const QueryPlan& plan) {
-  const std::string target = quoted(nounText(plan));
+  const std::string target =
+      quoted(nounText(plan)) + (plan.size ? ", size=" + std::string(sizeOrderName(*plan.size)) : "");
   if (!plan.relation) return "Query(" + target + ")";
   std::string reference;
   if (plan.anchors.size() == 1) {

@@ -632,6 +632,59 @@ struct Retriever::Impl {
   }
 
   // Resolves one plan node: its ranked candidates (best first).
+  static bool better(const Scored& x, const Scored& y) {
+    if (x.node.score != y.node.score) return x.node.score > y.node.score;
+    if (x.node.holds != y.node.holds) return x.node.holds;
+    if (x.node.semantic != y.node.semantic) return x.node.semantic > y.node.semantic;
+    return x.node.index < y.node.index;
+  }
+
+  // "the largest chair": each target's size fit is its box measure against the extreme one's
+  // (≤ 1), the extreme taken among the targets that satisfy the relation when some do. Scores,
+  // fits and anchor weights are multiplied by it; holds marks the extreme.
+  void applySize(SizeOrder order, bool with_relation, std::vector<Scored>& targets,
+                 const std::string& where, const std::string& noun) {
+    if (targets.empty()) return;
+    const bool height = order == SizeOrder::Tallest || order == SizeOrder::Shortest;
+    const bool larger = order == SizeOrder::Largest || order == SizeOrder::Tallest;
+    auto measure = [&](const Scored& s) {
+      const Eigen::Vector3f e = node(s.node.index).bbox.sizes().cwiseMax(0.0f);
+      return height ? e.z() : e.x() * e.y() * e.z();
+    };
+    bool any_holds = false;
+    for (const Scored& s : targets) any_holds = any_holds || s.node.holds;
+    const bool among_holding = with_relation && any_holds;
+    float extreme = larger ? 0.0f : kInf;
+    for (const Scored& s : targets)
+      if (!among_holding || s.node.holds)
+        extreme = larger ? std::max(extreme, measure(s)) : std::min(extreme, measure(s));
+    for (Scored& s : targets) {
+      const float m = measure(s);
+      const float fit = larger ? (extreme > 0 ? std::min(1.0f, m / extreme) : 1.0f)
+                               : (m > 0 ? std::min(1.0f, extreme / m) : 1.0f);
+      const bool is_extreme = m == extreme && (!among_holding || s.node.holds);
+      if (with_relation) {
+        s.node.score *= fit;
+        s.node.fit *= fit;
+        s.node.holds = s.node.holds && is_extreme;
+      } else {
+        s.weight *= fit;
+        s.node.score = s.weight;
+        s.node.fit = fit;
+        s.node.holds = is_extreme;
+      }
+    }
+    std::stable_sort(targets.begin(), targets.end(), better);
+    std::string line = fmt::format("{}{} {} (box {}{}):", where, noun, sizeOrderName(order),
+                                   height ? "height" : "volume",
+                                   among_holding ? ", among those the relation holds for" : "");
+    for (std::size_t k = 0; k < targets.size() && k < 6; ++k)
+      line += fmt::format(" {}{} {:.3f} {} (score {})", k ? "; " : "", name(targets[k].node.index),
+                          measure(targets[k]), height ? "m" : "m³", fmtScore(targets[k].node.score));
+    if (targets.size() > 6) line += fmt::format("; … {} more", targets.size() - 6);
+    answer.steps.push_back(line);
+  }
+
   std::vector<Scored> resolve(const QueryPlan& plan, const std::string& where) {
     const std::vector<float>& sem = semantic(nounText(plan));
     const NodeSet set = candidates(plan, sem);
@@ -641,7 +694,10 @@ struct Retriever::Impl {
     for (const Candidate& c : set.nodes)
       targets.push_back({ranked(c.node, c.semantic), c.weight, c.alternative});
     answer.steps.push_back(fmt::format("{}{}: {}: {}", where, noun, set.how, listNodes(targets)));
-    if (!plan.relation) return targets;
+    if (!plan.relation) {
+      if (plan.size) applySize(*plan.size, false, targets, where, noun);
+      return targets;
+    }
 
     const QueryRelation rel = *plan.relation;
     std::vector<std::vector<Candidate>> anchors;
@@ -756,12 +812,7 @@ struct Retriever::Impl {
 
     for (std::size_t k = 0; k < targets.size(); ++k)
       targets[k].node.score = targets[k].weight * std::max(0.0f, value[k]);
-    std::stable_sort(targets.begin(), targets.end(), [](const Scored& x, const Scored& y) {
-      if (x.node.score != y.node.score) return x.node.score > y.node.score;
-      if (x.node.holds != y.node.holds) return x.node.holds;
-      if (x.node.semantic != y.node.semantic) return x.node.semantic > y.node.semantic;
-      return x.node.index < y.node.index;
-    });
+    std::stable_sort(targets.begin(), targets.end(), better);
 
     std::string line = fmt::format("{}{} {}:", where, noun, relationName(rel));
     for (std::size_t k = 0; k < targets.size() && k < 6; ++k) {
@@ -775,6 +826,7 @@ struct Retriever::Impl {
     }
     if (targets.size() > 6) line += fmt::format("; … {} more", targets.size() - 6);
     answer.steps.push_back(line);
+    if (plan.size) applySize(*plan.size, true, targets, where, noun);
     if (!targets.empty() && !targets.front().node.holds && where.empty())
       answer.notes.push_back(fmt::format(
           "no {} candidate satisfies '{}' with the anchor candidates; the answer is the best "

@@ -173,6 +173,20 @@ INSTANTIATE_TEST_SUITE_P(
 
 // --- descriptions in two sentences (ScanRefer style) ------------------------------------------
 
+class Sizes : public ::testing::TestWithParam<Case> {};
+TEST_P(Sizes, SetTheSizeOrderOfTheirNoun) { expectPlan(QueryParser{}, GetParam()); }
+INSTANTIATE_TEST_SUITE_P(
+    Superlatives, Sizes,
+    ::testing::Values(
+        Case{"the biggest chair", R"({"target":"chair","size":"largest"})"},
+        Case{"select the smallest pillow on the bed",
+             R"({"target":"pillow","size":"smallest","relation":"on","anchors":["bed"]})"},
+        Case{"the lamp on the largest table",
+             R"({"target":"lamp","relation":"on","anchors":[{"target":"table","size":"largest"}]})"},
+        Case{"the taller brown lamp", R"({"target":"brown lamp","size":"tallest"})"},
+        Case{"the shortest bookshelves", R"({"target":"bookshelf","size":"shortest"})"},
+        Case{"find the littlest cup", R"({"target":"cup","size":"smallest"})"}));
+
 class TwoSentences : public ::testing::TestWithParam<Case> {};
 TEST_P(TwoSentences, TheSecondPlacesTheTarget) { expectPlan(QueryParser{}, GetParam()); }
 INSTANTIATE_TEST_SUITE_P(
@@ -419,8 +433,11 @@ INSTANTIATE_TEST_SUITE_P(
         FailureCase{"the chair that is not near the door", "negation ('not') is not supported"},
         FailureCase{"the chair not near the door", "negation ('not') is not supported"},
         FailureCase{"the second chair from the left", "ordinals ('second') are not supported"},
-        FailureCase{"the biggest chair",
-                    "size comparisons ('biggest') are not supported, only spatial relations are"},
+        FailureCase{"the widest table",
+                    "size comparisons other than largest, smallest, tallest and shortest "
+                    "('widest') are not supported"},
+        FailureCase{"the biggest tallest chair",
+                    "two size words in one noun phrase ('tallest')"},
         FailureCase{"the chair or the table", "'or' is not supported: name one object"},
         FailureCase{"the lamp and the bed",
                     "'and' can only join the two anchors of 'between' (found after 'lamp')"},

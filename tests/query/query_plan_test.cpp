@@ -44,6 +44,14 @@ TEST(QueryPlan, CanonicalJsonOfTheTwoQueryFunctions) {
   facing.unknown = true;
   EXPECT_EQ(toJson(facing), json::parse(R"({"target":"lamp","attributes":["small"],
               "relation":"left","anchors":["bed"],"frame":{"facing":"bed"},"unknown":true})"));
+  QueryPlan tallest = targetPlan("lamp");
+  tallest.size = SizeOrder::Tallest;
+  EXPECT_EQ(toJson(tallest), json::parse(R"({"target":"lamp","size":"tallest"})"));
+  EXPECT_EQ(formatPlan(tallest), R"(Query("lamp", size=tallest))");
+  for (const SizeOrder o : {SizeOrder::Largest, SizeOrder::Smallest, SizeOrder::Tallest,
+                            SizeOrder::Shortest})
+    EXPECT_EQ(sizeOrderFromName(sizeOrderName(o)), o);
+  EXPECT_FALSE(sizeOrderFromName("biggest"));
 }
 
 TEST(QueryPlan, JsonRoundTripIsExact) {
@@ -55,7 +63,10 @@ TEST(QueryPlan, JsonRoundTripIsExact) {
   QueryPlan unknown = targetPlan("gizmo");
   unknown.unknown = true;
   unknown.attributes = {"red", "old"};
-  for (const QueryPlan& plan : {targetPlan("sofa"), chainPlan(), between, facing, unknown}) {
+  QueryPlan sized = relationPlan("pillow", QueryRelation::On, {targetPlan("bed")});
+  sized.size = SizeOrder::Smallest;
+  sized.anchors[0].size = SizeOrder::Largest;
+  for (const QueryPlan& plan : {targetPlan("sofa"), chainPlan(), between, facing, unknown, sized}) {
     const json j = toJson(plan);
     const QueryPlan back = planFromJson(j);
     EXPECT_EQ(back, plan) << j.dump();
@@ -134,8 +145,12 @@ INSTANTIATE_TEST_SUITE_P(
         InvalidCase{R"({"target":""})", "empty target noun"},
         InvalidCase{R"({"target":"  "})", "empty target noun"},
         InvalidCase{R"({"target":"lamp","colour":"red"})",
-                    "unknown key 'colour' (known: target, attributes, relation, anchors, frame, "
-                    "unknown)"},
+                    "unknown key 'colour' (known: target, attributes, relation, size, anchors, "
+                    "frame, unknown)"},
+        InvalidCase{R"({"target":"lamp","size":"huge"})",
+                    "size: must be \"largest\", \"smallest\", \"tallest\" or \"shortest\""},
+        InvalidCase{R"({"target":"lamp","size":1})",
+                    "size: must be \"largest\", \"smallest\", \"tallest\" or \"shortest\""},
         InvalidCase{R"({"target":"lamp","relation":"besides","anchors":["bed"]})",
                     "relation: unknown relation 'besides' (known: closest, farthest, between, on, "
                     "under, above, below, left, right, front, behind, near, inside, contains)"},
@@ -158,8 +173,8 @@ INSTANTIATE_TEST_SUITE_P(
                       {"target":"table","relation":"between","anchors":["bed"]}]})",
                     "anchors[0]: 'between' needs 2 anchors, got 1"},
         InvalidCase{R"({"target":"lamp","relation":"on","anchors":[{"target":"table","x":1}]})",
-                    "anchors[0]: unknown key 'x' (known: target, attributes, relation, anchors, "
-                    "frame, unknown)"},
+                    "anchors[0]: unknown key 'x' (known: target, attributes, relation, size, "
+                    "anchors, frame, unknown)"},
         InvalidCase{R"({"target":"lamp","relation":"closest","anchors":["bed"],
                       "frame":{"facing":"bed"}})",
                     "a facing frame applies only to left/right/front/behind, not 'closest'"},

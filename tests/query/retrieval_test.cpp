@@ -308,6 +308,51 @@ TEST(Retrieval, SplitAnchorCountsAsOne) {
   EXPECT_EQ(g.nodes[a.best().anchors[0]].id, 2u);
 }
 
+TEST(Retrieval, SizeWordsPickTheExtremeBoxAmongTheCandidates) {
+  // Chair volumes 0.225, 0.288, 0.192 m³, heights 0.9, 0.8, 1.2 m; two pillows on the bed
+  // (0.018 and 0.09 m³) and a smaller one on the floor (0.004 m³).
+  HashTextEncoder enc;
+  const std::vector<retrieval_test::StagedObject> objects{
+      {1, "chair", {0, 0, 0}, {0.5f, 0.5f, 0.9f}},
+      {2, "chair", {2, 0, 0}, {2.6f, 0.6f, 0.8f}},
+      {3, "chair", {4, 0, 0}, {4.4f, 0.4f, 1.2f}},
+      {4, "bed", {0, 5, 0}, {2, 7, 0.5f}},
+      {5, "pillow", {0.2f, 5.2f, 0.5f}, {0.5f, 5.5f, 0.7f}},
+      {6, "pillow", {1, 5.2f, 0.5f}, {1.6f, 5.8f, 0.75f}},
+      {7, "pillow", {4, 5, 0}, {4.2f, 5.2f, 0.1f}},
+  };
+  const OctreeGraph g = buildOctreeGraph(labelledInputs(objects, enc));
+  const Retriever r(g, enc);
+  const Answer largest = r.query("the largest chair").answer();
+  EXPECT_EQ(largest.best().id, 2u);
+  EXPECT_NEAR(largest.best().score, 1.0f, 1e-5f);
+  EXPECT_TRUE(largest.best().holds);
+  ASSERT_GE(largest.ranked.size(), 3u);
+  EXPECT_EQ(largest.ranked[1].id, 1u);
+  EXPECT_NEAR(largest.ranked[1].score, 0.225f / 0.288f, 1e-3f);
+  EXPECT_FALSE(largest.ranked[1].holds);
+  EXPECT_EQ(r.query("the tallest chair").answer().best().id, 3u);
+  EXPECT_EQ(r.query("the smallest chair").answer().best().id, 3u);
+  EXPECT_EQ(r.query("the shortest chair").answer().best().id, 2u);
+  EXPECT_EQ(r.query("the smallest pillow").answer().best().id, 7u);
+  // With a relation the extreme is taken among the targets it holds for: the floor pillow is
+  // smaller, but not on the bed.
+  const Answer on_bed = r.query("the smallest pillow on the bed").answer();
+  EXPECT_EQ(on_bed.best().id, 5u);
+  EXPECT_TRUE(on_bed.best().holds);
+  ASSERT_GE(on_bed.ranked.size(), 2u);
+  EXPECT_EQ(on_bed.ranked[1].id, 6u);
+  EXPECT_NEAR(on_bed.ranked[1].score, on_bed.best().score * 0.018f / 0.09f, 1e-3f);
+  // A sized anchor weights its candidates by the same fit: the lamp over the largest chair.
+  std::vector<retrieval_test::StagedObject> with_lamps = objects;
+  with_lamps.push_back({8, "lamp", {0.1f, 0.1f, 1.5f}, {0.3f, 0.3f, 1.7f}});
+  with_lamps.push_back({9, "lamp", {2.2f, 0.2f, 1.5f}, {2.4f, 0.4f, 1.7f}});
+  const OctreeGraph gl = buildOctreeGraph(labelledInputs(with_lamps, enc));
+  const Retriever rl(gl, enc);
+  EXPECT_EQ(rl.query("the lamp above the largest chair").answer().best().id, 9u);
+  EXPECT_EQ(rl.query("the lamp above the smallest chair").answer().best().id, 8u);
+}
+
 TEST(Retrieval, EachGuessAtAnUnlabelledAnchorRanksTheTargetsOnItsOwn) {
   // No node is labelled "cup": the anchor guesses are a candle whose features are the cup's
   // (score 1) and a table that scores 0.95 (weight exp(−0.05 / 0.05) = 0.37). Chair 3 is the

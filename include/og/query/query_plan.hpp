@@ -31,6 +31,20 @@ enum class QueryRelation {
   Contains,  ///< holds the anchor inside its volume (the inverse of inside)
 };
 
+/// A size superlative on the target ("the largest chair"): among the target's candidates (those
+/// that satisfy the relation, when there is one and some do), the one with the extreme box.
+enum class SizeOrder {
+  Largest,   ///< the largest box volume ("largest", "biggest", "larger", "bigger")
+  Smallest,  ///< the smallest box volume ("smallest", "littlest", "smaller")
+  Tallest,   ///< the largest box height ("tallest", "taller")
+  Shortest,  ///< the smallest box height ("shortest", "shorter")
+};
+
+/// The JSON name: "largest", "smallest", "tallest", "shortest".
+std::string_view sizeOrderName(SizeOrder order);
+/// The order with that exact name, or nullopt.
+std::optional<SizeOrder> sizeOrderFromName(std::string_view name);
+
 /// All relations, in declaration order.
 const std::vector<QueryRelation>& allRelations();
 /// The JSON / CLI name: "closest", "farthest", "between", "on", ...
@@ -86,6 +100,8 @@ struct QueryPlan {
   std::vector<std::string> attributes;
   /// Absent: Query(target).
   std::optional<QueryRelation> relation;
+  /// "the largest chair": the candidate with the extreme box wins (SizeOrder).
+  std::optional<SizeOrder> size;
   /// The reference objects: none without a relation, 2 for between, else 1.
   std::vector<QueryPlan> anchors;
   /// Viewpoint for left/right/front/behind: empty = the world frame; else the viewer faces
