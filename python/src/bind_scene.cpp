@@ -49,8 +49,9 @@ void bindScene(py::module_& m) {
       .def_readonly("label", &RankedNode::label)
       .def_readonly("score", &RankedNode::score, "the ranking score")
       .def_readonly("semantic", &RankedNode::semantic, "text score of the target noun")
-      .def_readonly("fit", &RankedNode::fit, "how well the relation fits, in [0, 1]")
-      .def_readonly("holds", &RankedNode::holds, "whether the relation holds by the stored edges")
+      .def_readonly("fit", &RankedNode::fit, "how well the relation (and the size word) fits, in [0, 1]")
+      .def_readonly("holds", &RankedNode::holds,
+                    "whether the relation holds by the stored edges (with a size word: and this is the extreme)")
       .def_readonly("anchor_ids", &RankedNode::anchor_ids, "ids of the nodes it was related to")
       .def_property_readonly("box", [](const RankedNode& r) {
         const float b[6] = {r.bbox.min().x(), r.bbox.min().y(), r.bbox.min().z(),

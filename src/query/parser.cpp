@@ -50,10 +50,12 @@ const std::map<std::string, SizeOrder, std::less<>> kSizeOrderWords{
     {"larger", SizeOrder::Largest},    {"bigger", SizeOrder::Largest},
     {"smallest", SizeOrder::Smallest}, {"littlest", SizeOrder::Smallest},
     {"tiniest", SizeOrder::Smallest},  {"smaller", SizeOrder::Smallest},
+    {"littler", SizeOrder::Smallest},  {"tinier", SizeOrder::Smallest},
     {"tallest", SizeOrder::Tallest},   {"taller", SizeOrder::Tallest},
     {"shortest", SizeOrder::Shortest}, {"shorter", SizeOrder::Shortest}};
-const WordSet kSizeWords{"widest", "longest", "highest", "lowest",  "wider",
-                         "longer", "thinnest", "thickest", "narrowest"};
+const WordSet kSizeWords{"widest",   "longest",  "highest",   "lowest",  "wider",
+                         "longer",   "thinnest", "thickest",  "narrowest", "higher",
+                         "lower",    "thinner",  "thicker",   "narrower"};
 // Verbs that end the noun phrase of a leading "facing the Y" clause.
 const WordSet kVerbs{"find", "choose", "select", "pick", "show", "locate", "identify", "grab",
                      "fetch", "bring", "point", "please", "get", "give", "highlight"};
@@ -684,10 +686,19 @@ class Parse {
     return false;
   }
 
+  static std::string superlative(SizeOrder order) { return std::string(sizeOrderName(order)); }
+
   void rejectUnsupported(std::size_t i) const {
     const std::string& w = word(i);
     if (contains(kNegations, w)) throw Fail{"negation (" + quote(w) + ") is not supported"};
     if (contains(kOrdinals, w)) throw Fail{"ordinals (" + quote(w) + ") are not supported"};
+    if (const auto s = kSizeOrderWords.find(w); s != kSizeOrderWords.end()) {
+      if (is(i + 1, "than"))
+        throw Fail{"comparisons with another object (" + quote(w + " than") +
+                   ") are not supported: say 'the " + superlative(s->second) + " X'"};
+      throw Fail{"a size word describes a noun (" + quote(w) + "): say 'the " +
+                 superlative(s->second) + " X'"};
+    }
     if (contains(kSizeWords, w)) {
       throw Fail{"size comparisons other than largest, smallest, tallest and shortest (" +
                  quote(w) + ") are not supported"};
@@ -732,11 +743,34 @@ class Parse {
         continue;
       }
       if (const auto s = kSizeOrderWords.find(word(pos_)); s != kSizeOrderWords.end()) {
-        if (np.size)
-          throw Fail{"two size words in one noun phrase (" + quote(word(pos_)) + ")"};
-        np.size = s->second;
+        const std::string w = word(pos_);
+        if (np.size) throw Fail{"two size words in one noun phrase (" + quote(w) + ")"};
+        if (is(pos_ + 1, "than"))
+          throw Fail{"comparisons with another object (" + quote(w + " than") +
+                     ") are not supported: say 'the " + superlative(s->second) + " X'"};
         ++pos_;
+        if (np.words.empty()) {
+          // "the larger of the two chairs", "the biggest one of the chairs"
+          if (is(pos_, "one") && is(pos_ + 1, "of")) ++pos_;
+          if (is(pos_, "of")) ++pos_;
+          while (in(pos_, kDeterminers) || in(pos_, kCountTwo)) ++pos_;
+        } else if (nounEndsAt(pos_, role)) {
+          throw Fail{"a size word goes before its noun (" + quote(w) + " after " +
+                     quote(np.text()) + "): say 'the " + superlative(s->second) + " " +
+                     np.text() + "'"};
+        }
+        np.size = s->second;
         continue;
+      }
+      // "the bigger chair of the two", "the smallest pillow of them"
+      if (np.size && !np.words.empty() && is(pos_, "of")) {
+        std::size_t k = pos_ + 1;
+        while (in(k, kArticles)) ++k;
+        if ((in(k, kCountTwo) || is(k, "them") || is(k, "three") || is(k, "all")) &&
+            nounEndsAt(k + 1, role)) {
+          pos_ = k + 1;
+          break;
+        }
       }
       rejectUnsupported(pos_);
       std::size_t vocab_length = 0;

@@ -631,7 +631,6 @@ struct Retriever::Impl {
     return {holds ? 0.5f + 0.5f * prox : 0.5f * grade * prox, holds};
   }
 
-  // Resolves one plan node: its ranked candidates (best first).
   static bool better(const Scored& x, const Scored& y) {
     if (x.node.score != y.node.score) return x.node.score > y.node.score;
     if (x.node.holds != y.node.holds) return x.node.holds;
@@ -640,16 +639,20 @@ struct Retriever::Impl {
   }
 
   // "the largest chair": each target's size fit is its box measure against the extreme one's
-  // (≤ 1), the extreme taken among the targets that satisfy the relation when some do. Scores,
-  // fits and anchor weights are multiplied by it; holds marks the extreme.
+  // (≤ 1), the extreme taken among the targets that satisfy the relation when some do; those
+  // then rank first, by size. Scores, fits and anchor weights are multiplied by the fit; holds
+  // marks the extreme. The measure is a length, so that guesses of other classes (a couch for
+  // "the largest armchair") do not swamp their weights: the cube root of the box volume, or its
+  // height, each side at least kMinExtent (a flat object's box has no thickness).
   void applySize(SizeOrder order, bool with_relation, std::vector<Scored>& targets,
                  const std::string& where, const std::string& noun) {
     if (targets.empty()) return;
+    constexpr float kMinExtent = 0.01f;
     const bool height = order == SizeOrder::Tallest || order == SizeOrder::Shortest;
     const bool larger = order == SizeOrder::Largest || order == SizeOrder::Tallest;
     auto measure = [&](const Scored& s) {
-      const Eigen::Vector3f e = node(s.node.index).bbox.sizes().cwiseMax(0.0f);
-      return height ? e.z() : e.x() * e.y() * e.z();
+      const Eigen::Vector3f e = node(s.node.index).bbox.sizes().cwiseMax(kMinExtent);
+      return height ? e.z() : std::cbrt(e.x() * e.y() * e.z());
     };
     bool any_holds = false;
     for (const Scored& s : targets) any_holds = any_holds || s.node.holds;
@@ -658,13 +661,19 @@ struct Retriever::Impl {
     for (const Scored& s : targets)
       if (!among_holding || s.node.holds)
         extreme = larger ? std::max(extreme, measure(s)) : std::min(extreme, measure(s));
-    for (Scored& s : targets) {
+    // Among the targets the relation holds for, size alone orders them, from the best score.
+    float top = 0;
+    for (const Scored& s : targets)
+      if (s.node.holds) top = std::max(top, s.node.score);
+    std::vector<char> first(targets.size(), 0);
+    for (std::size_t k = 0; k < targets.size(); ++k) {
+      Scored& s = targets[k];
       const float m = measure(s);
-      const float fit = larger ? (extreme > 0 ? std::min(1.0f, m / extreme) : 1.0f)
-                               : (m > 0 ? std::min(1.0f, extreme / m) : 1.0f);
+      const float fit = larger ? std::min(1.0f, m / extreme) : std::min(1.0f, extreme / m);
       const bool is_extreme = m == extreme && (!among_holding || s.node.holds);
       if (with_relation) {
-        s.node.score *= fit;
+        first[k] = among_holding && s.node.holds;
+        s.node.score = first[k] ? top * fit : s.node.score * fit;
         s.node.fit *= fit;
         s.node.holds = s.node.holds && is_extreme;
       } else {
@@ -674,17 +683,27 @@ struct Retriever::Impl {
         s.node.holds = is_extreme;
       }
     }
-    std::stable_sort(targets.begin(), targets.end(), better);
+    std::vector<std::size_t> order_of(targets.size());
+    for (std::size_t k = 0; k < order_of.size(); ++k) order_of[k] = k;
+    std::stable_sort(order_of.begin(), order_of.end(), [&](std::size_t a, std::size_t b) {
+      if (first[a] != first[b]) return first[a] > first[b];
+      return better(targets[a], targets[b]);
+    });
+    std::vector<Scored> sorted;
+    sorted.reserve(targets.size());
+    for (std::size_t k : order_of) sorted.push_back(std::move(targets[k]));
+    targets = std::move(sorted);
     std::string line = fmt::format("{}{} {} (box {}{}):", where, noun, sizeOrderName(order),
-                                   height ? "height" : "volume",
+                                   height ? "height" : "size, the cube root of its volume",
                                    among_holding ? ", among those the relation holds for" : "");
     for (std::size_t k = 0; k < targets.size() && k < 6; ++k)
       line += fmt::format(" {}{} {:.3f} {} (score {})", k ? "; " : "", name(targets[k].node.index),
-                          measure(targets[k]), height ? "m" : "m³", fmtScore(targets[k].node.score));
+                          measure(targets[k]), "m", fmtScore(targets[k].node.score));
     if (targets.size() > 6) line += fmt::format("; … {} more", targets.size() - 6);
     answer.steps.push_back(line);
   }
 
+  // Resolves one plan node: its ranked candidates (best first).
   std::vector<Scored> resolve(const QueryPlan& plan, const std::string& where) {
     const std::vector<float>& sem = semantic(nounText(plan));
     const NodeSet set = candidates(plan, sem);

@@ -437,13 +437,24 @@ TEST(LlmPlanner, NounsFollowTheVocabulary) {
                             "anchors": ["kitchen cabinet", "spaceship"]})"));
 }
 
+TEST(LlmPlanner, SizesOfTargetsAndAnchorsAreKept) {
+  FakeLlmServer good(always(R"({"target": "Pillows", "size": "smallest", "relation": "on",
+                                "anchors": [{"target": "bed", "size": "largest"}]})"));
+  const LlmPlanResult result = LlmPlanner(configFor(good)).plan("x");
+  ASSERT_TRUE(result.ok()) << result.error->message;
+  EXPECT_EQ(toJson(*result.plan),
+            json::parse(R"({"target": "pillow", "size": "smallest", "relation": "on",
+                            "anchors": [{"target": "bed", "size": "largest"}]})"));
+}
+
 TEST(LlmPlanner, SystemPromptDescribesThePlanSchema) {
   const std::string prompt = llmSystemPrompt({"sofa", "coffee table"});
   for (QueryRelation r : allRelations())
     EXPECT_TRUE(contains(prompt, "- \"" + std::string(relationName(r)) + "\": "))
         << relationName(r);
-  for (const char* key : {"\"target\"", "\"attributes\"", "\"relation\"", "\"anchors\"",
-                          "\"frame\"", "{\"facing\": <anchor>}", "\"understood\": false"})
+  for (const char* key : {"\"target\"", "\"attributes\"", "\"relation\"", "\"size\"",
+                          "\"anchors\"", "\"frame\"", "{\"facing\": <anchor>}",
+                          "\"understood\": false"})
     EXPECT_TRUE(contains(prompt, key)) << key;
   EXPECT_TRUE(contains(prompt, "at most 3 relation levels"));
   EXPECT_TRUE(contains(prompt,
@@ -465,7 +476,7 @@ TEST(LlmPlanner, SystemPromptDescribesThePlanSchema) {
     }
     at = end;
   }
-  EXPECT_GE(examples, 5);
+  EXPECT_EQ(examples, 7);
 
   std::vector<std::string> many;
   for (std::size_t i = 0; i < kMaxPromptVocabulary + 7; ++i)

@@ -185,7 +185,13 @@ INSTANTIATE_TEST_SUITE_P(
              R"({"target":"lamp","relation":"on","anchors":[{"target":"table","size":"largest"}]})"},
         Case{"the taller brown lamp", R"({"target":"brown lamp","size":"tallest"})"},
         Case{"the shortest bookshelves", R"({"target":"bookshelf","size":"shortest"})"},
-        Case{"find the littlest cup", R"({"target":"cup","size":"smallest"})"}));
+        Case{"find the littlest cup", R"({"target":"cup","size":"smallest"})"},
+        Case{"the larger of the two chairs", R"({"target":"chair","size":"largest"})"},
+        Case{"the biggest one of the chairs", R"({"target":"chair","size":"largest"})"},
+        Case{"the taller of the lamps on the desk",
+             R"({"target":"lamp","size":"tallest","relation":"on","anchors":["desk"]})"},
+        Case{"the lamp near the bigger chair of the two",
+             R"({"target":"lamp","relation":"near","anchors":[{"target":"chair","size":"largest"}]})"}));
 
 class TwoSentences : public ::testing::TestWithParam<Case> {};
 TEST_P(TwoSentences, TheSecondPlacesTheTarget) { expectPlan(QueryParser{}, GetParam()); }
@@ -438,6 +444,17 @@ INSTANTIATE_TEST_SUITE_P(
                     "('widest') are not supported"},
         FailureCase{"the biggest tallest chair",
                     "two size words in one noun phrase ('tallest')"},
+        FailureCase{"the chair taller than the table",
+                    "comparisons with another object ('taller than') are not supported: say 'the "
+                    "tallest X'"},
+        FailureCase{"the chair that is bigger than the table",
+                    "comparisons with another object ('bigger than') are not supported: say 'the "
+                    "largest X'"},
+        FailureCase{"the chair that is smaller",
+                    "a size word describes a noun ('smaller'): say 'the smallest X'"},
+        FailureCase{"the lamp on the table bigger",
+                    "a size word goes before its noun ('bigger' after 'table'): say 'the largest "
+                    "table'"},
         FailureCase{"the chair or the table", "'or' is not supported: name one object"},
         FailureCase{"the lamp and the bed",
                     "'and' can only join the two anchors of 'between' (found after 'lamp')"},

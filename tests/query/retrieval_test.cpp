@@ -329,7 +329,7 @@ TEST(Retrieval, SizeWordsPickTheExtremeBoxAmongTheCandidates) {
   EXPECT_TRUE(largest.best().holds);
   ASSERT_GE(largest.ranked.size(), 3u);
   EXPECT_EQ(largest.ranked[1].id, 1u);
-  EXPECT_NEAR(largest.ranked[1].score, 0.225f / 0.288f, 1e-3f);
+  EXPECT_NEAR(largest.ranked[1].score, std::cbrt(0.225f / 0.288f), 1e-3f);  // sizes, not volumes
   EXPECT_FALSE(largest.ranked[1].holds);
   EXPECT_EQ(r.query("the tallest chair").answer().best().id, 3u);
   EXPECT_EQ(r.query("the smallest chair").answer().best().id, 3u);
@@ -342,15 +342,44 @@ TEST(Retrieval, SizeWordsPickTheExtremeBoxAmongTheCandidates) {
   EXPECT_TRUE(on_bed.best().holds);
   ASSERT_GE(on_bed.ranked.size(), 2u);
   EXPECT_EQ(on_bed.ranked[1].id, 6u);
-  EXPECT_NEAR(on_bed.ranked[1].score, on_bed.best().score * 0.018f / 0.09f, 1e-3f);
+  EXPECT_NEAR(on_bed.ranked[1].score, on_bed.best().score * std::cbrt(0.018f / 0.09f), 1e-3f);
   // A sized anchor weights its candidates by the same fit: the lamp over the largest chair.
   std::vector<retrieval_test::StagedObject> with_lamps = objects;
   with_lamps.push_back({8, "lamp", {0.1f, 0.1f, 1.5f}, {0.3f, 0.3f, 1.7f}});
   with_lamps.push_back({9, "lamp", {2.2f, 0.2f, 1.5f}, {2.4f, 0.4f, 1.7f}});
+  with_lamps.push_back({10, "lamp", {4.1f, 0.1f, 1.5f}, {4.3f, 0.3f, 1.7f}});
   const OctreeGraph gl = buildOctreeGraph(labelledInputs(with_lamps, enc));
   const Retriever rl(gl, enc);
   EXPECT_EQ(rl.query("the lamp above the largest chair").answer().best().id, 9u);
-  EXPECT_EQ(rl.query("the lamp above the smallest chair").answer().best().id, 8u);
+  EXPECT_EQ(rl.query("the lamp above the smallest chair").answer().best().id, 10u);
+}
+
+TEST(Retrieval, ASizeAmongTheTargetsARelationHoldsForRanksThemFirst) {
+  // Chairs 2 and 3 stand next to the table (chair 2 nearer, so its relation fit is higher);
+  // chair 3 is the larger of the two; chair 4, the largest, stands 3 m away.
+  HashTextEncoder enc;
+  const std::vector<retrieval_test::StagedObject> objects{
+      {1, "table", {0, 0, 0}, {1, 1, 0.75f}},
+      {2, "chair", {1.1f, 0, 0}, {1.5f, 0.4f, 0.8f}},
+      {3, "chair", {1.4f, 0.5f, 0}, {2.0f, 1.1f, 0.9f}},
+      {4, "chair", {4, 0, 0}, {5, 1, 1.2f}},
+      {5, "rug", {0, 3, 0}, {2, 4, 0}},  // flat: a box with no height
+      {6, "rug", {3, 3, 0}, {4, 4, 0.02f}},
+  };
+  const OctreeGraph g = buildOctreeGraph(labelledInputs(objects, enc));
+  const Retriever r(g, enc);
+  const Answer near_table = r.query("the largest chair next to the table").answer();
+  EXPECT_EQ(near_table.best().id, 3u);
+  EXPECT_TRUE(near_table.best().holds);
+  EXPECT_TRUE(near_table.notes.empty()) << near_table.notes.front();
+  ASSERT_GE(near_table.ranked.size(), 3u);
+  EXPECT_EQ(near_table.ranked[1].id, 2u);
+  EXPECT_EQ(near_table.ranked[2].id, 4u);
+  // A flat box counts as 1 cm thick: the flat rug is the smaller, the other keeps a score.
+  const Answer rug = r.query("the smallest rug").answer();
+  EXPECT_EQ(rug.best().id, 5u);
+  ASSERT_GE(rug.ranked.size(), 2u);
+  EXPECT_GT(rug.ranked[1].score, 0.1f);
 }
 
 TEST(Retrieval, EachGuessAtAnUnlabelledAnchorRanksTheTargetsOnItsOwn) {

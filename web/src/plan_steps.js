@@ -1,11 +1,17 @@
 // Turns a query plan ({target, relation, anchors: [str | plan]}) into readable steps.
 
+// "largest chair" for {target: "chair", size: "largest"}.
+function noun(p) {
+  const target = String(p.target ?? '?');
+  return typeof p.size === 'string' ? `${p.size} ${target}` : target;
+}
+
 function phrase(p) {
   if (typeof p === 'string') return p;
   if (!p || typeof p !== 'object') return String(p);
   const anchors = Array.isArray(p.anchors) ? p.anchors : [];
-  if (!p.relation || anchors.length === 0) return String(p.target ?? '?');
-  return `${p.target} ${p.relation} ${anchors.map(phrase).join(' and ')}`;
+  if (!p.relation || anchors.length === 0) return noun(p);
+  return `${noun(p)} ${p.relation} ${anchors.map(phrase).join(' and ')}`;
 }
 
 /** Steps in evaluation order: anchors first, the target last. Each step: {html-free text parts}. */
@@ -25,9 +31,9 @@ export function planSteps(plan) {
     const anchors = Array.isArray(p.anchors) ? p.anchors : [];
     anchors.forEach(visit);
     if (p.relation && anchors.length) {
-      steps.push({ find: String(p.target), relation: p.relation, anchors: anchors.map(phrase) });
+      steps.push({ find: noun(p), relation: p.relation, anchors: anchors.map(phrase) });
     } else {
-      steps.push({ find: String(p.target) });
+      steps.push({ find: noun(p) });
     }
   };
   visit(plan);

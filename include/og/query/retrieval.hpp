@@ -73,12 +73,15 @@ struct RankedNode {
   std::uint32_t index = 0;  ///< into OctreeGraph::nodes
   std::uint32_t id = 0;
   std::string label;
-  /// Query(target): the text score. With a relation: weight × best (anchor weight × fit).
+  /// Query(target): the text score. With a relation: weight × best (anchor weight × fit). A
+  /// plan's size multiplies it by the size fit (docs/query-language.md#sizes).
   float score = 0;
   Box3f bbox;
   float semantic = 0;  ///< text score of the target noun
-  float fit = 1;       ///< relation fit to `anchors` in [0, 1] (1 without a relation)
-  bool holds = true;   ///< the relation holds by the stored edges / geometry
+  /// Relation fit to `anchors` in [0, 1] (1 without a relation), times the size fit.
+  float fit = 1;
+  /// The relation holds by the stored edges / geometry (and, with a size, this is the extreme).
+  bool holds = true;
   bool candidate = true;  ///< in the noun's candidate set (Query(target) lists the rest too)
   std::vector<std::uint32_t> anchors;     ///< node indices it was related to (2 for between)
   std::vector<std::uint32_t> anchor_ids;  ///< their ids
