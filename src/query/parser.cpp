@@ -686,8 +686,6 @@ class Parse {
     return false;
   }
 
-  static std::string superlative(SizeOrder order) { return std::string(sizeOrderName(order)); }
-
   void rejectUnsupported(std::size_t i) const {
     const std::string& w = word(i);
     if (contains(kNegations, w)) throw Fail{"negation (" + quote(w) + ") is not supported"};
@@ -695,9 +693,9 @@ class Parse {
     if (const auto s = kSizeOrderWords.find(w); s != kSizeOrderWords.end()) {
       if (is(i + 1, "than"))
         throw Fail{"comparisons with another object (" + quote(w + " than") +
-                   ") are not supported: say 'the " + superlative(s->second) + " X'"};
+                   ") are not supported: say 'the " + std::string(sizeOrderName(s->second)) + " X'"};
       throw Fail{"a size word describes a noun (" + quote(w) + "): say 'the " +
-                 superlative(s->second) + " X'"};
+                 std::string(sizeOrderName(s->second)) + " X'"};
     }
     if (contains(kSizeWords, w)) {
       throw Fail{"size comparisons other than largest, smallest, tallest and shortest (" +
@@ -745,9 +743,7 @@ class Parse {
       if (const auto s = kSizeOrderWords.find(word(pos_)); s != kSizeOrderWords.end()) {
         const std::string w = word(pos_);
         if (np.size) throw Fail{"two size words in one noun phrase (" + quote(w) + ")"};
-        if (is(pos_ + 1, "than"))
-          throw Fail{"comparisons with another object (" + quote(w + " than") +
-                     ") are not supported: say 'the " + superlative(s->second) + " X'"};
+        if (is(pos_ + 1, "than")) rejectUnsupported(pos_);  // "taller than the table"
         ++pos_;
         if (np.words.empty()) {
           // "the larger of the two chairs", "the biggest one of the chairs"
@@ -756,7 +752,7 @@ class Parse {
           while (in(pos_, kDeterminers) || in(pos_, kCountTwo)) ++pos_;
         } else if (nounEndsAt(pos_, role)) {
           throw Fail{"a size word goes before its noun (" + quote(w) + " after " +
-                     quote(np.text()) + "): say 'the " + superlative(s->second) + " " +
+                     quote(np.text()) + "): say 'the " + std::string(sizeOrderName(s->second)) + " " +
                      np.text() + "'"};
         }
         np.size = s->second;

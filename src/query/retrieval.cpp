@@ -654,28 +654,31 @@ struct Retriever::Impl {
       const Eigen::Vector3f e = node(s.node.index).bbox.sizes().cwiseMax(kMinExtent);
       return height ? e.z() : std::cbrt(e.x() * e.y() * e.z());
     };
-    bool any_holds = false;
-    for (const Scored& s : targets) any_holds = any_holds || s.node.holds;
-    const bool among_holding = with_relation && any_holds;
-    float extreme = larger ? 0.0f : kInf;
-    for (const Scored& s : targets)
-      if (!among_holding || s.node.holds)
-        extreme = larger ? std::max(extreme, measure(s)) : std::min(extreme, measure(s));
-    // Among the targets the relation holds for, size alone orders them, from the best score.
-    float top = 0;
-    for (const Scored& s : targets)
-      if (s.node.holds) top = std::max(top, s.node.score);
-    std::vector<char> first(targets.size(), 0);
+    // With a relation, the targets it holds for come first: [begin, held). They are ranked by
+    // size alone, from the best score among them.
+    auto held = targets.begin();
+    if (with_relation)
+      held = std::stable_partition(targets.begin(), targets.end(),
+                                   [](const Scored& s) { return s.node.holds; });
+    const auto n_held = static_cast<std::size_t>(held - targets.begin());
+    const bool among_holding = n_held > 0;
+    std::vector<float> m(targets.size());
+    float extreme = larger ? 0.0f : kInf, top = 0;
+    for (std::size_t k = 0; k < targets.size(); ++k) {
+      m[k] = measure(targets[k]);
+      if (among_holding && k >= n_held) continue;
+      extreme = larger ? std::max(extreme, m[k]) : std::min(extreme, m[k]);
+      top = std::max(top, targets[k].node.score);
+    }
     for (std::size_t k = 0; k < targets.size(); ++k) {
       Scored& s = targets[k];
-      const float m = measure(s);
-      const float fit = larger ? std::min(1.0f, m / extreme) : std::min(1.0f, extreme / m);
-      const bool is_extreme = m == extreme && (!among_holding || s.node.holds);
+      const bool first = k < n_held;
+      const float fit = larger ? std::min(1.0f, m[k] / extreme) : std::min(1.0f, extreme / m[k]);
+      const bool is_extreme = m[k] == extreme && (!among_holding || first);
       if (with_relation) {
-        first[k] = among_holding && s.node.holds;
-        s.node.score = first[k] ? top * fit : s.node.score * fit;
+        s.node.score = first ? top * fit : s.node.score * fit;
         s.node.fit *= fit;
-        s.node.holds = s.node.holds && is_extreme;
+        s.node.holds = first && is_extreme;
       } else {
         s.weight *= fit;
         s.node.score = s.weight;
@@ -683,22 +686,14 @@ struct Retriever::Impl {
         s.node.holds = is_extreme;
       }
     }
-    std::vector<std::size_t> order_of(targets.size());
-    for (std::size_t k = 0; k < order_of.size(); ++k) order_of[k] = k;
-    std::stable_sort(order_of.begin(), order_of.end(), [&](std::size_t a, std::size_t b) {
-      if (first[a] != first[b]) return first[a] > first[b];
-      return better(targets[a], targets[b]);
-    });
-    std::vector<Scored> sorted;
-    sorted.reserve(targets.size());
-    for (std::size_t k : order_of) sorted.push_back(std::move(targets[k]));
-    targets = std::move(sorted);
+    std::stable_sort(targets.begin(), held, better);
+    std::stable_sort(held, targets.end(), better);
     std::string line = fmt::format("{}{} {} (box {}{}):", where, noun, sizeOrderName(order),
                                    height ? "height" : "size, the cube root of its volume",
                                    among_holding ? ", among those the relation holds for" : "");
     for (std::size_t k = 0; k < targets.size() && k < 6; ++k)
-      line += fmt::format(" {}{} {:.3f} {} (score {})", k ? "; " : "", name(targets[k].node.index),
-                          measure(targets[k]), "m", fmtScore(targets[k].node.score));
+      line += fmt::format(" {}{} {:.3f} m (score {})", k ? "; " : "", name(targets[k].node.index),
+                          measure(targets[k]), fmtScore(targets[k].node.score));
     if (targets.size() > 6) line += fmt::format("; … {} more", targets.size() - 6);
     answer.steps.push_back(line);
   }
