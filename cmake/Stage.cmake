@@ -19,9 +19,12 @@ set(OG_STAGE_TARGETS "")
 # heavy headers (CLI11, GoogleTest, JSON, Eigen) and instantiate the same templates, which a
 # unity translation unit of up to OG_UNITY_BATCH files parses and compiles once. Measured on the
 # sanitized build: the CLI's 21 files 7x faster as one unit, test executables 1.5-2x
-# (docs/building.md). Stage libraries stay one object per file, so that touching one of their
-# files recompiles only that file. Names at file scope must therefore be unique per target.
+# (docs/building.md). Stage libraries stay one object per file by default, so that touching one
+# of their files recompiles only that file; OG_UNITY_STAGES unity-builds them too, for builds made
+# once from scratch (scripts/test's CI modes). Names at file scope must therefore be unique per
+# target.
 option(OG_UNITY "Unity-build the CLI and the test executables" ON)
+option(OG_UNITY_STAGES "Unity-build the stage libraries as well (fresh builds: CI)" OFF)
 set(OG_UNITY_BATCH 8 CACHE STRING "Files per unity translation unit")
 function(og_unity_build target)
   if(NOT OG_UNITY)
@@ -66,6 +69,9 @@ function(og_add_stage name)
   # The project's warning and sanitizer flags reach what is built here, not installed users.
   target_link_libraries(og_${name} PUBLIC ${_deps} $<BUILD_INTERFACE:og_options> OpenMP::OpenMP_CXX)
   set_target_properties(og_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  if(OG_UNITY_STAGES)
+    og_unity_build(og_${name})
+  endif()
   set(OG_STAGE_TARGETS ${OG_STAGE_TARGETS} og_${name} PARENT_SCOPE)
   set(_stage_deps "")
   foreach(d IN LISTS _deps)

@@ -8,11 +8,14 @@
 namespace og {
 namespace {
 
-nlohmann::json cell(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+nlohmann::json finiteOrNull(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
 
 nlohmann::json rowJson(const DatasetTable::Row& r, const std::vector<std::string>& columns) {
   nlohmann::json j{{"scene", r.scene}};
-  for (std::size_t c = 0; c < columns.size(); ++c) j[columns[c]] = cell(c < r.values.size() ? r.values[c] : NAN);
+  for (std::size_t c = 0; c < columns.size(); ++c)
+    j[columns[c]] = finiteOrNull(c < r.values.size() ? r.values[c] : NAN);
   return j;
 }
 

@@ -11,7 +11,7 @@ namespace og {
 
 namespace {
 
-constexpr std::uint32_t kMagic = 0x46546C67;      // "glTF"
+constexpr std::uint32_t kGlbMagic = 0x46546C67;   // "glTF"
 constexpr std::uint32_t kChunkJson = 0x4E4F534A;  // "JSON"
 constexpr std::uint32_t kChunkBin = 0x004E4942;   // "BIN\0"
 constexpr int kFloat = 5126, kUnsignedByte = 5121, kUnsignedShort = 5123, kUnsignedInt = 5125;
@@ -148,7 +148,7 @@ std::vector<std::uint8_t> encodeGlb(const GlbMesh& mesh, const GlbOptions& optio
   if (total > std::numeric_limits<std::uint32_t>::max())
     throw std::invalid_argument("glb: the file would exceed 4 GiB");
   out.data.reserve(total);
-  out.u32(kMagic);
+  out.u32(kGlbMagic);
   out.u32(2);
   out.u32(static_cast<std::uint32_t>(total));
   out.u32(static_cast<std::uint32_t>(json.data.size()));

@@ -20,7 +20,7 @@ namespace og {
 
 namespace {
 
-constexpr std::uint8_t kMagic[8] = {0x89, 'O', 'G', 'X', '\r', '\n', 0x1A, '\n'};
+constexpr std::uint8_t kOgxMagic[8] = {0x89, 'O', 'G', 'X', '\r', '\n', 0x1A, '\n'};
 constexpr std::uint32_t kFlagFloat16 = 1u;
 constexpr std::size_t kNodeFixedBytes = 60;  // record + the three length fields
 constexpr std::size_t kEdgeBytes = 32;
@@ -331,7 +331,7 @@ std::vector<std::uint8_t> write(const OctreeGraph& g, const OgxOptions& options,
 
   // Header.
   Writer h;
-  h.bytes(kMagic, sizeof kMagic);
+  h.bytes(kOgxMagic, sizeof kOgxMagic);
   h.u32(kOgxVersion);
   h.u32(static_cast<std::uint32_t>(kOgxHeaderBytes));
   h.u32(options.float16_features ? kFlagFloat16 : 0u);
@@ -379,14 +379,14 @@ OgxStorage ogxStorage(const OctreeGraph& graph, const OgxOptions& options) {
 }
 
 OctreeGraph parseOgx(std::span<const std::uint8_t> bytes, const std::filesystem::path& name) {
-  const bool magic_ok =
-      std::equal(bytes.begin(), bytes.begin() + std::min(bytes.size(), sizeof kMagic), kMagic);
+  const auto head = bytes.first(std::min(bytes.size(), sizeof kOgxMagic));
+  const bool magic_ok = std::equal(head.begin(), head.end(), kOgxMagic);
   if (!magic_ok) throw InputError(name, "not an Octree-Graph .ogx file (wrong magic bytes)");
   if (bytes.size() < kOgxHeaderBytes)
     throw InputError(name, "truncated: " + std::to_string(bytes.size()) +
                                " bytes, the .ogx header alone is " +
                                std::to_string(kOgxHeaderBytes));
-  Reader h(bytes, sizeof kMagic, name);
+  Reader h(bytes, sizeof kOgxMagic, name);
   const std::uint32_t version = h.u32("version");
   if (version == 0) throw InputError(name, "corrupt: format version 0");
   if (version > kOgxVersion)

@@ -39,26 +39,20 @@ std::vector<std::string> splitWords(const std::string& normalized) {
   return words;
 }
 
-namespace {
-bool endsWith(const std::string& s, std::string_view suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-}  // namespace
-
 std::vector<std::string> singularCandidates(const std::string& w) {
   std::vector<std::string> out;
-  if (w.size() < 3 || !endsWith(w, "s") || endsWith(w, "ss") || endsWith(w, "us") ||
-      endsWith(w, "is"))
+  if (w.size() < 3 || !w.ends_with("s") || w.ends_with("ss") || w.ends_with("us") ||
+      w.ends_with("is"))
     return out;
   const std::string stem = w.substr(0, w.size() - 1);  // drop "s"
-  if (endsWith(w, "ies") && w.size() > 4) out.push_back(w.substr(0, w.size() - 3) + "y");
-  if (endsWith(w, "ves") && w.size() > 4) {
+  if (w.ends_with("ies") && w.size() > 4) out.push_back(w.substr(0, w.size() - 3) + "y");
+  if (w.ends_with("ves") && w.size() > 4) {
     const std::string base = w.substr(0, w.size() - 3);
     const char before = base.back();
     if (before == 'l' || before == 'a' || before == 'r') out.push_back(base + "f");  // shelves
     if (before == 'i') out.push_back(base + "fe");                                 // knives
   }
-  if (endsWith(w, "ches") || endsWith(w, "shes") || endsWith(w, "xes") || endsWith(w, "sses"))
+  if (w.ends_with("ches") || w.ends_with("shes") || w.ends_with("xes") || w.ends_with("sses"))
     out.push_back(w.substr(0, w.size() - 2));  // benches, dishes, boxes, glasses
   out.push_back(stem);
   return out;

@@ -16,10 +16,6 @@ std::string lower(std::string_view text) {
   return out;
 }
 
-bool endsWith(std::string_view text, std::string_view suffix) {
-  return text.size() >= suffix.size() && text.substr(text.size() - suffix.size()) == suffix;
-}
-
 // A number from an environment variable; InputError naming the variable otherwise.
 template <class T>
 T envNumber(const std::string& name, const std::string& value, const char* what) {
@@ -86,7 +82,7 @@ LlmEndpoint parseLlmEndpoint(std::string_view url) {
                         "'");
   }
   while (!path.empty() && path.back() == '/') path.pop_back();
-  if (!endsWith(path, "/chat/completions")) path += "/chat/completions";
+  if (!path.ends_with("/chat/completions")) path += "/chat/completions";
   std::string origin = scheme + "://" + std::string(host);
   if (!port.empty()) origin += ":" + std::string(port);
   return {origin, path};

@@ -139,10 +139,6 @@ constexpr std::array<Irregular, 47> kIrregularWord{{{"lives", "life"},
                                                     {"mustaches", "mustache"},
                                                     {"thermoses", "thermos"}}};
 
-bool endsWith(std::string_view word, std::string_view suffix) {
-  return word.size() >= suffix.size() && word.substr(word.size() - suffix.size()) == suffix;
-}
-
 // ---------------------------------------------------------------------------------------------
 // Tokens
 
@@ -161,7 +157,7 @@ void pushWord(std::string& word, std::vector<Token>& out) {
   std::string base = word;
   bool possessive = false;
   bool extra_is = false;
-  if (endsWith(base, "'s")) {
+  if (base.ends_with("'s")) {
     base.resize(base.size() - 2);
     if (contains(kIsContractions, base)) extra_is = true;
     else possessive = true;
@@ -1189,15 +1185,15 @@ std::string singularize(std::string_view word) {
     if (w == entry.plural) return std::string(entry.singular);
   }
   for (const auto& entry : kIrregularSuffix) {
-    if (endsWith(w, entry.plural))
+    if (w.ends_with(entry.plural))
       return w.substr(0, w.size() - entry.plural.size()) + std::string(entry.singular);
   }
-  if (endsWith(w, "ss") || endsWith(w, "us") || endsWith(w, "is")) return w;
-  if (endsWith(w, "ies") && w.size() > 4) return w.substr(0, w.size() - 3) + "y";
-  if (endsWith(w, "xes") || endsWith(w, "ches") || endsWith(w, "shes") || endsWith(w, "sses") ||
-      endsWith(w, "zzes"))
+  if (w.ends_with("ss") || w.ends_with("us") || w.ends_with("is")) return w;
+  if (w.ends_with("ies") && w.size() > 4) return w.substr(0, w.size() - 3) + "y";
+  if (w.ends_with("xes") || w.ends_with("ches") || w.ends_with("shes") || w.ends_with("sses") ||
+      w.ends_with("zzes"))
     return w.substr(0, w.size() - 2);
-  if (endsWith(w, "s") && !endsWith(w, "'s")) return w.substr(0, w.size() - 1);
+  if (w.ends_with("s") && !w.ends_with("'s")) return w.substr(0, w.size() - 1);
   return w;
 }
 
