@@ -953,6 +953,7 @@ class Parse {
     if (j == subject) return;
     if (auto m = matchClauseRelation(j)) {
       if (plan.relation) throw Fail{secondRelationReason(plan, subject, j + m->length)};
+      takeSubjectSize(plan, subject, j);
       pos_ = j;
       parseRelation(plan, *m, 0);
       return;
@@ -960,7 +961,23 @@ class Parse {
     // "this is a table. it has a lamp on it"
     if (!plan.relation && (is(j, "has") || is(j, "have"))) {
       pos_ = j;
-      if (!parseWithClause(plan, 0, true)) pos_ = subject;
+      if (parseWithClause(plan, 0, true))
+        takeSubjectSize(plan, subject, j);
+      else
+        pos_ = subject;
+    }
+  }
+
+  // A size word in a second sentence's subject is the target's ("a chair. the biggest chair is
+  // next to the desk"); one that contradicts the first sentence's fails.
+  void takeSubjectSize(QueryPlan& plan, std::size_t begin, std::size_t end) const {
+    for (std::size_t k = begin; k < end; ++k) {
+      const auto s = kSizeOrderWords.find(word(k));
+      if (s == kSizeOrderWords.end()) continue;
+      if (plan.size && *plan.size != s->second)
+        throw Fail{"two size words for " + quote(plan.target) + " (" +
+                   quote(std::string(sizeOrderName(*plan.size))) + " and " + quote(word(k)) + ")"};
+      plan.size = s->second;
     }
   }
 

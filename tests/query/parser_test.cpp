@@ -220,7 +220,14 @@ INSTANTIATE_TEST_SUITE_P(
              R"({"target":"lamp","relation":"left","anchors":["bed"],"frame":{"facing":"bed"}})"},
         Case{"this is a lamp. it is on the nightstand closest to the bed.",
              R"({"target":"lamp","relation":"on","anchors":[
-                 {"target":"nightstand","relation":"closest","anchors":["bed"]}]})"}));
+                 {"target":"nightstand","relation":"closest","anchors":["bed"]}]})"},
+        // A size word in the subject is the target's.
+        Case{"this is a chair. the biggest chair is next to the desk.",
+             R"({"target":"chair","size":"largest","relation":"near","anchors":["desk"]})"},
+        Case{"the tallest lamp. the tallest lamp is on the desk",
+             R"({"target":"lamp","size":"tallest","relation":"on","anchors":["desk"]})"},
+        Case{"this is a table. the smaller table has a lamp on it",
+             R"({"target":"table","size":"smallest","relation":"under","anchors":["lamp"]})"}));
 
 TEST(Parser, SecondSentenceSubjectIsTheTargetsHeadNoun) {
   // "the pillow is on the bed" after "a white pillow": the subject is the target; after "a lamp"
@@ -473,6 +480,8 @@ INSTANTIATE_TEST_SUITE_P(
         FailureCase{"this is a chair. it is next to the table. that is in front of the door",
                     "'that is in front of' gives 'chair' a second relation: one relation per "
                     "object is supported"},
+        FailureCase{"the tallest lamp. the shortest lamp is on the desk",
+                    "two size words for 'lamp' ('tallest' and 'shortest')"},
         FailureCase{"this is a brown chair. it has four legs.",
                     "the sentence 'it has four legs' gives 'brown chair' no spatial relation: say "
                     "where it is ('it is next to the Y')"},
