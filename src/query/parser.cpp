@@ -29,12 +29,13 @@ const WordSet kClauseWords{"that", "which", "who", "is", "are", "was", "were", "
 const WordSet kParticiples{"located", "situated", "placed", "positioned", "standing", "sitting",
                            "lying",   "laying",   "resting", "hanging",   "kept",     "found",
                            "sits",    "stands",   "lies",    "rests",     "hangs",    "mounted",
-                           "seated",  "stored"};
+                           "seated",  "stored",   "pushed",  "leaning",   "leans",    "propped",
+                           "tucked"};
 // Words that sit before a relation without changing it ("right next to", "directly above").
 const WordSet kIntensifiers{"right", "directly", "just", "immediately", "exactly", "very",
                             "slightly", "somewhat", "also", "most"};
 // Prepositions that are not relations of the language: they end a noun phrase.
-const WordSet kOtherPrepositions{"with",    "to",      "from",    "at",       "for",   "against",
+const WordSet kOtherPrepositions{"with",    "to",      "from",    "at",       "for",
                                  "along",   "across",  "around",  "toward",   "towards",
                                  "opposite", "through", "into",    "beyond",   "via",   "than",
                                  "past",    "off",     "out",      "about", "like"};
@@ -223,7 +224,8 @@ const std::vector<std::pair<QueryRelation, std::vector<std::string_view>>>& rela
       {QueryRelation::Near,
        {"next to", "beside", "besides", "near", "near to", "nearby", "close by", "by",
         "adjacent to", "alongside", "neighboring", "neighbouring", "by ?the side of",
-        "at ?the side of"}},
+        "at ?the side of", "against", "up against", "at ?the end of", "at ?the foot of",
+        "at ?the head of"}},
       {QueryRelation::Between,
        {"between", "in between", "halfway between", "midway between", "in ?the middle of",
         "at ?the middle of", "middle of", "in ?the center of", "at ?the center of", "center of",

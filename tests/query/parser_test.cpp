@@ -112,7 +112,9 @@ INSTANTIATE_TEST_SUITE_P(
         Synonym{"farther from", "farthest"}, Synonym{"most distant from", "farthest"},
         Synonym{"beside", "near"}, Synonym{"near", "near"}, Synonym{"next to", "near"},
         Synonym{"right next to", "near"}, Synonym{"by", "near"}, Synonym{"adjacent to", "near"},
-        Synonym{"close by", "near"}, Synonym{"on", "on"}, Synonym{"on top of", "on"},
+        Synonym{"close by", "near"}, Synonym{"against", "near"},
+        Synonym{"pushed up against", "near"}, Synonym{"at the end of", "near"},
+        Synonym{"at the foot of", "near"}, Synonym{"on", "on"}, Synonym{"on top of", "on"},
         Synonym{"atop", "on"}, Synonym{"resting on", "on"}, Synonym{"that is sitting on", "on"},
         Synonym{"supported by", "on"}, Synonym{"under", "under"}, Synonym{"beneath", "under"},
         Synonym{"underneath", "under"}, Synonym{"supporting", "under"},
@@ -488,8 +490,8 @@ INSTANTIATE_TEST_SUITE_P(
         FailureCase{"the chair next to the table. it is not near the door.",
                     "negation ('not') is not supported"},
         FailureCase{"the lamp with the shade", "unsupported relation word 'with' after 'lamp'"},
-        FailureCase{"the chair against the wall",
-                    "unsupported relation word 'against' after 'chair'"},
+        FailureCase{"the armchair opposite the couch",
+                    "unsupported relation word 'opposite' after 'armchair'"},
         FailureCase{"the cup on the plate on the tray on the table on the desk",
                     "too many nested relations (at most 3)"}));
 
