@@ -30,7 +30,7 @@ const WordSet kParticiples{"located", "situated", "placed", "positioned", "stand
                            "lying",   "laying",   "resting", "hanging",   "kept",     "found",
                            "sits",    "stands",   "lies",    "rests",     "hangs",    "mounted",
                            "seated",  "stored",   "pushed",  "leaning",   "leans",    "propped",
-                           "tucked"};
+                           "tucked",  "hung",     "suspended", "dangling"};
 // Words that sit before a relation without changing it ("right next to", "directly above").
 const WordSet kIntensifiers{"right", "directly", "just", "immediately", "exactly", "very",
                             "slightly", "somewhat", "also", "most"};
@@ -597,6 +597,10 @@ class Parse {
       ++j;
       of = true;
     }
+    // "on the left nightstand", "in the right drawer": an adjective of the anchor of "on"/"in"
+    if (prefix && !side && !of && (is(i, "on") || is(i, "in")) &&
+        (dir == "left" || dir == "right") && !nounEndsAt(j, Role::Anchor))
+      return std::nullopt;
     if (dir == "front" || dir == "back" || dir == "rear") {
       if (!prefix && !of) return std::nullopt;
       // "in the back" alone is a bare direction; "in the back seat" is not a relation
@@ -657,9 +661,22 @@ class Parse {
   // A comma may only precede the relation of the utterance's target (or viewpoint): in an
   // anchor it would hide which object the relation describes.
   std::optional<RelationMatch> matchClauseRelation(std::size_t i, bool allow_comma = false) const {
+    static const WordSet kHanging{"hanging", "hangs", "hung", "suspended", "dangling"};
     std::size_t j = i;
     while ((allow_comma && commaAt(j)) || in(j, kClauseWords) || in(j, kParticiples)) ++j;
     auto m = matchRelation(j);
+    // "that is the one closest to the door": the clause's "(the) one" is the noun it describes
+    if (!m && j > i) {
+      const std::size_t one = is(j, "one") ? j + 1 : (is(j, "the") && is(j + 1, "one") ? j + 2 : j);
+      if (one != j && (m = matchRelation(one))) j = one;
+    }
+    // "hanging from the rod": held up by it
+    if (!m && j > i && is(j, "from") && in(j - 1, kHanging)) {
+      m = RelationMatch{};
+      m->relation = QueryRelation::On;
+      m->length = 1;
+      m->phrase = joinTokens(j - 1, j + 1);
+    }
     if (m) m->length += j - i;
     return m;
   }

@@ -171,7 +171,35 @@ INSTANTIATE_TEST_SUITE_P(
                       "THE CHAIR CLOSEST TO THE DOOR", "  the   chair,  closest to the door  ",
                       "identify the chair which is closest to the door",
                       "I am looking for the chair that is closest to the door",
-                      "the chair closest to door", "chair closest to door"));
+                      "the chair closest to door", "chair closest to door",
+                      "the chair that is the one closest to the door",
+                      "a chair. it is the one closest to the door"));
+
+// --- free-form descriptions (Nr3D / ScanRefer style) -----------------------------------------
+
+class FreeForm : public ::testing::TestWithParam<Case> {};
+TEST_P(FreeForm, Parse) { expectPlan(QueryParser{}, GetParam()); }
+INSTANTIATE_TEST_SUITE_P(
+    Descriptions, FreeForm,
+    ::testing::Values(
+        // left / right before the anchor's noun describe it; the relation is "on" / "in"
+        Case{"the lamp on the left nightstand",
+             R"({"target":"lamp","relation":"on","anchors":["left nightstand"]})"},
+        Case{"the book in the right drawer",
+             R"({"target":"book","relation":"inside","anchors":["right drawer"]})"},
+        Case{"the lamp on the left when facing the bed",
+             R"({"target":"lamp","relation":"left","anchors":["bed"],"frame":{"facing":"bed"}})"},
+        Case{"the lamp on the right of the bed",
+             R"({"target":"lamp","relation":"right","anchors":["bed"]})"},
+        // "hanging from": held up by the anchor
+        Case{"the white towel hanging from the shower rod",
+             R"({"target":"white towel","relation":"on","anchors":["shower rod"]})"},
+        Case{"the lamp that is suspended from the ceiling",
+             R"({"target":"lamp","relation":"on","anchors":["ceiling"]})"},
+        Case{"the couch pushed against the wall",
+             R"({"target":"couch","relation":"near","anchors":["wall"]})"},
+        Case{"this is a brown chair. it is placed at the end of the table.",
+             R"({"target":"brown chair","relation":"near","anchors":["table"]})"}));
 
 // --- descriptions in two sentences (ScanRefer style) ------------------------------------------
 
@@ -490,6 +518,10 @@ INSTANTIATE_TEST_SUITE_P(
         FailureCase{"the chair next to the table. it is not near the door.",
                     "negation ('not') is not supported"},
         FailureCase{"the lamp with the shade", "unsupported relation word 'with' after 'lamp'"},
+        FailureCase{"the lamp on the left near the bed",
+                    "a second relation ('near') after 'lamp': one relation per object is "
+                    "supported"},
+        FailureCase{"the towel from the rack", "unsupported relation word 'from' after 'towel'"},
         FailureCase{"the armchair opposite the couch",
                     "unsupported relation word 'opposite' after 'armchair'"},
         FailureCase{"the cup on the plate on the tray on the table on the desk",
