@@ -40,6 +40,9 @@ const WordSet kOtherPrepositions{"with",    "to",      "from",    "at",       "f
                                  "opposite", "through", "into",    "beyond",   "via",   "than",
                                  "past",    "off",     "out",      "about", "like"};
 const WordSet kReferringPronouns{"it", "its", "them", "their"};
+// Parts of an object that "at the X of" names ("at the top of the shelf"): not a relation.
+const WordSet kPartWords{"top", "bottom", "edge", "corner", "back", "front", "side", "end",
+                         "middle", "center", "centre", "foot", "head"};
 const WordSet kEmptyNouns{"one", "ones", "thing", "things", "something", "anything", "stuff"};
 const WordSet kNegations{"not", "no", "isnt", "arent", "never", "without", "except",
                          "excluding", "neither", "nor", "none"};
@@ -225,7 +228,7 @@ const std::vector<std::pair<QueryRelation, std::vector<std::string_view>>>& rela
        {"next to", "beside", "besides", "near", "near to", "nearby", "close by", "by",
         "adjacent to", "alongside", "neighboring", "neighbouring", "by ?the side of",
         "at ?the side of", "against", "up against", "at ?the end of", "at ?the foot of",
-        "at ?the head of"}},
+        "at ?the head of", "at"}},
       {QueryRelation::Between,
        {"between", "in between", "halfway between", "midway between", "in ?the middle of",
         "at ?the middle of", "middle of", "in ?the center of", "at ?the center of", "center of",
@@ -634,6 +637,11 @@ class Parse {
       for (std::size_t k = 0; k < pattern.words.size() && ok; ++k) {
         ok = is(i + k, pattern.words[k]) && !t_[i + k].possessive;
       }
+      // "at the desk" is beside it; "at the top of the shelf" names a part, not a place beside
+      if (ok && pattern.words.size() == 1 && pattern.words[0] == "at") {
+        const std::size_t k = in(i + 1, kArticles) ? i + 2 : i + 1;
+        ok = !(in(k, kPartWords) && is(k + 1, "of"));
+      }
       if (!ok) continue;
       RelationMatch m;
       m.relation = pattern.relation;
@@ -1019,6 +1027,8 @@ class Parse {
         break;
       }
     }
+    // "this one is closer to the door"
+    if ((is(j, "this") || is(j, "that") || is(j, "the")) && is(j + 1, "one")) return j + 2;
     if (is(j, "it") || is(j, "this") || is(j, "that")) return j + 1;
     return i;
   }

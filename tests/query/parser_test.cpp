@@ -114,7 +114,8 @@ INSTANTIATE_TEST_SUITE_P(
         Synonym{"right next to", "near"}, Synonym{"by", "near"}, Synonym{"adjacent to", "near"},
         Synonym{"close by", "near"}, Synonym{"against", "near"},
         Synonym{"pushed up against", "near"}, Synonym{"at the end of", "near"},
-        Synonym{"at the foot of", "near"}, Synonym{"on", "on"}, Synonym{"on top of", "on"},
+        Synonym{"at the foot of", "near"}, Synonym{"at", "near"},
+        Synonym{"that is located at", "near"}, Synonym{"on", "on"}, Synonym{"on top of", "on"},
         Synonym{"atop", "on"}, Synonym{"resting on", "on"}, Synonym{"that is sitting on", "on"},
         Synonym{"supported by", "on"}, Synonym{"under", "under"}, Synonym{"beneath", "under"},
         Synonym{"underneath", "under"}, Synonym{"supporting", "under"},
@@ -251,6 +252,8 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"this is a lamp. it is on the nightstand closest to the bed.",
              R"({"target":"lamp","relation":"on","anchors":[
                  {"target":"nightstand","relation":"closest","anchors":["bed"]}]})"},
+        Case{"there are two chairs. this one is closer to the door.",
+             R"({"target":"chair","relation":"closest","anchors":["door"]})"},
         // A size word in the subject is the target's.
         Case{"this is a chair. the biggest chair is next to the desk.",
              R"({"target":"chair","size":"largest","relation":"near","anchors":["desk"]})"},
@@ -522,6 +525,8 @@ INSTANTIATE_TEST_SUITE_P(
                     "a second relation ('near') after 'lamp': one relation per object is "
                     "supported"},
         FailureCase{"the towel from the rack", "unsupported relation word 'from' after 'towel'"},
+        FailureCase{"the book at the top of the shelf",
+                    "unsupported relation word 'at' after 'book'"},
         FailureCase{"the armchair opposite the couch",
                     "unsupported relation word 'opposite' after 'armchair'"},
         FailureCase{"the cup on the plate on the tray on the table on the desk",
