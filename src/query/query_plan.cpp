@@ -204,6 +204,11 @@ std::string quoted(const std::string& text) {
   return out + "\"";
 }
 
+// "largest bed": the noun with its size word, for a facing anchor's one-line mention.
+std::string sizedNounText(const QueryPlan& plan) {
+  return plan.size ? std::string(sizeOrderName(*plan.size)) + " " + nounText(plan) : nounText(plan);
+}
+
 void describe(const QueryPlan& plan, const std::string& label, int indent, std::string& out) {
   const std::string pad(static_cast<std::size_t>(indent) * 2, ' ');
   out += pad + label + ": " + plan.target;
@@ -217,7 +222,7 @@ void describe(const QueryPlan& plan, const std::string& label, int indent, std::
   if (plan.size) out += pad + "  size: " + std::string(sizeOrderName(*plan.size)) + "\n";
   if (!plan.relation) return;
   out += pad + "  relation: " + std::string(relationName(*plan.relation));
-  out += plan.facing ? "  (facing the front of " + nounText(*plan.facing) + ")\n"
+  out += plan.facing ? "  (facing the front of " + sizedNounText(*plan.facing) + ")\n"
                      : (isDirectional(*plan.relation) ? "  (world frame)\n" : "\n");
   for (std::size_t i = 0; i < plan.anchors.size(); ++i) {
     const std::string name =

@@ -232,6 +232,14 @@ TEST(QueryPlan, DescribesAsATree) {
             "target: lamp\n"
             "  relation: left  (facing the front of bed)\n"
             "  anchor: bed\n");
+  // A sized facing anchor keeps its size in the one-line mention and in its own subtree.
+  facing.facing->size = SizeOrder::Largest;
+  EXPECT_EQ(describePlan(facing),
+            "target: lamp\n"
+            "  relation: left  (facing the front of largest bed)\n"
+            "  anchor: bed\n"
+            "  facing: bed\n"
+            "    size: largest\n");
   QueryPlan between =
       relationPlan("lamp", QueryRelation::Between, {targetPlan("bed"), targetPlan("door")});
   between.unknown = true;
