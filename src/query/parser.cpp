@@ -44,6 +44,13 @@ const WordSet kReferringPronouns{"it", "its", "them", "their"};
 const WordSet kPartWords{"top", "bottom", "edge", "corner", "back", "front", "side", "end",
                          "middle", "center", "centre", "foot", "head"};
 const WordSet kEmptyNouns{"one", "ones", "thing", "things", "something", "anything", "stuff"};
+// Words that never start an object's noun: what may follow a direction or "at" instead of an
+// object ("on the left now", "on the left as you enter", "at least", "on the left hand").
+const WordSet kNotNounWords{"left", "right",  "front", "back", "rear",  "if",  "when",
+                            "while", "as",    "assuming", "you", "we",  "i",   "facing",
+                            "looking", "now", "there", "here", "please", "thanks", "thank",
+                            "and",   "or",    "of",    "hand", "three", "least", "far",
+                            "other", "either", "base", "own"};
 const WordSet kNegations{"not", "no", "isnt", "arent", "never", "without", "except",
                          "excluding", "neither", "nor", "none"};
 const WordSet kOrdinals{"first", "second", "third", "fourth", "fifth", "sixth", "last",
@@ -556,6 +563,36 @@ class Parse {
   }
 
   // --- relations ---
+  // The end of a run of words from i that can only be an object's noun (no function word, part,
+  // size or direction word, possessive or relation word): i when there is none. Looks at words
+  // alone, so that the relation matchers that call it do not recurse.
+  std::size_t plainNounEnd(std::size_t i) const {
+    std::size_t k = i;
+    while (k < i + 4 && !atEnd(k) && !commaAt(k) && !t_[k].possessive) {
+      const std::string& w = t_[k].word;
+      if (contains(kDeterminers, w) || contains(kClauseWords, w) || contains(kParticiples, w) ||
+          contains(kIntensifiers, w) || contains(kOtherPrepositions, w) ||
+          contains(kReferringPronouns, w) || contains(kPartWords, w) || contains(kEmptyNouns, w) ||
+          contains(kNegations, w) || contains(kOrdinals, w) || contains(kCountTwo, w) ||
+          contains(kSizeWords, w) || contains(kNotNounWords, w) || kSizeOrderWords.count(w) ||
+          patternIndex().count(w))
+        break;
+      ++k;
+    }
+    return k;
+  }
+
+  // Does a phrase end before token i (the end, a comma, or a word that starts something else)?
+  bool phraseBoundary(std::size_t i) const {
+    if (atEnd(i) || commaAt(i)) return true;
+    const std::string& w = t_[i].word;
+    return contains(kDeterminers, w) || contains(kClauseWords, w) || contains(kParticiples, w) ||
+           contains(kIntensifiers, w) || contains(kOtherPrepositions, w) ||
+           contains(kReferringPronouns, w) || contains(kNegations, w) ||
+           (contains(kNotNounWords, w) && w != "of" && w != "hand" && w != "least") ||
+           patternIndex().count(w);
+  }
+
   // left / right / front / back with their prefixes: "to the left of", "on its right side",
   // "in front of", "at the back of", "to the bed's left", "left".
   std::optional<RelationMatch> matchDirectional(std::size_t i) const {
@@ -600,10 +637,13 @@ class Parse {
       ++j;
       of = true;
     }
-    // "on the left nightstand", "in the right drawer": an adjective of the anchor of "on"/"in"
-    if (prefix && !side && !of && (is(i, "on") || is(i, "in")) &&
-        (dir == "left" || dir == "right") && !nounEndsAt(j, Role::Anchor))
-      return std::nullopt;
+    // "on the left nightstand", "in the right drawer (of the desk)": an adjective of the anchor
+    // of "on" / "in"; not "on the left now", "on the left end of the table"
+    if (prefix && !side && !of && m.mode == AnchorMode::Explicit && (is(i, "on") || is(i, "in")) &&
+        (dir == "left" || dir == "right")) {
+      const std::size_t end = plainNounEnd(j);
+      if (end > j && (phraseBoundary(end) || is(end, "of"))) return std::nullopt;
+    }
     if (dir == "front" || dir == "back" || dir == "rear") {
       if (!prefix && !of) return std::nullopt;
       // "in the back" alone is a bare direction; "in the back seat" is not a relation
@@ -637,10 +677,12 @@ class Parse {
       for (std::size_t k = 0; k < pattern.words.size() && ok; ++k) {
         ok = is(i + k, pattern.words[k]) && !t_[i + k].possessive;
       }
-      // "at the desk" is beside it; "at the top of the shelf" names a part, not a place beside
+      // "at the desk" is beside it; "at the (far) end of the table", "at the top" name a part
+      // of an object, not a place beside it
       if (ok && pattern.words.size() == 1 && pattern.words[0] == "at") {
         const std::size_t k = in(i + 1, kArticles) ? i + 2 : i + 1;
-        ok = !(in(k, kPartWords) && is(k + 1, "of"));
+        const std::size_t end = plainNounEnd(k);
+        ok = end > k && phraseBoundary(end);
       }
       if (!ok) continue;
       RelationMatch m;
@@ -736,7 +778,8 @@ class Parse {
         contains(kNegations, w))
       return true;
     if (role == Role::Viewpoint && contains(kVerbs, w)) return true;
-    if (w == "please" || w == "thanks" || w == "having") return true;
+    if (w == "please" || w == "thanks" || w == "having" || w == "now") return true;
+    if (w == "thank" && is(i + 1, "you")) return true;
     if (matchFrameIntro(i)) return true;
     return matchClauseRelation(i).has_value();
   }
@@ -1003,7 +1046,8 @@ class Parse {
       if (s == kSizeOrderWords.end()) continue;
       if (plan.size && *plan.size != s->second)
         throw Fail{"two size words for " + quote(plan.target) + " (" +
-                   quote(std::string(sizeOrderName(*plan.size))) + " and " + quote(word(k)) + ")"};
+                   quote(std::string(sizeOrderName(*plan.size))) + " and " +
+                   quote(std::string(sizeOrderName(s->second))) + ")"};
       plan.size = s->second;
     }
   }
@@ -1169,7 +1213,18 @@ class Parse {
       return "expected a relation after " + quote(joinTokens(pos_, j)) + ", found " +
              (atEnd(j) ? std::string("the end") : quote(word(j)));
     }
-    if (contains(kOtherPrepositions, w)) {
+    if (w == "at" && !matchClauseRelation(pos_)) {
+      // "at the (far) end of the table": a part of an object
+      std::size_t e = in(pos_ + 1, kArticles) ? pos_ + 2 : pos_ + 1;
+      while (e < pos_ + 5 && !atEnd(e) && !commaAt(e) && !is(e, "of") && !in(e, kPartWords)) ++e;
+      if (in(e, kPartWords)) {
+        ++e;
+        if (is(e, "of")) ++e;
+        return quote(joinTokens(pos_, e)) + " names a part of an object: not supported (say " +
+               "where " + quote(last) + " is: 'on', 'next to', 'above' … the object)";
+      }
+    }
+    if (contains(kOtherPrepositions, w) && !matchClauseRelation(pos_)) {
       return "unsupported relation word " + quote(w) + " after " + quote(last);
     }
     if (pronounAt(pos_)) return "unexpected " + quote(w) + " after " + quote(last);

@@ -188,6 +188,14 @@ INSTANTIATE_TEST_SUITE_P(
              R"({"target":"lamp","relation":"on","anchors":["left nightstand"]})"},
         Case{"the book in the right drawer",
              R"({"target":"book","relation":"inside","anchors":["right drawer"]})"},
+        Case{"the lamp on the left nightstand now",
+             R"({"target":"lamp","relation":"on","anchors":["left nightstand"]})"},
+        Case{"facing the bed, the lamp on the left now",
+             R"({"target":"lamp","relation":"left","anchors":["bed"],"frame":{"facing":"bed"}})"},
+        Case{"facing the bed, the lamp on its right thank you",
+             R"({"target":"lamp","relation":"right","anchors":["bed"],"frame":{"facing":"bed"}})"},
+        Case{"the stool at the kitchen counter",
+             R"({"target":"stool","relation":"near","anchors":["kitchen counter"]})"},
         Case{"the lamp on the left when facing the bed",
              R"({"target":"lamp","relation":"left","anchors":["bed"],"frame":{"facing":"bed"}})"},
         Case{"the lamp on the right of the bed",
@@ -526,7 +534,18 @@ INSTANTIATE_TEST_SUITE_P(
                     "supported"},
         FailureCase{"the towel from the rack", "unsupported relation word 'from' after 'towel'"},
         FailureCase{"the book at the top of the shelf",
-                    "unsupported relation word 'at' after 'book'"},
+                    "'at the top of' names a part of an object: not supported (say where 'book' "
+                    "is: 'on', 'next to', 'above' … the object)"},
+        FailureCase{"the chair at the far end of the table",
+                    "'at the far end of' names a part of an object: not supported (say where "
+                    "'chair' is: 'on', 'next to', 'above' … the object)"},
+        FailureCase{"the chair on the left end of the table",
+                    "no relation word found between 'chair' and 'end of table'"},
+        FailureCase{"the chair on the left as you enter",
+                    "no relation word found between 'chair' and 'as you enter'"},
+        FailureCase{"the nightstand on the left at the head of the bed",
+                    "a second relation ('at the head of') after 'nightstand': one relation per "
+                    "object is supported"},
         FailureCase{"the armchair opposite the couch",
                     "unsupported relation word 'opposite' after 'armchair'"},
         FailureCase{"the cup on the plate on the tray on the table on the desk",
@@ -542,6 +561,17 @@ TEST(Parser, DepthLimitIsConfigurable) {
   EXPECT_THROW(QueryParser({}, ParserConfig{.max_depth = kMaxPlanDepth + 1}), InputError);
   const auto config = loadConfig<ParserConfig>(json::parse(R"({"max_depth":2})"), "parser.json");
   EXPECT_EQ(config.max_depth, 2);
+}
+
+TEST(Parser, LongRunsOfRelationWordsFailWithoutDeepRecursion) {
+  // Matching a relation looks ahead at words only: 9,000 repeats of "on left" (72 KB, above the
+  // server's default body limit) fail with a reason instead of exhausting the stack.
+  std::string utterance = "lamp ";
+  for (int i = 0; i < 9000; ++i) utterance += "on left ";
+  const ParseResult r = parseQuery(utterance + "x");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.failure().reason,
+            "a second relation ('on left') after 'lamp': one relation per object is supported");
 }
 
 TEST(Parser, NormalizeText) {
