@@ -44,13 +44,17 @@ const WordSet kReferringPronouns{"it", "its", "them", "their"};
 const WordSet kPartWords{"top", "bottom", "edge", "corner", "back", "front", "side", "end",
                          "middle", "center", "centre", "foot", "head"};
 const WordSet kEmptyNouns{"one", "ones", "thing", "things", "something", "anything", "stuff"};
-// Words that never start an object's noun: what may follow a direction or "at" instead of an
-// object ("on the left now", "on the left as you enter", "at least", "on the left hand").
-const WordSet kNotNounWords{"left", "right",  "front", "back", "rear",  "if",  "when",
-                            "while", "as",    "assuming", "you", "we",  "i",   "facing",
-                            "looking", "now", "there", "here", "please", "thanks", "thank",
-                            "and",   "or",    "of",    "hand", "three", "least", "far",
-                            "other", "either", "base", "own"};
+// Words that start something other than an object's noun after a direction or "at": a
+// viewpoint, a direction, a trailing word, another part ("on the left as you enter", "on the
+// left now", "at the other end of", "at the base of").
+const WordSet kStartsOtherPhrase{"left",   "right",  "front",   "back",     "rear",  "if",
+                                 "when",   "while",  "as",      "assuming", "you",   "we",
+                                 "i",      "facing", "looking", "now",      "there", "here",
+                                 "please", "thanks", "thank",   "and",      "or",    "three",
+                                 "other",  "either", "base",    "own"};
+// Words that continue a phrase but never start an object's noun ("at least", "on the left
+// hand", "the left drawer of").
+const WordSet kNeverNounStart{"of", "hand", "least"};
 const WordSet kNegations{"not", "no", "isnt", "arent", "never", "without", "except",
                          "excluding", "neither", "nor", "none"};
 const WordSet kOrdinals{"first", "second", "third", "fourth", "fifth", "sixth", "last",
@@ -235,7 +239,7 @@ const std::vector<std::pair<QueryRelation, std::vector<std::string_view>>>& rela
        {"next to", "beside", "besides", "near", "near to", "nearby", "close by", "by",
         "adjacent to", "alongside", "neighboring", "neighbouring", "by ?the side of",
         "at ?the side of", "against", "up against", "at ?the end of", "at ?the foot of",
-        "at ?the head of", "at"}},
+        "at ?the head of"}},  // and "at" before an object's noun (matchCore)
       {QueryRelation::Between,
        {"between", "in between", "halfway between", "midway between", "in ?the middle of",
         "at ?the middle of", "middle of", "in ?the center of", "at ?the center of", "center of",
@@ -243,7 +247,7 @@ const std::vector<std::pair<QueryRelation, std::vector<std::string_view>>>& rela
         "among", "amongst", "amid", "amidst"}},
       {QueryRelation::On,
        {"on", "on top of", "on ?the top of", "atop", "atop of", "upon", "onto", "supported by",
-        "on top"}},
+        "on top", "hanging from", "hangs from", "hung from", "suspended from", "dangling from"}},
       {QueryRelation::Under,
        {"under", "underneath", "beneath", "supporting", "supports", "support", "holding up",
         "underneath of"}},
@@ -570,12 +574,9 @@ class Parse {
     std::size_t k = i;
     while (k < i + 4 && !atEnd(k) && !commaAt(k) && !t_[k].possessive) {
       const std::string& w = t_[k].word;
-      if (contains(kDeterminers, w) || contains(kClauseWords, w) || contains(kParticiples, w) ||
-          contains(kIntensifiers, w) || contains(kOtherPrepositions, w) ||
-          contains(kReferringPronouns, w) || contains(kPartWords, w) || contains(kEmptyNouns, w) ||
-          contains(kNegations, w) || contains(kOrdinals, w) || contains(kCountTwo, w) ||
-          contains(kSizeWords, w) || contains(kNotNounWords, w) || kSizeOrderWords.count(w) ||
-          patternIndex().count(w))
+      if (startsOtherPhrase(w) || contains(kNeverNounStart, w) || contains(kPartWords, w) ||
+          contains(kEmptyNouns, w) || contains(kOrdinals, w) || contains(kCountTwo, w) ||
+          contains(kSizeWords, w) || kSizeOrderWords.count(w))
         break;
       ++k;
     }
@@ -584,13 +585,15 @@ class Parse {
 
   // Does a phrase end before token i (the end, a comma, or a word that starts something else)?
   bool phraseBoundary(std::size_t i) const {
-    if (atEnd(i) || commaAt(i)) return true;
-    const std::string& w = t_[i].word;
+    return atEnd(i) || commaAt(i) || startsOtherPhrase(t_[i].word);
+  }
+
+  // A function word, relation word or the start of a viewpoint or trailing phrase.
+  static bool startsOtherPhrase(const std::string& w) {
     return contains(kDeterminers, w) || contains(kClauseWords, w) || contains(kParticiples, w) ||
            contains(kIntensifiers, w) || contains(kOtherPrepositions, w) ||
            contains(kReferringPronouns, w) || contains(kNegations, w) ||
-           (contains(kNotNounWords, w) && w != "of" && w != "hand" && w != "least") ||
-           patternIndex().count(w);
+           contains(kStartsOtherPhrase, w) || patternIndex().count(w);
   }
 
   // left / right / front / back with their prefixes: "to the left of", "on its right side",
@@ -677,20 +680,24 @@ class Parse {
       for (std::size_t k = 0; k < pattern.words.size() && ok; ++k) {
         ok = is(i + k, pattern.words[k]) && !t_[i + k].possessive;
       }
-      // "at the desk" is beside it; "at the (far) end of the table", "at the top" name a part
-      // of an object, not a place beside it
-      if (ok && pattern.words.size() == 1 && pattern.words[0] == "at") {
-        const std::size_t k = in(i + 1, kArticles) ? i + 2 : i + 1;
-        const std::size_t end = plainNounEnd(k);
-        ok = end > k && phraseBoundary(end);
-      }
       if (!ok) continue;
       RelationMatch m;
       m.relation = pattern.relation;
       m.length = pattern.words.size();
       m.phrase = joinTokens(i, i + m.length);
-      best = m;
-      break;
+      return m;
+    }
+    // "at the desk" is beside it, when an object's noun follows: "at the (far) end of the
+    // table", "at the top" name a part of an object, not a place beside it
+    if (!best && is(i, "at")) {
+      const std::size_t k = in(i + 1, kArticles) ? i + 2 : i + 1;
+      const std::size_t end = plainNounEnd(k);
+      if (end > k && phraseBoundary(end)) {
+        best = RelationMatch{};
+        best->relation = QueryRelation::Near;
+        best->length = 1;
+        best->phrase = "at";
+      }
     }
     return best;
   }
@@ -711,21 +718,16 @@ class Parse {
   // A comma may only precede the relation of the utterance's target (or viewpoint): in an
   // anchor it would hide which object the relation describes.
   std::optional<RelationMatch> matchClauseRelation(std::size_t i, bool allow_comma = false) const {
-    static const WordSet kHanging{"hanging", "hangs", "hung", "suspended", "dangling"};
     std::size_t j = i;
-    while ((allow_comma && commaAt(j)) || in(j, kClauseWords) || in(j, kParticiples)) ++j;
+    // a participle that starts a relation ("hanging from") stays
+    while ((allow_comma && commaAt(j)) || in(j, kClauseWords) ||
+           (in(j, kParticiples) && !matchCore(j)))
+      ++j;
     auto m = matchRelation(j);
     // "that is the one closest to the door": the clause's "(the) one" is the noun it describes
     if (!m && j > i) {
       const std::size_t one = is(j, "one") ? j + 1 : (is(j, "the") && is(j + 1, "one") ? j + 2 : j);
       if (one != j && (m = matchRelation(one))) j = one;
-    }
-    // "hanging from the rod": held up by it
-    if (!m && j > i && is(j, "from") && in(j - 1, kHanging)) {
-      m = RelationMatch{};
-      m->relation = QueryRelation::On;
-      m->length = 1;
-      m->phrase = joinTokens(j - 1, j + 1);
     }
     if (m) m->length += j - i;
     return m;
@@ -1213,7 +1215,8 @@ class Parse {
       return "expected a relation after " + quote(joinTokens(pos_, j)) + ", found " +
              (atEnd(j) ? std::string("the end") : quote(word(j)));
     }
-    if (w == "at" && !matchClauseRelation(pos_)) {
+    const auto relation_here = matchClauseRelation(pos_);
+    if (w == "at" && !relation_here) {
       // "at the (far) end of the table": a part of an object
       std::size_t e = in(pos_ + 1, kArticles) ? pos_ + 2 : pos_ + 1;
       while (e < pos_ + 5 && !atEnd(e) && !commaAt(e) && !is(e, "of") && !in(e, kPartWords)) ++e;
@@ -1224,11 +1227,11 @@ class Parse {
                "where " + quote(last) + " is: 'on', 'next to', 'above' … the object)";
       }
     }
-    if (contains(kOtherPrepositions, w) && !matchClauseRelation(pos_)) {
+    if (contains(kOtherPrepositions, w) && !relation_here) {
       return "unsupported relation word " + quote(w) + " after " + quote(last);
     }
     if (pronounAt(pos_)) return "unexpected " + quote(w) + " after " + quote(last);
-    if (auto m = matchClauseRelation(pos_)) {
+    if (const auto& m = relation_here) {
       if (commaAt(pos_ - 1)) {
         return "a second relation (" + quote(m->phrase) + ") after a comma: one relation per " +
                "object is supported (without the comma it describes " + quote(last) + ")";
