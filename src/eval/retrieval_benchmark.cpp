@@ -90,8 +90,7 @@ std::string fill(std::string text, const std::string& key, const std::string& va
 
 void clearUnknown(QueryPlan& plan) {
   plan.unknown = false;
-  for (auto& a : plan.anchors) clearUnknown(a);
-  if (plan.facing) clearUnknown(*plan.facing);
+  forEachSubPlan(plan, [](QueryPlan& sub) { clearUnknown(sub); });
 }
 
 struct Generator {

@@ -41,6 +41,8 @@ std::vector<Example> examples() {
   pillow.attributes = {"red"};
   QueryPlan lamp = relationPlan("lamp", QueryRelation::On, {targetPlan("desk")});
   lamp.size = SizeOrder::Tallest;
+  QueryPlan chair = relationPlan("chair", QueryRelation::Near, {targetPlan("desk")});
+  chair.conditions.push_back({QueryRelation::Closest, {targetPlan("window")}});
   return {
       {"I'd like to see the sofa", targetPlan("sofa")},
       {"grab me that mug sitting on top of the coffee table",
@@ -54,6 +56,7 @@ std::vector<Example> examples() {
       {"stand in front of the wardrobe, looking at it; the plant on your left", std::move(facing)},
       {"that red pillow lying on the couch", std::move(pillow)},
       {"the taller of the lamps on the desk", std::move(lamp)},
+      {"the chair next to the desk, the one nearest the window", std::move(chair)},
   };
 }
 
@@ -197,8 +200,7 @@ void normalizeNouns(QueryPlan& plan, const VocabularyIndex& vocabulary) {
     if (!word.empty()) attributes.push_back(std::move(word));
   }
   plan.attributes = std::move(attributes);
-  for (auto& anchor : plan.anchors) normalizeNouns(anchor, vocabulary);
-  if (plan.facing) normalizeNouns(*plan.facing, vocabulary);
+  forEachSubPlan(plan, [&](QueryPlan& sub) { normalizeNouns(sub, vocabulary); });
 }
 
 bool isBlank(std::string_view text) { return trim(text).empty(); }
@@ -230,6 +232,11 @@ std::string llmSystemPrompt(const std::vector<std::string>& vocabulary, int max_
        "objects, exactly 2 for \"between\" and exactly 1 for every other relation. An anchor is "
        "a class name string (short for {\"target\": \"<class>\"}) or a nested plan object, "
        "which is how chains are written.\n"
+       "- \"and\" (array, optional, only with a relation): at most " +
+           std::to_string(kMaxConditions) +
+           " further relations the same target must satisfy too, each {\"relation\": "
+           "\"<name>\", \"anchors\": [<reference>, ...]}, for \"the chair next to the desk and "
+           "closest to the window\".\n"
        "- \"frame\" (optional, only with left, right, front, behind): \"world\" (the default) "
        "or {\"facing\": <anchor>} when the request says the viewer faces the front of an "
        "object; left and right are then the viewer's.\n\n";

@@ -378,6 +378,7 @@ class Parse {
     }
     if (atEnd()) throw Fail{"empty target"};
     QueryPlan plan = parseChain(0, Role::Target);
+    parseConditions(plan);
     parseSecondSentence(plan);
 
     // Trailing viewpoint: "..., facing it" / "when facing the bed".
@@ -391,13 +392,12 @@ class Parse {
       if (pronounAt(pos_)) {
         const std::string word = t_[pos_].word;
         ++pos_;
-        const QueryPlan* directional = firstDirectional(plan);
-        if (!directional || directional->anchors.empty() ||
-            directional->anchors[0].target == kViewpointRef) {
+        const std::vector<QueryPlan>* directional = firstDirectional(plan);
+        if (!directional || directional->empty() || (*directional)[0].target == kViewpointRef) {
           throw Fail{"'" + joinTokens(intro_begin, pos_) + "': " + quote(word) +
                      " has nothing to refer to"};
         }
-        viewpoint = directional->anchors[0];
+        viewpoint = (*directional)[0];
       } else {
         viewpoint = parseChain(0, Role::Viewpoint);
       }
@@ -549,10 +549,13 @@ class Parse {
     return j - i;
   }
 
-  static const QueryPlan* firstDirectional(const QueryPlan& plan) {
-    if (plan.relation && isDirectional(*plan.relation)) return &plan;
+  // The anchors of the first left/right/front/behind relation, depth first; nullptr: none.
+  static const std::vector<QueryPlan>* firstDirectional(const QueryPlan& plan) {
+    if (plan.relation && isDirectional(*plan.relation)) return &plan.anchors;
+    for (const auto& cond : plan.conditions)
+      if (isDirectional(cond.relation)) return &cond.anchors;
     for (const auto& anchor : plan.anchors) {
-      if (const QueryPlan* found = firstDirectional(anchor)) return found;
+      if (const auto* found = firstDirectional(anchor)) return found;
     }
     return nullptr;
   }
@@ -562,8 +565,8 @@ class Parse {
       plan = viewpoint;
       return;
     }
-    for (auto& anchor : plan.anchors) attachViewpoint(anchor, viewpoint);
-    if (plan.relation && isDirectional(*plan.relation)) plan.facing = viewpoint;
+    forEachSubPlan(plan, [&](QueryPlan& sub) { attachViewpoint(sub, viewpoint); });
+    if (hasDirectional(plan)) plan.facing = viewpoint;
   }
 
   // --- relations ---
@@ -1024,10 +1027,13 @@ class Parse {
     const std::size_t j = secondSentenceSubjectEnd(plan, pos_);
     if (j == subject) return;
     if (auto m = matchClauseRelation(j)) {
-      if (plan.relation) throw Fail{secondRelationReason(plan, subject, j + m->length)};
       takeSubjectSize(plan, subject, j);
       pos_ = j;
-      parseRelation(plan, *m, 0);
+      if (plan.relation)
+        parseCondition(plan, *m);  // "it is next to the table. it is in front of the window"
+      else
+        parseRelation(plan, *m, 0);
+      parseConditions(plan);
       return;
     }
     // "this is a table. it has a lamp on it"
@@ -1079,9 +1085,32 @@ class Parse {
     return i;
   }
 
-  std::string secondRelationReason(const QueryPlan& plan, std::size_t begin, std::size_t end) const {
-    return quote(joinTokens(begin, end)) + " gives " + quote(nounText(plan)) +
-           " a second relation: one relation per object is supported";
+  // Further relations of the target, each after "and" or a comma: "the chair next to the desk
+  // and closest to the window", "the pillow on the bed, nearest the lamp".
+  void parseConditions(QueryPlan& plan) {
+    if (!plan.relation) return;
+    for (;;) {
+      std::size_t j = pos_;
+      const bool comma = commaAt(j);
+      while (commaAt(j)) ++j;
+      const bool joined = is(j, "and");
+      if (joined) ++j;
+      if (!comma && !joined) return;
+      const auto m = matchClauseRelation(j);
+      if (!m) return;
+      pos_ = j;
+      parseCondition(plan, *m);
+    }
+  }
+
+  // One further relation of the target, matched at pos_.
+  void parseCondition(QueryPlan& plan, const RelationMatch& m) {
+    if (plan.conditions.size() >= static_cast<std::size_t>(kMaxConditions))
+      throw Fail{"too many relations for " + quote(nounText(plan)) + " (at most " +
+                 std::to_string(kMaxConditions + 1) + " joined by 'and')"};
+    QueryPlan condition = targetPlan(plan.target);
+    parseRelation(condition, m, 0);
+    plan.conditions.push_back({*condition.relation, std::move(condition.anchors)});
   }
 
   // The relation of X to Y when Y is in `r` to X ("a tv on the cabinet" → the cabinet under it).
@@ -1190,16 +1219,15 @@ class Parse {
     rejectUnsupported(pos_);
     if (w == "and") {
       if (matchClauseRelation(pos_ + 1))
-        return "'and' cannot join two relations: one relation per object is supported";
+        return "'and' joins a relation to another one: " + quote(last) +
+               " has none before it ('the X on the Y and near the Z')";
       return "'and' can only join the two anchors of 'between' (found after " + quote(last) + ")";
     }
     if (pos_ > 0 && commaAt(pos_ - 1)) {
       // A further sentence about the target: a second relation, or no relation at all.
       const std::size_t j = secondSentenceSubjectEnd(plan, pos_ - 1);
       if (j != pos_ - 1) {
-        const auto m = matchClauseRelation(j);
-        if (m && plan.relation) return secondRelationReason(plan, pos_, j + m->length);
-        if (!m) {
+        if (!matchClauseRelation(j)) {
           std::size_t end = j;
           while (!atEnd(end) && !commaAt(end)) rejectUnsupported(end++);
           return "the sentence " + quote(joinTokens(pos_, end)) + " gives " +
@@ -1232,12 +1260,9 @@ class Parse {
     }
     if (pronounAt(pos_)) return "unexpected " + quote(w) + " after " + quote(last);
     if (const auto& m = relation_here) {
-      if (commaAt(pos_ - 1)) {
-        return "a second relation (" + quote(m->phrase) + ") after a comma: one relation per " +
-               "object is supported (without the comma it describes " + quote(last) + ")";
-      }
       return "a second relation (" + quote(m->phrase) + ") after " + quote(last) +
-             ": one relation per object is supported";
+             ": join the relations of one object with 'and' ('the X on the Y and " + m->phrase +
+             " the Z')";
     }
     // Another noun phrase: two objects with no relation between them.
     const std::size_t begin = pos_;

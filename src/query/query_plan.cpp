@@ -59,7 +59,26 @@ std::string at(const std::string& path, const std::string& problem) {
 
 bool isBare(const QueryPlan& plan) {
   return plan.attributes.empty() && !plan.relation && !plan.size && plan.anchors.empty() &&
-         !plan.facing && !plan.unknown;
+         plan.conditions.empty() && !plan.facing && !plan.unknown;
+}
+
+std::optional<std::string> validateNode(const QueryPlan& plan, const std::string& path);
+
+// A relation's anchors: as many as it takes, each a valid plan.
+std::optional<std::string> validateAnchors(QueryRelation relation,
+                                           const std::vector<QueryPlan>& anchors,
+                                           const std::string& path) {
+  const int need = anchorCount(relation);
+  if (static_cast<int>(anchors.size()) != need) {
+    return at(path, "'" + std::string(relationName(relation)) + "' needs " +
+                        std::to_string(need) + (need == 1 ? " anchor" : " anchors") + ", got " +
+                        std::to_string(anchors.size()));
+  }
+  for (std::size_t i = 0; i < anchors.size(); ++i) {
+    const std::string sub = (path.empty() ? "" : path + ".") + "anchors[" + std::to_string(i) + "]";
+    if (auto reason = validateNode(anchors[i], sub)) return reason;
+  }
+  return std::nullopt;
 }
 
 std::optional<std::string> validateNode(const QueryPlan& plan, const std::string& path) {
@@ -72,24 +91,25 @@ std::optional<std::string> validateNode(const QueryPlan& plan, const std::string
     if (!plan.anchors.empty())
       return at(path, std::to_string(plan.anchors.size()) +
                           " anchor(s) given without a relation");
+    if (!plan.conditions.empty()) return at(path, "'and' conditions given without a relation");
     if (plan.facing) return at(path, "a facing frame given without a relation");
   } else {
-    const QueryRelation relation = *plan.relation;
-    const std::string name(relationName(relation));
-    const int need = anchorCount(relation);
-    if (static_cast<int>(plan.anchors.size()) != need) {
-      return at(path, "'" + name + "' needs " + std::to_string(need) +
-                          (need == 1 ? " anchor" : " anchors") + ", got " +
-                          std::to_string(plan.anchors.size()));
+    if (auto reason = validateAnchors(*plan.relation, plan.anchors, path)) return reason;
+    if (plan.conditions.size() > static_cast<std::size_t>(kMaxConditions)) {
+      return at(path, std::to_string(plan.conditions.size()) + " 'and' conditions, at most " +
+                          std::to_string(kMaxConditions) + " are allowed");
     }
-    if (plan.facing && !isDirectional(relation)) {
-      return at(path, "a facing frame applies only to left/right/front/behind, not '" + name +
-                          "'");
+    for (std::size_t c = 0; c < plan.conditions.size(); ++c) {
+      const QueryCondition& cond = plan.conditions[c];
+      const std::string where = (path.empty() ? "" : path + ".") + "and[" + std::to_string(c) + "]";
+      if (auto reason = validateAnchors(cond.relation, cond.anchors, where)) return reason;
     }
-  }
-  for (std::size_t i = 0; i < plan.anchors.size(); ++i) {
-    const std::string sub = (path.empty() ? "" : path + ".") + "anchors[" + std::to_string(i) + "]";
-    if (auto reason = validateNode(plan.anchors[i], sub)) return reason;
+    if (plan.facing && !hasDirectional(plan)) {
+      std::string names = "'" + std::string(relationName(*plan.relation)) + "'";
+      for (const QueryCondition& cond : plan.conditions)
+        names += ", '" + std::string(relationName(cond.relation)) + "'";
+      return at(path, "a facing frame applies only to left/right/front/behind, not " + names);
+    }
   }
   if (plan.facing) {
     const std::string sub = (path.empty() ? "" : path + ".") + "frame.facing";
@@ -115,15 +135,49 @@ QueryPlan anchorFromJson(const nlohmann::json& json, const std::string& path) {
   throw InvalidPlan(at(path, "an anchor must be a string or a plan object"));
 }
 
+std::vector<QueryPlan> anchorsFromJson(const nlohmann::json& json, const std::string& path) {
+  if (!json.is_array()) throw InvalidPlan(at(path, "must be an array of anchors"));
+  std::vector<QueryPlan> out;
+  for (std::size_t i = 0; i < json.size(); ++i)
+    out.push_back(anchorFromJson(json[i], path + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+std::optional<QueryRelation> relationFromJson(const nlohmann::json& json, const std::string& path) {
+  if (!json.is_string()) throw InvalidPlan(at(path, "must be a string"));
+  const auto name = json.get<std::string>();
+  const auto relation = relationFromName(name);
+  if (!relation) {
+    throw InvalidPlan(
+        at(path, "unknown relation '" + name + "' (known: " + knownRelationNames() + ")"));
+  }
+  return relation;
+}
+
+QueryCondition conditionFromJson(const nlohmann::json& json, const std::string& path) {
+  if (!json.is_object()) throw InvalidPlan(at(path, "a condition must be a JSON object"));
+  for (auto it = json.begin(); it != json.end(); ++it) {
+    if (it.key() != "relation" && it.key() != "anchors")
+      throw InvalidPlan(at(path, "unknown key '" + it.key() + "' (known: relation, anchors)"));
+  }
+  auto rel = json.find("relation");
+  if (rel == json.end()) throw InvalidPlan(at(path, "missing 'relation'"));
+  QueryCondition cond;
+  cond.relation = *relationFromJson(*rel, join(path, "relation"));
+  if (auto anchors = json.find("anchors"); anchors != json.end())
+    cond.anchors = anchorsFromJson(*anchors, join(path, "anchors"));
+  return cond;
+}
+
 QueryPlan nodeFromJson(const nlohmann::json& json, const std::string& path) {
-  static const std::array<std::string_view, 7> kKeys{"target", "attributes", "relation", "size",
-                                                       "anchors", "frame", "unknown"};
+  static const std::array<std::string_view, 8> kKeys{"target", "attributes", "relation", "size",
+                                                       "anchors", "and",  "frame", "unknown"};
   if (!json.is_object()) throw InvalidPlan(at(path, "a plan must be a JSON object"));
   for (auto it = json.begin(); it != json.end(); ++it) {
     if (std::find(kKeys.begin(), kKeys.end(), it.key()) == kKeys.end()) {
       throw InvalidPlan(at(path, "unknown key '" + it.key() +
                                      "' (known: target, attributes, relation, size, anchors, "
-                                     "frame, unknown)"));
+                                     "and, frame, unknown)"));
     }
   }
   QueryPlan plan;
@@ -143,23 +197,17 @@ QueryPlan nodeFromJson(const nlohmann::json& json, const std::string& path) {
       plan.attributes.push_back((*attrs)[i].get<std::string>());
     }
   }
-  if (auto rel = json.find("relation"); rel != json.end()) {
-    if (!rel->is_string()) throw InvalidPlan(at(join(path, "relation"), "must be a string"));
-    const auto name = rel->get<std::string>();
-    plan.relation = relationFromName(name);
-    if (!plan.relation) {
-      throw InvalidPlan(at(join(path, "relation"), "unknown relation '" + name +
-                                                       "' (known: " + knownRelationNames() +
-                                                       ")"));
-    }
-  }
-  if (auto anchors = json.find("anchors"); anchors != json.end()) {
-    if (!anchors->is_array())
-      throw InvalidPlan(at(join(path, "anchors"), "must be an array of anchors"));
-    for (std::size_t i = 0; i < anchors->size(); ++i) {
-      plan.anchors.push_back(
-          anchorFromJson((*anchors)[i], join(path, "anchors[" + std::to_string(i) + "]")));
-    }
+  if (auto rel = json.find("relation"); rel != json.end())
+    plan.relation = relationFromJson(*rel, join(path, "relation"));
+  if (auto anchors = json.find("anchors"); anchors != json.end())
+    plan.anchors = anchorsFromJson(*anchors, join(path, "anchors"));
+  if (auto more = json.find("and"); more != json.end()) {
+    const std::string where = join(path, "and");
+    if (!more->is_array())
+      throw InvalidPlan(at(where, "must be an array of {\"relation\", \"anchors\"} objects"));
+    for (std::size_t c = 0; c < more->size(); ++c)
+      plan.conditions.push_back(
+          conditionFromJson((*more)[c], where + "[" + std::to_string(c) + "]"));
   }
   if (auto frame = json.find("frame"); frame != json.end()) {
     const std::string where = join(path, "frame");
@@ -191,8 +239,7 @@ QueryPlan nodeFromJson(const nlohmann::json& json, const std::string& path) {
 void collectUnknown(const QueryPlan& plan, std::vector<std::string>& out) {
   if (plan.unknown && std::find(out.begin(), out.end(), plan.target) == out.end())
     out.push_back(plan.target);
-  for (const auto& anchor : plan.anchors) collectUnknown(anchor, out);
-  if (plan.facing) collectUnknown(*plan.facing, out);
+  forEachSubPlan(plan, [&](const QueryPlan& sub) { collectUnknown(sub, out); });
 }
 
 std::string quoted(const std::string& text) {
@@ -221,13 +268,23 @@ void describe(const QueryPlan& plan, const std::string& label, int indent, std::
   }
   if (plan.size) out += pad + "  size: " + std::string(sizeOrderName(*plan.size)) + "\n";
   if (!plan.relation) return;
-  out += pad + "  relation: " + std::string(relationName(*plan.relation));
-  out += plan.facing ? "  (facing the front of " + sizedNounText(*plan.facing) + ")\n"
-                     : (isDirectional(*plan.relation) ? "  (world frame)\n" : "\n");
-  for (std::size_t i = 0; i < plan.anchors.size(); ++i) {
-    const std::string name =
-        plan.anchors.size() == 1 ? "anchor" : "anchor " + std::to_string(i + 1);
-    describe(plan.anchors[i], name, indent + 1, out);
+  // the viewpoint of a direction
+  auto frameNote = [&](QueryRelation relation) -> std::string {
+    if (!isDirectional(relation)) return "\n";
+    return plan.facing ? "  (facing the front of " + sizedNounText(*plan.facing) + ")\n"
+                       : "  (world frame)\n";
+  };
+  out += pad + "  relation: " + std::string(relationName(*plan.relation)) +
+         frameNote(*plan.relation);
+  auto anchors = [&](const std::vector<QueryPlan>& list) {
+    for (std::size_t i = 0; i < list.size(); ++i)
+      describe(list[i], list.size() == 1 ? "anchor" : "anchor " + std::to_string(i + 1),
+               indent + 1, out);
+  };
+  anchors(plan.anchors);
+  for (const QueryCondition& cond : plan.conditions) {
+    out += pad + "  and: " + std::string(relationName(cond.relation)) + frameNote(cond.relation);
+    anchors(cond.anchors);
   }
   if (plan.facing && !isBare(*plan.facing)) describe(*plan.facing, "facing", indent + 1, out);
 }
@@ -290,11 +347,16 @@ QueryPlan relationPlan(std::string target, QueryRelation relation, std::vector<Q
   return plan;
 }
 
+bool hasDirectional(const QueryPlan& plan) {
+  if (plan.relation && isDirectional(*plan.relation)) return true;
+  return std::any_of(plan.conditions.begin(), plan.conditions.end(),
+                     [](const QueryCondition& c) { return isDirectional(c.relation); });
+}
+
 int planDepth(const QueryPlan& plan) {
   if (!plan.relation) return 0;
   int deepest = 0;
-  for (const auto& anchor : plan.anchors) deepest = std::max(deepest, planDepth(anchor));
-  if (plan.facing) deepest = std::max(deepest, planDepth(*plan.facing));
+  forEachSubPlan(plan, [&](const QueryPlan& sub) { deepest = std::max(deepest, planDepth(sub)); });
   return 1 + deepest;
 }
 
@@ -326,10 +388,18 @@ nlohmann::json toJson(const QueryPlan& plan) {
   if (!plan.attributes.empty()) json["attributes"] = plan.attributes;
   if (plan.relation) json["relation"] = std::string(relationName(*plan.relation));
   if (plan.size) json["size"] = std::string(sizeOrderName(*plan.size));
-  if (!plan.anchors.empty()) {
-    nlohmann::json anchors = nlohmann::json::array();
-    for (const auto& anchor : plan.anchors) anchors.push_back(anchorJson(anchor));
-    json["anchors"] = std::move(anchors);
+  auto anchors = [](const std::vector<QueryPlan>& list) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& anchor : list) out.push_back(anchorJson(anchor));
+    return out;
+  };
+  if (!plan.anchors.empty()) json["anchors"] = anchors(plan.anchors);
+  if (!plan.conditions.empty()) {
+    nlohmann::json more = nlohmann::json::array();
+    for (const auto& cond : plan.conditions)
+      more.push_back({{"relation", std::string(relationName(cond.relation))},
+                      {"anchors", anchors(cond.anchors)}});
+    json["and"] = std::move(more);
   }
   if (plan.facing) json["frame"] = {{"facing", anchorJson(*plan.facing)}};
   if (plan.unknown) json["unknown"] = true;
@@ -355,17 +425,17 @@ std::string formatPlan(const QueryPlan& plan) {
   const std::string target =
       quoted(nounText(plan)) + (plan.size ? ", size=" + std::string(sizeOrderName(*plan.size)) : "");
   if (!plan.relation) return "Query(" + target + ")";
-  std::string reference;
-  if (plan.anchors.size() == 1) {
-    reference = formatPlan(plan.anchors[0]);
-  } else {
-    reference = "[";
-    for (std::size_t i = 0; i < plan.anchors.size(); ++i)
-      reference += (i ? ", " : "") + formatPlan(plan.anchors[i]);
-    reference += "]";
-  }
-  std::string out = "Query(" + reference + ", " + std::string(relationName(*plan.relation)) +
-                    ", " + target;
+  auto reference = [](const std::vector<QueryPlan>& anchors) {
+    if (anchors.size() == 1) return formatPlan(anchors[0]);
+    std::string out = "[";
+    for (std::size_t i = 0; i < anchors.size(); ++i)
+      out += (i ? ", " : "") + formatPlan(anchors[i]);
+    return out + "]";
+  };
+  std::string out = "Query(" + reference(plan.anchors) + ", " +
+                    std::string(relationName(*plan.relation)) + ", " + target;
+  for (const QueryCondition& cond : plan.conditions)
+    out += ", and " + std::string(relationName(cond.relation)) + " " + reference(cond.anchors);
   if (plan.facing) out += ", facing=" + formatPlan(*plan.facing);
   return out + ")";
 }

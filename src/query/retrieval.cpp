@@ -7,7 +7,9 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <numeric>
 #include <set>
+#include <span>
 #include <unordered_map>
 #include <stdexcept>
 
@@ -342,8 +344,7 @@ namespace {
 void collectTexts(const QueryPlan& plan, std::vector<std::string>& out, std::set<std::string>& seen) {
   for (const std::string& t : {nounText(plan), plan.target})
     if (seen.insert(t).second) out.push_back(t);
-  for (const auto& a : plan.anchors) collectTexts(a, out, seen);
-  if (plan.facing) collectTexts(*plan.facing, out, seen);
+  forEachSubPlan(plan, [&](const QueryPlan& sub) { collectTexts(sub, out, seen); });
 }
 }  // namespace
 
@@ -698,47 +699,31 @@ struct Retriever::Impl {
     answer.steps.push_back(line);
   }
 
-  // Resolves one plan node: its ranked candidates (best first).
-  std::vector<Scored> resolve(const QueryPlan& plan, const std::string& where) {
-    const std::vector<float>& sem = semantic(nounText(plan));
-    const NodeSet set = candidates(plan, sem);
-    const std::string noun = "'" + nounText(plan) + "'";
-    std::vector<Scored> targets;
-    targets.reserve(set.nodes.size());
-    for (const Candidate& c : set.nodes)
-      targets.push_back({ranked(c.node, c.semantic), c.weight, c.alternative});
-    answer.steps.push_back(fmt::format("{}{}: {}: {}", where, noun, set.how, listNodes(targets)));
-    if (!plan.relation) {
-      if (plan.size) applySize(*plan.size, false, targets, where, noun);
-      return targets;
-    }
+  // One relation's value per target: for the targets listed in `pool` (indices into `targets`)
+  // the best (anchor weight × fit) over the anchor candidates, the fit, whether it holds and
+  // to which anchors; the others keep value −1. Relative relations (closest, farthest,
+  // between, near) compare the pool's targets with each other.
+  struct Eval {
+    float value = -1, fit = 0;
+    bool holds = false;
+    std::vector<std::uint32_t> anchors;
+  };
 
-    const QueryRelation rel = *plan.relation;
-    std::vector<std::vector<Candidate>> anchors;
-    for (std::size_t k = 0; k < plan.anchors.size(); ++k) {
-      const std::string sub = where + (plan.anchors.size() == 1 ? "anchor " : fmt::format("anchor {} ", k + 1));
-      const std::vector<Scored> list = resolve(plan.anchors[k], sub);
-      anchors.push_back(anchorNodes(plan.anchors[k], list));
-    }
-    Frame fr;
-    if (isDirectional(rel)) fr = frame(plan, where);
-
-    for (Scored& s : targets) {
-      s.node.fit = 0;
-      s.node.holds = false;
-      s.node.anchors.clear();
-    }
+  std::vector<Eval> evaluate(QueryRelation rel, const std::vector<std::vector<Candidate>>& anchors,
+                             const Frame& fr, const std::vector<Scored>& targets,
+                             const std::vector<std::size_t>& pool) {
     const auto& c = r.config_;
-    std::vector<float> value(targets.size(), -1.0f);
+    std::vector<Eval> out(targets.size());
     constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
     auto offer = [&](std::size_t k, float v, float fit, bool holds, std::uint32_t a1,
                      std::uint32_t a2) {
-      if (v > value[k] || (v == value[k] && holds && !targets[k].node.holds)) {
-        value[k] = v;
-        targets[k].node.fit = fit;
-        targets[k].node.holds = holds;
-        targets[k].node.anchors.assign(1, a1);
-        if (a2 != kNone) targets[k].node.anchors.push_back(a2);
+      Eval& e = out[k];
+      if (v > e.value || (v == e.value && holds && !e.holds)) {
+        e.value = v;
+        e.fit = fit;
+        e.holds = holds;
+        e.anchors.assign(1, a1);
+        if (a2 != kNone) e.anchors.push_back(a2);
       }
     };
 
@@ -764,15 +749,16 @@ struct Retriever::Impl {
       };
       std::vector<Option> options;
       if (rel == QueryRelation::Between) {
-        for (auto& list : anchors)
-          if (list.size() > kMaxBetweenAnchors) list.resize(kMaxBetweenAnchors);
-        for (const Candidate& a1 : anchors[0])
-          for (const Candidate& a2 : anchors[1]) {
+        const auto few = [&](const std::vector<Candidate>& list) {
+          return std::span(list.data(), std::min(list.size(), kMaxBetweenAnchors));
+        };
+        for (const Candidate& a1 : few(anchors[0]))
+          for (const Candidate& a2 : few(anchors[1])) {
             if (a1.node == a2.node) continue;
             const Eigen::Vector2f p1 = xy(node(a1.node).centre), p2 = xy(node(a2.node).centre);
             const Eigen::Vector2f seg = p2 - p1;
             const float len2 = seg.squaredNorm();
-            for (std::size_t k = 0; k < targets.size(); ++k) {
+            for (const std::size_t k : pool) {
               const std::uint32_t t = targets[k].node.index;
               if (t == a1.node || t == a2.node) continue;
               const Eigen::Vector2f q = xy(node(t).centre);
@@ -788,7 +774,7 @@ struct Retriever::Impl {
         for (const Candidate& a : anchors[0]) {
           const std::size_t first = options.size();
           float extreme = rel == QueryRelation::Farthest ? -kInf : kInf;
-          for (std::size_t k = 0; k < targets.size(); ++k) {
+          for (const std::size_t k : pool) {
             const std::uint32_t t = targets[k].node.index;
             if (t == a.node) continue;
             const Pair p = pair(t, a.node, surface);
@@ -816,7 +802,7 @@ struct Retriever::Impl {
       }
     } else {
       for (const Candidate& a : anchors[0])
-        for (std::size_t k = 0; k < targets.size(); ++k) {
+        for (const std::size_t k : pool) {
           const std::uint32_t t = targets[k].node.index;
           if (t == a.node) continue;
           const Fit f = absoluteFit(rel, t, a.node, fr);
@@ -824,11 +810,24 @@ struct Retriever::Impl {
         }
     }
 
-    for (std::size_t k = 0; k < targets.size(); ++k)
-      targets[k].node.score = targets[k].weight * std::max(0.0f, value[k]);
-    std::stable_sort(targets.begin(), targets.end(), better);
+    return out;
+  }
 
-    std::string line = fmt::format("{}{} {}:", where, noun, relationName(rel));
+  // The anchor candidates of a relation's anchor plans, resolved in turn.
+  std::vector<std::vector<Candidate>> resolveAnchors(const std::vector<QueryPlan>& plans,
+                                                     const std::string& where) {
+    std::vector<std::vector<Candidate>> anchors;
+    for (std::size_t k = 0; k < plans.size(); ++k) {
+      const std::string sub =
+          where + (plans.size() == 1 ? "anchor " : fmt::format("anchor {} ", k + 1));
+      const std::vector<Scored> list = resolve(plans[k], sub);
+      anchors.push_back(anchorNodes(plans[k], list));
+    }
+    return anchors;
+  }
+
+  // One step line: the first targets in their order, with score, fit, anchors, holds.
+  std::string rankLine(std::string line, const std::vector<Scored>& targets) const {
     for (std::size_t k = 0; k < targets.size() && k < 6; ++k) {
       const RankedNode& t = targets[k].node;
       std::string with;
@@ -839,13 +838,145 @@ struct Retriever::Impl {
                           t.holds ? ", holds" : "");
     }
     if (targets.size() > 6) line += fmt::format("; … {} more", targets.size() - 6);
-    answer.steps.push_back(line);
+    return line;
+  }
+
+  // "near and closest" (or "'near' and 'closest'"): the plan's relation and its conditions'.
+  static std::string relationList(const QueryPlan& plan, bool quoted) {
+    const auto one = [&](QueryRelation rel) {
+      return quoted ? fmt::format("'{}'", relationName(rel)) : std::string(relationName(rel));
+    };
+    std::string out = one(*plan.relation);
+    for (const QueryCondition& cond : plan.conditions) out += " and " + one(cond.relation);
+    return out;
+  }
+
+  static bool ranksCandidates(QueryRelation rel) {
+    return rel == QueryRelation::Closest || rel == QueryRelation::Farthest ||
+           rel == QueryRelation::Between;
+  }
+
+  // The relation and the further conditions of a plan with some ("the chair next to the desk
+  // and closest to the window"). The conditions that are predicates (on, near, left, …) are
+  // taken over every target; those that rank targets against each other (closest, farthest,
+  // between) over the targets that satisfy every predicate, when some do. The targets that
+  // satisfy every predicate rank first; a target's score is its weight × the product of its
+  // condition values, its fit the product of fits, and it holds when every condition holds.
+  void applyConditions(const QueryPlan& plan, std::vector<Scored>& targets,
+                       const std::string& where, const std::string& noun) {
+    struct Condition {
+      QueryRelation rel;
+      std::vector<std::vector<Candidate>> anchors;
+      std::vector<Eval> evals;
+    };
+    std::vector<Condition> conds;
+    conds.push_back({*plan.relation, resolveAnchors(plan.anchors, where), {}});
+    for (std::size_t c = 0; c < plan.conditions.size(); ++c)
+      conds.push_back({plan.conditions[c].relation,
+                       resolveAnchors(plan.conditions[c].anchors,
+                                      where + fmt::format("and {} ", c + 1)),
+                       {}});
+    Frame fr;
+    if (hasDirectional(plan)) fr = frame(plan, where);
+    std::vector<std::size_t> all(targets.size());
+    std::iota(all.begin(), all.end(), std::size_t{0});
+    for (Condition& cond : conds)
+      if (!ranksCandidates(cond.rel)) cond.evals = evaluate(cond.rel, cond.anchors, fr, targets, all);
+    std::vector<char> admitted(targets.size(), 1);
+    for (const Condition& cond : conds)
+      if (!ranksCandidates(cond.rel))
+        for (std::size_t k = 0; k < targets.size(); ++k) admitted[k] &= cond.evals[k].holds;
+    std::vector<std::size_t> pool, rest;
+    for (std::size_t k = 0; k < targets.size(); ++k) (admitted[k] ? pool : rest).push_back(k);
+    if (pool.empty()) std::swap(pool, rest);
+    for (Condition& cond : conds) {
+      if (!ranksCandidates(cond.rel)) continue;
+      cond.evals = evaluate(cond.rel, cond.anchors, fr, targets, pool);
+      if (rest.empty()) continue;
+      std::vector<Eval> others = evaluate(cond.rel, cond.anchors, fr, targets, rest);
+      for (const std::size_t k : rest) {
+        cond.evals[k] = std::move(others[k]);
+        cond.evals[k].holds = false;  // it ranks the targets that failed a predicate
+      }
+    }
+    for (std::size_t k = 0; k < targets.size(); ++k) {
+      RankedNode& t = targets[k].node;
+      float value = 1;
+      t.fit = 1;
+      t.holds = true;
+      for (const Condition& cond : conds) {
+        const Eval& e = cond.evals[k];
+        value *= std::max(0.0f, e.value);
+        t.fit *= e.fit;
+        t.holds = t.holds && e.holds;
+        t.anchors.insert(t.anchors.end(), e.anchors.begin(), e.anchors.end());
+      }
+      t.score = targets[k].weight * value;
+    }
+    // the targets that satisfy every predicate first, each part by score
+    const auto byScore = [&](std::size_t a, std::size_t b) { return better(targets[a], targets[b]); };
+    std::stable_sort(pool.begin(), pool.end(), byScore);
+    std::stable_sort(rest.begin(), rest.end(), byScore);
+    std::vector<Scored> ordered;
+    ordered.reserve(targets.size());
+    for (const auto* part : {&pool, &rest})
+      for (const std::size_t k : *part) ordered.push_back(std::move(targets[k]));
+    targets = std::move(ordered);
+
+    std::string line = fmt::format("{}{} {}", where, noun, relationList(plan, false));
+    if (!rest.empty())
+      line += fmt::format(" ({} of {} satisfy every predicate; the others follow)", pool.size(),
+                          targets.size());
+    answer.steps.push_back(rankLine(line + ":", targets));
+  }
+
+  // Resolves one plan node: its ranked candidates (best first).
+  std::vector<Scored> resolve(const QueryPlan& plan, const std::string& where) {
+    const std::vector<float>& sem = semantic(nounText(plan));
+    const NodeSet set = candidates(plan, sem);
+    const std::string noun = "'" + nounText(plan) + "'";
+    std::vector<Scored> targets;
+    targets.reserve(set.nodes.size());
+    for (const Candidate& c : set.nodes)
+      targets.push_back({ranked(c.node, c.semantic), c.weight, c.alternative});
+    answer.steps.push_back(fmt::format("{}{}: {}: {}", where, noun, set.how, listNodes(targets)));
+    if (!plan.relation) {
+      if (plan.size) applySize(*plan.size, false, targets, where, noun);
+      return targets;
+    }
+
+    for (Scored& s : targets) {
+      s.node.fit = 0;
+      s.node.holds = false;
+      s.node.anchors.clear();
+    }
+    if (!plan.conditions.empty()) {
+      applyConditions(plan, targets, where, noun);
+    } else {
+      const QueryRelation rel = *plan.relation;
+      const std::vector<std::vector<Candidate>> anchors = resolveAnchors(plan.anchors, where);
+      Frame fr;
+      if (isDirectional(rel)) fr = frame(plan, where);
+      std::vector<std::size_t> all(targets.size());
+      std::iota(all.begin(), all.end(), std::size_t{0});
+      std::vector<Eval> evals = evaluate(rel, anchors, fr, targets, all);
+      for (std::size_t k = 0; k < targets.size(); ++k) {
+        RankedNode& t = targets[k].node;
+        t.fit = evals[k].fit;
+        t.holds = evals[k].holds;
+        t.anchors = std::move(evals[k].anchors);
+        t.score = targets[k].weight * std::max(0.0f, evals[k].value);
+      }
+      std::stable_sort(targets.begin(), targets.end(), better);
+      answer.steps.push_back(rankLine(fmt::format("{}{} {}:", where, noun, relationName(rel)), targets));
+    }
     if (plan.size) applySize(*plan.size, true, targets, where, noun);
-    if (!targets.empty() && !targets.front().node.holds && where.empty())
+    if (!targets.empty() && !targets.front().node.holds && where.empty()) {
       answer.notes.push_back(fmt::format(
-          "no {} candidate satisfies '{}' with the anchor candidates; the answer is the best "
+          "no {} candidate satisfies {} with the anchor candidates; the answer is the best "
           "partial fit",
-          noun, relationName(rel)));
+          noun, relationList(plan, true)));
+    }
     return targets;
   }
 };

@@ -14,6 +14,11 @@ add_test(NAME browser_build_web COMMAND ${_og_repo}/scripts/build-web)
 set_tests_properties(browser_build_web PROPERTIES FIXTURES_SETUP og_web_dist RUN_SERIAL TRUE
   LABELS browser)
 
+# The plan steps module alone: plain node, no browser or build.
+add_test(NAME browser_plan_steps
+  COMMAND ${OG_NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/plan_steps.test.mjs)
+set_tests_properties(browser_plan_steps PROPERTIES LABELS browser TIMEOUT 60)
+
 foreach(_name viewer export_html)
   add_test(NAME browser_${_name}
     COMMAND ${OG_NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/${_name}.test.mjs)

@@ -82,6 +82,24 @@ TEST_F(QueryCli, PlanFile) {
   EXPECT_THAT(bad.err, HasSubstr("bad.json"));
 }
 
+TEST_F(QueryCli, ConditionsJoinedByAnd) {
+  const auto r = runCli({"query", ogx(), "the chair left of the desk and closest to the door",
+                         "--json", "--top", "1"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["plan"], json::parse(R"({"target": "chair", "relation": "left", "anchors": ["desk"],
+      "and": [{"relation": "closest", "anchors": ["door"]}]})"));
+  ASSERT_EQ(j["answers"].size(), 1u);
+  EXPECT_EQ(j["answers"][0]["id"], 2);  // chair 3 is closer to the door, but right of the desk
+  EXPECT_EQ(j["answers"][0]["anchor_ids"], json::parse("[1, 6]"));
+  testing::writeFileBytes(dir_ / "and.json", R"({"target": "chair", "relation": "left",
+      "anchors": ["desk"], "and": [{"relation": "closest"}]})");
+  const auto bad = runCli({"query", ogx(), "--plan", (dir_ / "and.json").string()});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("and.json"));
+  EXPECT_THAT(bad.err, HasSubstr("and[0]: 'closest' needs 1 anchor, got 0"));
+}
+
 TEST_F(QueryCli, NotUnderstoodExitsOne) {
   const auto r = runCli({"query", ogx(), "the chair the door"});
   EXPECT_EQ(r.exit_code, 1);

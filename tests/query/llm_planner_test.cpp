@@ -453,7 +453,7 @@ TEST(LlmPlanner, SystemPromptDescribesThePlanSchema) {
     EXPECT_TRUE(contains(prompt, "- \"" + std::string(relationName(r)) + "\": "))
         << relationName(r);
   for (const char* key : {"\"target\"", "\"attributes\"", "\"relation\"", "\"size\"",
-                          "\"anchors\"", "\"frame\"", "{\"facing\": <anchor>}",
+                          "\"anchors\"", "\"and\"", "\"frame\"", "{\"facing\": <anchor>}",
                           "\"understood\": false"})
     EXPECT_TRUE(contains(prompt, key)) << key;
   EXPECT_TRUE(contains(prompt, "at most 3 relation levels"));
@@ -476,7 +476,7 @@ TEST(LlmPlanner, SystemPromptDescribesThePlanSchema) {
     }
     at = end;
   }
-  EXPECT_EQ(examples, 7);
+  EXPECT_EQ(examples, 8);
 
   std::vector<std::string> many;
   for (std::size_t i = 0; i < kMaxPromptVocabulary + 7; ++i)

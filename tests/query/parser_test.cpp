@@ -270,6 +270,62 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"this is a table. the smaller table has a lamp on it",
              R"({"target":"table","size":"smallest","relation":"under","anchors":["lamp"]})"}));
 
+// Several relations of one target, joined by "and", a comma or a further sentence.
+class Conjunctions : public ::testing::TestWithParam<Case> {};
+TEST_P(Conjunctions, EachRelationIsACondition) { expectPlan(QueryParser{}, GetParam()); }
+INSTANTIATE_TEST_SUITE_P(
+    Descriptions, Conjunctions,
+    ::testing::Values(
+        Case{"the chair next to the desk and closest to the window",
+             R"({"target":"chair","relation":"near","anchors":["desk"],
+                 "and":[{"relation":"closest","anchors":["window"]}]})"},
+        Case{"the chair that is next to the desk and that is closest to the window",
+             R"({"target":"chair","relation":"near","anchors":["desk"],
+                 "and":[{"relation":"closest","anchors":["window"]}]})"},
+        Case{"the lamp near the bed and above the table",
+             R"({"target":"lamp","relation":"near","anchors":["bed"],
+                 "and":[{"relation":"above","anchors":["table"]}]})"},
+        Case{"the pillow on the bed, closest to the lamp",
+             R"({"target":"pillow","relation":"on","anchors":["bed"],
+                 "and":[{"relation":"closest","anchors":["lamp"]}]})"},
+        Case{"the plant between the window and the sofa, closest to the door",
+             R"({"target":"plant","relation":"between","anchors":["window","sofa"],
+                 "and":[{"relation":"closest","anchors":["door"]}]})"},
+        Case{"the closest chair to the door and next to the table",
+             R"({"target":"chair","relation":"closest","anchors":["door"],
+                 "and":[{"relation":"near","anchors":["table"]}]})"},
+        Case{"the cabinet with a tv on top of it and next to the bed",
+             R"({"target":"cabinet","relation":"under","anchors":["tv"],
+                 "and":[{"relation":"near","anchors":["bed"]}]})"},
+        // a relation after an anchor describes it; after "and" the target
+        Case{"the lamp on the nightstand closest to the bed and near the window",
+             R"({"target":"lamp","relation":"on","anchors":[
+                   {"target":"nightstand","relation":"closest","anchors":["bed"]}],
+                 "and":[{"relation":"near","anchors":["window"]}]})"},
+        Case{"the chair next to the table, under the window and far from the door",
+             R"({"target":"chair","relation":"near","anchors":["table"],
+                 "and":[{"relation":"under","anchors":["window"]},
+                        {"relation":"farthest","anchors":["door"]}]})"},
+        Case{"this is a brown chair. it is next to the table. it is in front of the window.",
+             R"({"target":"brown chair","relation":"near","anchors":["table"],
+                 "and":[{"relation":"front","anchors":["window"]}]})"},
+        Case{"this is a chair. it is next to the table. that is in front of the door",
+             R"({"target":"chair","relation":"near","anchors":["table"],
+                 "and":[{"relation":"front","anchors":["door"]}]})"},
+        Case{"a lamp. it is on the desk and near the window",
+             R"({"target":"lamp","relation":"on","anchors":["desk"],
+                 "and":[{"relation":"near","anchors":["window"]}]})"},
+        // one viewpoint for every direction, whichever relation it is
+        Case{"facing the bed, the lamp on the table and to the left of the chair",
+             R"({"target":"lamp","relation":"on","anchors":["table"],
+                 "and":[{"relation":"left","anchors":["chair"]}],"frame":{"facing":"bed"}})"},
+        Case{"the lamp on the table and on its left, facing the bed",
+             R"({"target":"lamp","relation":"on","anchors":["table"],
+                 "and":[{"relation":"left","anchors":["bed"]}],"frame":{"facing":"bed"}})"},
+        Case{"the lamp on the table and left of the chair, when facing it",
+             R"({"target":"lamp","relation":"on","anchors":["table"],
+                 "and":[{"relation":"left","anchors":["chair"]}],"frame":{"facing":"chair"}})"}));
+
 TEST(Parser, SecondSentenceSubjectIsTheTargetsHeadNoun) {
   // "the pillow is on the bed" after "a white pillow": the subject is the target; after "a lamp"
   // it is another object, so the two sentences name two objects with no relation between them.
@@ -506,21 +562,16 @@ INSTANTIATE_TEST_SUITE_P(
         FailureCase{"the chair or the table", "'or' is not supported: name one object"},
         FailureCase{"the lamp and the bed",
                     "'and' can only join the two anchors of 'between' (found after 'lamp')"},
-        FailureCase{"the lamp near the bed and above the table",
-                    "'and' cannot join two relations: one relation per object is supported"},
-        FailureCase{"the plant between the window and the sofa, closest to the door",
-                    "a second relation ('closest to') after a comma: one relation per object is "
-                    "supported (without the comma it describes 'sofa')"},
+        FailureCase{"the chair and closest to the door",
+                    "'and' joins a relation to another one: 'chair' has none before it ('the X "
+                    "on the Y and near the Z')"},
+        FailureCase{"the lamp near the bed and above the table and left of the door and on the "
+                    "desk and under the shelf",
+                    "too many relations for 'lamp' (at most 4 joined by 'and')"},
         FailureCase{"the lamp to the bed's left near the door",
-                    "a second relation ('near') after 'bed': one relation per object is "
-                    "supported"},
+                    "a second relation ('near') after 'bed': join the relations of one object "
+                    "with 'and' ('the X on the Y and near the Z')"},
         FailureCase{"the lamp that is red", "expected a relation after 'that is', found 'red'"},
-        FailureCase{"this is a brown chair. it is next to the table. it is in front of the window.",
-                    "'it is in front of' gives 'brown chair' a second relation: one relation per "
-                    "object is supported"},
-        FailureCase{"this is a chair. it is next to the table. that is in front of the door",
-                    "'that is in front of' gives 'chair' a second relation: one relation per "
-                    "object is supported"},
         FailureCase{"the tallest lamp. the shortest lamp is on the desk",
                     "two size words for 'lamp' ('tallest' and 'shortest')"},
         FailureCase{"this is a brown chair. it has four legs.",
@@ -530,8 +581,11 @@ INSTANTIATE_TEST_SUITE_P(
                     "negation ('not') is not supported"},
         FailureCase{"the lamp with the shade", "unsupported relation word 'with' after 'lamp'"},
         FailureCase{"the lamp on the left near the bed",
-                    "a second relation ('near') after 'lamp': one relation per object is "
-                    "supported"},
+                    "a second relation ('near') after 'lamp': join the relations of one object "
+                    "with 'and' ('the X on the Y and near the Z')"},
+        FailureCase{"the chair near the desk and on the left",
+                    "'on the left' needs an anchor: say 'the X left of the Y' or 'facing the Y, "
+                    "the X left of it'"},
         FailureCase{"the towel from the rack", "unsupported relation word 'from' after 'towel'"},
         FailureCase{"the book at the top of the shelf",
                     "'at the top of' names a part of an object: not supported (say where 'book' "
@@ -544,8 +598,8 @@ INSTANTIATE_TEST_SUITE_P(
         FailureCase{"the chair on the left as you enter",
                     "no relation word found between 'chair' and 'as you enter'"},
         FailureCase{"the nightstand on the left at the head of the bed",
-                    "a second relation ('at the head of') after 'nightstand': one relation per "
-                    "object is supported"},
+                    "a second relation ('at the head of') after 'nightstand': join the relations "
+                    "of one object with 'and' ('the X on the Y and at the head of the Z')"},
         FailureCase{"the armchair opposite the couch",
                     "unsupported relation word 'opposite' after 'armchair'"},
         FailureCase{"the cup on the plate on the tray on the table on the desk",
@@ -571,7 +625,8 @@ TEST(Parser, LongRunsOfRelationWordsFailWithoutDeepRecursion) {
   const ParseResult r = parseQuery(utterance + "x");
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.failure().reason,
-            "a second relation ('on left') after 'lamp': one relation per object is supported");
+            "a second relation ('on left') after 'lamp': join the relations of one object with "
+            "'and' ('the X on the Y and on left the Z')");
 }
 
 TEST(Parser, NormalizeText) {

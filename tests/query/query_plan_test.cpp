@@ -13,6 +13,13 @@ QueryPlan chainPlan() {
                       {relationPlan("nightstand", QueryRelation::Closest, {targetPlan("bed")})});
 }
 
+QueryPlan conditionPlan() {
+  // the chair next to the desk and closest to the window
+  QueryPlan plan = relationPlan("chair", QueryRelation::Near, {targetPlan("desk")});
+  plan.conditions.push_back({QueryRelation::Closest, {targetPlan("window")}});
+  return plan;
+}
+
 TEST(QueryRelation, NamesRoundTripAndAreUnique) {
   ASSERT_EQ(allRelations().size(), 14u);
   for (QueryRelation r : allRelations()) {
@@ -66,13 +73,52 @@ TEST(QueryPlan, JsonRoundTripIsExact) {
   QueryPlan sized = relationPlan("pillow", QueryRelation::On, {targetPlan("bed")});
   sized.size = SizeOrder::Smallest;
   sized.anchors[0].size = SizeOrder::Largest;
-  for (const QueryPlan& plan : {targetPlan("sofa"), chainPlan(), between, facing, unknown, sized}) {
+  QueryPlan joined = conditionPlan();
+  joined.conditions.push_back({QueryRelation::Between, {targetPlan("bed"), targetPlan("door")}});
+  for (const QueryPlan& plan :
+       {targetPlan("sofa"), chainPlan(), between, facing, unknown, sized, joined}) {
     const json j = toJson(plan);
     const QueryPlan back = planFromJson(j);
     EXPECT_EQ(back, plan) << j.dump();
     EXPECT_EQ(toJson(back), j);
     EXPECT_EQ(planFromJson(json::parse(j.dump())), plan);
   }
+}
+
+TEST(QueryPlan, ConditionsAreAnArrayOfRelationsWithAnchors) {
+  const json j = toJson(conditionPlan());
+  EXPECT_EQ(j, json::parse(R"({"target":"chair","relation":"near","anchors":["desk"],
+              "and":[{"relation":"closest","anchors":["window"]}]})"));
+  EXPECT_EQ(formatPlan(conditionPlan()),
+            R"(Query(Query("desk"), near, "chair", and closest Query("window")))");
+  EXPECT_EQ(describePlan(conditionPlan()),
+            "target: chair\n"
+            "  relation: near\n"
+            "  anchor: desk\n"
+            "  and: closest\n"
+            "  anchor: window\n");
+  // A facing frame applies to every direction among them, and is valid when one is directional.
+  QueryPlan facing = conditionPlan();
+  facing.conditions.push_back({QueryRelation::Left, {targetPlan("bed")}});
+  facing.facing = targetPlan("door");
+  EXPECT_FALSE(validatePlan(facing));
+  EXPECT_TRUE(hasDirectional(facing));
+  EXPECT_FALSE(hasDirectional(conditionPlan()));
+  EXPECT_EQ(describePlan(facing),
+            "target: chair\n"
+            "  relation: near\n"
+            "  anchor: desk\n"
+            "  and: closest\n"
+            "  anchor: window\n"
+            "  and: left  (facing the front of door)\n"
+            "  anchor: bed\n");
+  // Depth and unknown nouns look into the conditions' anchors.
+  QueryPlan deep = conditionPlan();
+  deep.conditions[0].anchors[0] =
+      relationPlan("window", QueryRelation::Near, {targetPlan("gizmo")});
+  deep.conditions[0].anchors[0].anchors[0].unknown = true;
+  EXPECT_EQ(planDepth(deep), 2);
+  EXPECT_EQ(unknownNouns(deep), std::vector<std::string>{"gizmo"});
 }
 
 TEST(QueryPlan, AcceptsObjectAnchorsAndWorldFrame) {
@@ -146,7 +192,7 @@ INSTANTIATE_TEST_SUITE_P(
         InvalidCase{R"({"target":"  "})", "empty target noun"},
         InvalidCase{R"({"target":"lamp","colour":"red"})",
                     "unknown key 'colour' (known: target, attributes, relation, size, anchors, "
-                    "frame, unknown)"},
+                    "and, frame, unknown)"},
         InvalidCase{R"({"target":"lamp","size":"huge"})",
                     "size: must be \"largest\", \"smallest\", \"tallest\" or \"shortest\""},
         InvalidCase{R"({"target":"lamp","size":1})",
@@ -174,7 +220,42 @@ INSTANTIATE_TEST_SUITE_P(
                     "anchors[0]: 'between' needs 2 anchors, got 1"},
         InvalidCase{R"({"target":"lamp","relation":"on","anchors":[{"target":"table","x":1}]})",
                     "anchors[0]: unknown key 'x' (known: target, attributes, relation, size, "
-                    "anchors, frame, unknown)"},
+                    "anchors, and, frame, unknown)"},
+        InvalidCase{R"({"target":"lamp","and":[{"relation":"near","anchors":["bed"]}]})",
+                    "'and' conditions given without a relation"},
+        InvalidCase{R"({"target":"lamp","relation":"on","anchors":["desk"],"and":{"x":1}})",
+                    "and: must be an array of {\"relation\", \"anchors\"} objects"},
+        InvalidCase{R"({"target":"lamp","relation":"on","anchors":["desk"],"and":["near"]})",
+                    "and[0]: a condition must be a JSON object"},
+        InvalidCase{R"({"target":"lamp","relation":"on","anchors":["desk"],
+                      "and":[{"anchors":["bed"]}]})",
+                    "and[0]: missing 'relation'"},
+        InvalidCase{R"({"target":"lamp","relation":"on","anchors":["desk"],
+                      "and":[{"relation":"near","anchors":["bed"],"target":"x"}]})",
+                    "and[0]: unknown key 'target' (known: relation, anchors)"},
+        InvalidCase{R"({"target":"lamp","relation":"on","anchors":["desk"],
+                      "and":[{"relation":"beside","anchors":["bed"]}]})",
+                    "and[0].relation: unknown relation 'beside' (known: closest, farthest, "
+                    "between, on, under, above, below, left, right, front, behind, near, inside, "
+                    "contains)"},
+        InvalidCase{R"({"target":"lamp","relation":"on","anchors":["desk"],
+                      "and":[{"relation":"between","anchors":["bed"]}]})",
+                    "and[0]: 'between' needs 2 anchors, got 1"},
+        InvalidCase{R"({"target":"lamp","relation":"on","anchors":["desk"],
+                      "and":[{"relation":"near","anchors":[""]}]})",
+                    "and[0].anchors[0]: empty target noun"},
+        InvalidCase{R"({"target":"lamp","relation":"on","anchors":["desk"],"and":[
+                      {"relation":"near","anchors":["a"]},{"relation":"near","anchors":["b"]},
+                      {"relation":"near","anchors":["c"]},{"relation":"near","anchors":["d"]}]})",
+                    "4 'and' conditions, at most 3 are allowed"},
+        InvalidCase{R"({"target":"lamp","relation":"on","anchors":["desk"],
+                      "and":[{"relation":"near","anchors":["bed"]}],"frame":{"facing":"bed"}})",
+                    "a facing frame applies only to left/right/front/behind, not 'on', 'near'"},
+        InvalidCase{R"({"target":"a","relation":"on","anchors":["b"],"and":[{"relation":"on",
+                      "anchors":[{"target":"c","relation":"on","anchors":[{"target":"d",
+                      "relation":"on","anchors":[{"target":"e","relation":"on",
+                      "anchors":["f"]}]}]}]}]})",
+                    "the plan nests 4 relation levels, at most 3 are allowed"},
         InvalidCase{R"({"target":"lamp","relation":"closest","anchors":["bed"],
                       "frame":{"facing":"bed"}})",
                     "a facing frame applies only to left/right/front/behind, not 'closest'"},

@@ -116,6 +116,41 @@ TEST_F(StudyTest, ChainsResolveTheAnchorFirst) {
   EXPECT_FLOAT_EQ(a.best().fit, 1.0f);
 }
 
+TEST_F(StudyTest, ConditionsJoinedByAndMustAllHold) {
+  const Retriever r(*graph_, *encoder_);
+  // Alone, "closest to the door" is cup 13 (on table 11) and chair 3; the predicate narrows
+  // the candidates first, and "closest" ranks those that satisfy it.
+  EXPECT_EQ(bestId(r, "the cup closest to the door"), 13u);
+  EXPECT_EQ(bestId(r, "the cup closest to the door and on the desk"), 15u);
+  EXPECT_EQ(bestId(r, "the cup on the desk, nearest the door"), 15u);
+  EXPECT_EQ(bestId(r, "the chair closest to the door"), 3u);
+  EXPECT_EQ(bestId(r, "the chair left of the desk and closest to the door"), 2u);
+  EXPECT_EQ(bestId(r, "the chair that is closest to the door and in front of the desk"), 4u);
+  const Answer a = r.query("the cup closest to the door and on the desk").answer();
+  ASSERT_EQ(a.ranked.size(), 2u);
+  EXPECT_EQ(a.ranked[0].id, 15u);
+  EXPECT_TRUE(a.ranked[0].holds);  // on the desk, and the closest of those that are
+  EXPECT_FALSE(a.ranked[1].holds);
+  ASSERT_EQ(a.ranked[0].anchor_ids, (std::vector<std::uint32_t>{6, 1}));  // door, desk
+  EXPECT_TRUE(a.notes.empty());
+  EXPECT_THAT(a.steps.back(), HasSubstr("'cup' closest and on (1 of 2 satisfy every predicate; "
+                                        "the others follow): #15 cup"));
+  // The same plan as JSON.
+  const Answer j = r.execute(planFromJson(nlohmann::json::parse(
+      R"({"target":"cup","relation":"closest","anchors":["door"],
+          "and":[{"relation":"on","anchors":["desk"]}]})")));
+  EXPECT_EQ(j.best().id, 15u);
+  // Each condition's anchors are resolved and explained on their own.
+  EXPECT_THAT(a.steps[1], HasSubstr("anchor 'door': 1 node labelled 'door'"));
+  EXPECT_THAT(a.steps[2], HasSubstr("and 1 anchor 'desk': 1 node labelled 'desk'"));
+  // No cup is on a bookshelf: the best partial fit, with a note naming both relations.
+  const Answer none = r.query("the cup on the bookshelf and closest to the door").answer();
+  ASSERT_FALSE(none.empty());
+  EXPECT_FALSE(none.best().holds);
+  ASSERT_EQ(none.notes.size(), 1u);
+  EXPECT_THAT(none.notes[0], HasSubstr("no 'cup' candidate satisfies 'on' and 'closest'"));
+}
+
 TEST_F(StudyTest, RelationalScoresAndExplanation) {
   const Retriever r(*graph_, *encoder_);
   const Answer a = r.query("the chair closest to the door").answer();

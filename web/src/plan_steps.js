@@ -1,4 +1,5 @@
-// Turns a query plan ({target, relation, anchors: [str | plan]}) into readable steps.
+// Turns a query plan ({target, relation, anchors: [str | plan], and: [{relation, anchors}]})
+// into readable steps.
 
 // "largest chair" for {target: "chair", size: "largest"}.
 function noun(p) {
@@ -6,12 +7,24 @@ function noun(p) {
   return typeof p.size === 'string' ? `${p.size} ${target}` : target;
 }
 
+// The plan's relations: its own, then its "and" conditions, each {relation, anchors}.
+function relations(p) {
+  const out = [];
+  const anchors = Array.isArray(p.anchors) ? p.anchors : [];
+  if (p.relation && anchors.length) out.push({ relation: p.relation, anchors });
+  for (const c of Array.isArray(p.and) ? p.and : []) {
+    if (c && typeof c === 'object' && c.relation && Array.isArray(c.anchors) && c.anchors.length)
+      out.push({ relation: c.relation, anchors: c.anchors });
+  }
+  return out;
+}
+
 function phrase(p) {
   if (typeof p === 'string') return p;
   if (!p || typeof p !== 'object') return String(p);
-  const anchors = Array.isArray(p.anchors) ? p.anchors : [];
-  if (!p.relation || anchors.length === 0) return noun(p);
-  return `${noun(p)} ${p.relation} ${anchors.map(phrase).join(' and ')}`;
+  const rels = relations(p);
+  if (rels.length === 0) return noun(p);
+  return `${noun(p)} ${rels.map((r) => `${r.relation} ${r.anchors.map(phrase).join(' and ')}`).join(', ')}`;
 }
 
 /** Steps in evaluation order: anchors first, the target last. Each step: {html-free text parts}. */
@@ -28,13 +41,10 @@ export function planSteps(plan) {
       steps.push({ find: p });
       return;
     }
-    const anchors = Array.isArray(p.anchors) ? p.anchors : [];
-    anchors.forEach(visit);
-    if (p.relation && anchors.length) {
-      steps.push({ find: noun(p), relation: p.relation, anchors: anchors.map(phrase) });
-    } else {
-      steps.push({ find: noun(p) });
-    }
+    const rels = relations(p);
+    for (const r of rels) r.anchors.forEach(visit);
+    for (const r of rels) steps.push({ find: noun(p), relation: r.relation, anchors: r.anchors.map(phrase) });
+    if (rels.length === 0) steps.push({ find: noun(p) });
   };
   visit(plan);
   return steps;

@@ -88,6 +88,17 @@ class Boxed {
   std::unique_ptr<T> ptr_;
 };
 
+struct QueryPlan;
+
+/// A further relation the same target must satisfy ("and closest to the window"): the
+/// relation and its anchors, which are plans as in QueryPlan::anchors.
+struct QueryCondition {
+  QueryRelation relation = QueryRelation::Near;
+  std::vector<QueryPlan> anchors;
+
+  bool operator==(const QueryCondition& other) const;
+};
+
 /// One object description. Without a relation it is Query(target); with one it is
 /// Query(anchors, relation, target): the target candidate that best satisfies `relation` to
 /// the anchor candidates. An anchor is itself a plan, so "the lamp on the nightstand closest
@@ -104,14 +115,38 @@ struct QueryPlan {
   std::optional<SizeOrder> size;
   /// The reference objects: none without a relation, 2 for between, else 1.
   std::vector<QueryPlan> anchors;
-  /// Viewpoint for left/right/front/behind: empty = the world frame; else the viewer faces
-  /// the front of this object.
+  /// Further relations the target must satisfy as well, in utterance order ("the chair next
+  /// to the desk and closest to the window": `near` desk, and `closest` window). Only with a
+  /// relation; at most kMaxConditions. The target is the candidate that satisfies them all.
+  std::vector<QueryCondition> conditions;
+  /// Viewpoint for left/right/front/behind (of the relation and of every condition): empty =
+  /// the world frame; else the viewer faces the front of this object.
   Boxed<QueryPlan> facing;
   /// The parser was given a vocabulary and `target` is not in it (informational).
   bool unknown = false;
 
   bool operator==(const QueryPlan& other) const = default;
 };
+
+inline bool QueryCondition::operator==(const QueryCondition& other) const {
+  return relation == other.relation && anchors == other.anchors;
+}
+
+/// The most further conditions a plan node may carry (besides its relation).
+inline constexpr int kMaxConditions = 3;
+
+/// Calls f on each direct sub-plan of `plan` (a QueryPlan, const or not): the relation's
+/// anchors, each condition's anchors, then the facing plan.
+template <class Plan, class F>
+void forEachSubPlan(Plan& plan, F&& f) {
+  for (auto& anchor : plan.anchors) f(anchor);
+  for (auto& cond : plan.conditions)
+    for (auto& anchor : cond.anchors) f(anchor);
+  if (plan.facing) f(*plan.facing);
+}
+
+/// Whether the plan's relation or one of its conditions is left/right/front/behind.
+bool hasDirectional(const QueryPlan& plan);
 
 /// A bare Query(target).
 QueryPlan targetPlan(std::string target);
@@ -121,7 +156,8 @@ QueryPlan relationPlan(std::string target, QueryRelation relation, std::vector<Q
 /// The most relation levels a plan may nest (a bare target has depth 0).
 inline constexpr int kMaxPlanDepth = 3;
 
-/// QueryRelation levels: 0 for a bare target, else 1 + the deepest anchor or facing plan.
+/// QueryRelation levels: 0 for a bare target, else 1 + the deepest anchor (of the relation or
+/// a condition) or facing plan.
 int planDepth(const QueryPlan& plan);
 
 /// The text to encode for a node: attributes then target ("red office chair").
