@@ -431,16 +431,24 @@ struct Retriever::Impl {
     return p;
   }
 
+  // "file cabinet" names a kind of "cabinet": the noun's words end the label's.
+  static bool namesKindOf(std::string_view label, std::string_view noun) {
+    return label.size() > noun.size() && label.ends_with(noun) &&
+           label[label.size() - noun.size() - 1] == ' ';
+  }
+
   // The candidate nodes of a noun.
   NodeSet candidates(const QueryPlan& plan, const std::vector<float>& sem) {
     NodeSet set;
     const std::size_t n = sem.size();
     const std::string noun = canonicalNoun(plan.target);
+    std::vector<char> match(r.label_norm_.size(), 0);
     if (r.config_.use_labels) {
       const std::vector<float>& target_only = feature(plan.target);
-      std::vector<char> match(r.label_norm_.size(), 0);
       for (std::size_t l = 0; l < match.size(); ++l) {
-        match[l] = !noun.empty() && r.label_norm_[l] == noun;
+        const std::string& label = r.label_norm_[l];
+        match[l] = !noun.empty() && (label == noun ||
+                                     (r.config_.match_label_heads && namesKindOf(label, noun)));
         if (!match[l] && !r.label_features_[l].empty())
           match[l] = dot(r.label_features_[l], target_only) >= r.config_.label_synonym_cosine;
       }
@@ -454,6 +462,12 @@ struct Retriever::Impl {
       std::sort(set.nodes.begin(), set.nodes.end(), byScore);
       set.how = fmt::format("{} node{} labelled '{}'", set.nodes.size(),
                             set.nodes.size() == 1 ? "" : "s", plan.target);
+      // the labels that matched as synonyms or kinds of the noun
+      std::string others;
+      for (std::size_t l = 0; l < match.size(); ++l)
+        if (match[l] && r.label_norm_[l] != noun)
+          others += fmt::format("{}'{}'", others.empty() ? "" : ", ", r.label_norm_[l]);
+      if (!others.empty()) set.how += " (as " + others + ")";
       return set;
     }
     std::vector<Candidate> all;

@@ -151,6 +151,27 @@ TEST_F(StudyTest, ConditionsJoinedByAndMustAllHold) {
   EXPECT_THAT(none.notes[0], HasSubstr("no 'cup' candidate satisfies 'on' and 'closest'"));
 }
 
+TEST_F(StudyTest, LabelHeadsMatchKindsOfTheNounWhenAsked) {
+  const Retriever plain(*graph_, *encoder_);
+  EXPECT_THAT(plain.execute(targetPlan("light")).steps[0], HasSubstr("no node labelled 'light'"));
+  RetrievalConfig config;
+  config.match_label_heads = true;
+  const Retriever heads(*graph_, *encoder_, config);
+  // A ceiling light is a light: both are candidates by label, weight 1.
+  const Answer a = heads.execute(targetPlan("light"));
+  EXPECT_THAT(a.steps[0], HasSubstr("'light': 2 nodes labelled 'light' (as 'ceiling light')"));
+  ASSERT_GE(a.ranked.size(), 2u);
+  EXPECT_EQ(a.ranked[0].label, "ceiling light");
+  EXPECT_EQ(a.ranked[1].label, "ceiling light");
+  EXPECT_EQ(heads.query("the light above the desk").answer().best().id, 16u);
+  // Word boundaries: a bookshelf is not a kind of "shelf"; a cup is not a kind of "up".
+  EXPECT_THAT(heads.execute(targetPlan("shelf")).steps[0], HasSubstr("no node labelled 'shelf'"));
+  EXPECT_THAT(heads.execute(targetPlan("up")).steps[0], HasSubstr("no node labelled 'up'"));
+  EXPECT_THROW(loadConfig<RetrievalConfig>(nlohmann::json::parse(R"({"match_label_heads": 1})"),
+                                           "r.json"),
+               InputError);
+}
+
 TEST_F(StudyTest, RelationalScoresAndExplanation) {
   const Retriever r(*graph_, *encoder_);
   const Answer a = r.query("the chair closest to the door").answer();

@@ -29,6 +29,9 @@ struct RetrievalConfig {
   bool use_labels = true;
   /// Cosine at or above which a label's and a noun's embeddings count as the same name.
   double label_synonym_cosine = 0.999;
+  /// A label whose head is the noun names a kind of it and matches too: "file cabinet" and
+  /// "kitchen cabinet" for "cabinet" (the noun's words end the label's, on a word boundary).
+  bool match_label_heads = false;
   /// Without a label match: the top max_candidates nodes scoring within score_margin of the best.
   int max_candidates = 5;
   double score_margin = 0.1;
@@ -55,6 +58,7 @@ struct RetrievalConfig {
     v("visual_weight", visual_weight);
     v("use_labels", use_labels);
     v("label_synonym_cosine", label_synonym_cosine);
+    v("match_label_heads", match_label_heads);
     v("max_candidates", max_candidates);
     v("score_margin", score_margin);
     v("score_temperature", score_temperature);
