@@ -45,11 +45,12 @@ int runPlan(const PlanArgs& a) {
   const Eigen::Vector3d from = parsePoint(a.from, "--from");
   std::optional<Eigen::Vector3d> to;  // a malformed point fails before the graph is read
   if (!a.to.empty()) to = parsePoint(a.to, "--to");
-  SceneSession session(OctreeGraph::load(a.scene), {.enable_query = !a.to_query.empty(),
-                                                    .encoder = TextEncoderKind::Auto,
-                                                    .data_dir = a.data,
-                                                    .planner = a.planner,
-                                                    .llm = resolveLlmConfig(a.llm_config)});
+  SessionOptions options;  // assigned, not designated: gcc 12 -O3 warns on the temporary's strings
+  options.enable_query = !a.to_query.empty();
+  options.data_dir = a.data;
+  options.planner = a.planner;
+  options.llm = resolveLlmConfig(a.llm_config);
+  SceneSession session(OctreeGraph::load(a.scene), std::move(options));
   const ResolvedGoal goal = resolveGoal(a, to, session);
   GridPlanner& planner = session.planner();
   const PlanResult r = session.plan(from, goal);
@@ -87,9 +88,8 @@ std::function<int()> setupPlan(CLI::App& app, GlobalOptions&) {
                         "Keep the grid path (no line-of-sight shortening)");
   app.add_flag("--json", a->json, "Print the result as JSON");
   app.add_option("--ply", a->ply, "Write the path as a PLY polyline (vertices + edges)");
-  app.add_option("--grid-png", a->grid_png,
-                 "Write a top-down picture of the ground grid planned on (free white, blocked "
-                 "grey, the path red; 4 px per cell)");
+  app.add_option("--grid-png", a->grid_png, "Write a top-down picture of the ground grid planned on "
+                 "(free white, blocked grey, the path red; 4 px per cell)");
   app.footer(
       "The ground agent plans on the floor plane. On a graph that build made, floor and obstacles come from "
       "its floor layer (what the scan saw at floor level; unknown cells are walkable when enclosed by known "

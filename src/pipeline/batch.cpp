@@ -513,12 +513,15 @@ std::string BatchSummary::csv() const {
   for (const auto& s : scans) {
     out += fmt::format("{},{},{},{:.3f},{:.3f},{:.1f}", quote(s.name), s.status, quote(s.this_run),
                        s.build_seconds, s.eval_seconds, double(s.peak_rss_bytes) / (1024.0 * 1024.0));
-    for (const auto& c : counts)
-      out += "," + (s.counts.contains(c) && s.counts[c].is_number() ? s.counts[c].dump() : std::string());
-    for (const auto& m : metric_names)
-      out += "," + (s.metrics.contains(m) && s.metrics[m].is_number()
-                        ? fmt::format("{:.4f}", s.metrics[m].get<double>())
-                        : std::string());
+    for (const auto& c : counts) {
+      out += ',';
+      if (s.counts.contains(c) && s.counts[c].is_number()) out += s.counts[c].dump();
+    }
+    for (const auto& m : metric_names) {
+      out += ',';
+      if (s.metrics.contains(m) && s.metrics[m].is_number())
+        out += fmt::format("{:.4f}", s.metrics[m].get<double>());
+    }
     out += fmt::format(",{},{},{},{}\n", quote(s.failed_step), quote(s.error), quote(s.scan.string()),
                        quote(s.log.string()));
   }

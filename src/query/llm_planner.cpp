@@ -237,7 +237,8 @@ std::string llmSystemPrompt(const std::vector<std::string>& vocabulary, int max_
            " further relations the same target must satisfy too, each {\"relation\": "
            "\"<name>\", \"anchors\": [<reference>, ...]}, for \"the chair next to the desk and "
            "closest to the window\".\n"
-       "- \"frame\" (optional, only with left, right, front, behind): \"world\" (the default) "
+       "- \"frame\" (optional, only when the relation or a condition is left, right, front or "
+       "behind): \"world\" (the default) "
        "or {\"facing\": <anchor>} when the request says the viewer faces the front of an "
        "object; left and right are then the viewer's.\n\n";
   p += "Relations:\n";

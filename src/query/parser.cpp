@@ -31,6 +31,10 @@ const WordSet kParticiples{"located", "situated", "placed", "positioned", "stand
                            "sits",    "stands",   "lies",    "rests",     "hangs",    "mounted",
                            "seated",  "stored",   "pushed",  "leaning",   "leans",    "propped",
                            "tucked",  "hung",     "suspended", "dangling"};
+// Finite verbs: a relation they start is said of the sentence's subject, not of the noun just
+// before them ("the lamp on the table is next to the bed": the lamp is next to the bed).
+const WordSet kFiniteVerbs{"is", "are", "was", "were", "sits", "stands", "lies", "rests", "hangs",
+                           "leans"};
 // Words that sit before a relation without changing it ("right next to", "directly above").
 const WordSet kIntensifiers{"right", "directly", "just", "immediately", "exactly", "very",
                             "slightly", "somewhat", "also", "most"};
@@ -379,7 +383,8 @@ class Parse {
     if (atEnd()) throw Fail{"empty target"};
     QueryPlan plan = parseChain(0, Role::Target);
     parseConditions(plan);
-    parseSecondSentence(plan);
+    while (parseSecondSentence(plan)) {
+    }
 
     // Trailing viewpoint: "..., facing it" / "when facing the bed".
     std::size_t save = pos_;
@@ -405,15 +410,18 @@ class Parse {
     } else {
       pos_ = save;
     }
-    parseSecondSentence(plan);  // "this is a lamp, facing the bed. it is on the left"
+    parseConditions(plan);  // "the chair left of the desk, facing the bed, and closest to the door"
+    while (parseSecondSentence(plan)) {  // "this is a lamp, facing the bed. it is on the left"
+    }
     skipTrailing();
     if (!atEnd()) throw Fail{leftoverReason(plan)};
 
     if (viewpoint) {
       if (!firstDirectional(plan)) {
-        const std::string what = plan.relation ? "'" + std::string(relationName(*plan.relation)) +
-                                                     "'"
-                                               : "no relation";
+        std::string what = plan.relation ? "'" + std::string(relationName(*plan.relation)) + "'"
+                                         : "no relation";
+        for (const QueryCondition& cond : plan.conditions)
+          what += " and '" + std::string(relationName(cond.relation)) + "'";
         throw Fail{"'facing the " + viewpoint_text +
                    "' sets the viewpoint of left/right/front/behind, but the utterance has " +
                    what};
@@ -549,14 +557,17 @@ class Parse {
     return j - i;
   }
 
-  // The anchors of the first left/right/front/behind relation, depth first; nullptr: none.
+  // The anchors of the first left/right/front/behind relation: the plan's own relation and
+  // conditions, then those inside its anchors (the conditions' included); nullptr: none.
   static const std::vector<QueryPlan>* firstDirectional(const QueryPlan& plan) {
     if (plan.relation && isDirectional(*plan.relation)) return &plan.anchors;
     for (const auto& cond : plan.conditions)
       if (isDirectional(cond.relation)) return &cond.anchors;
-    for (const auto& anchor : plan.anchors) {
+    for (const auto& anchor : plan.anchors)
       if (const auto* found = firstDirectional(anchor)) return found;
-    }
+    for (const auto& cond : plan.conditions)
+      for (const auto& anchor : cond.anchors)
+        if (const auto* found = firstDirectional(anchor)) return found;
     return nullptr;
   }
 
@@ -973,6 +984,8 @@ class Parse {
     if (parseWithClause(plan, depth)) return plan;
     auto m = matchClauseRelation(pos_, role != Role::Anchor);
     if (!m) return plan;
+    // "the lamp on the table is next to the bed": the verb's subject is the target
+    if (role == Role::Anchor && in(pos_, kFiniteVerbs)) return plan;
     parseRelation(plan, *m, depth);
     return plan;
   }
@@ -1021,29 +1034,27 @@ class Parse {
   // "this is a brown chair. it is next to the table", "a lamp; the lamp sits on the desk".
   // Its subject is "it", "this", "that" or the target's head noun with a determiner; nothing
   // is consumed when no relation follows the subject.
-  void parseSecondSentence(QueryPlan& plan) {
-    if (!commaAt(pos_)) return;
+  // Returns whether it consumed one.
+  bool parseSecondSentence(QueryPlan& plan) {
+    if (!commaAt(pos_)) return false;
     const std::size_t subject = pos_;
     const std::size_t j = secondSentenceSubjectEnd(plan, pos_);
-    if (j == subject) return;
+    if (j == subject) return false;
+    // A sentence after the first relation adds a condition ("it is next to the table. it is in
+    // front of the window").
+    QueryPlan condition = targetPlan(plan.target);
+    QueryPlan& into = plan.relation ? condition : plan;
+    pos_ = j;
     if (auto m = matchClauseRelation(j)) {
-      takeSubjectSize(plan, subject, j);
-      pos_ = j;
-      if (plan.relation)
-        parseCondition(plan, *m);  // "it is next to the table. it is in front of the window"
-      else
-        parseRelation(plan, *m, 0);
-      parseConditions(plan);
-      return;
+      parseRelation(into, *m, 0);
+    } else if (!((is(j, "has") || is(j, "have")) && parseWithClause(into, 0, true))) {
+      pos_ = subject;  // "this is a table. it has a lamp on it" above
+      return false;
     }
-    // "this is a table. it has a lamp on it"
-    if (!plan.relation && (is(j, "has") || is(j, "have"))) {
-      pos_ = j;
-      if (parseWithClause(plan, 0, true))
-        takeSubjectSize(plan, subject, j);
-      else
-        pos_ = subject;
-    }
+    takeSubjectSize(plan, subject, j);
+    if (plan.relation && &into == &condition) addCondition(plan, std::move(condition));
+    parseConditions(plan);
+    return true;
   }
 
   // A size word in a second sentence's subject is the target's ("a chair. the biggest chair is
@@ -1085,31 +1096,61 @@ class Parse {
     return i;
   }
 
-  // Further relations of the target, each after "and" or a comma: "the chair next to the desk
-  // and closest to the window", "the pillow on the bed, nearest the lamp".
+  // Further relations of the target, each after "and", a comma or a finite verb: "the chair next
+  // to the desk and closest to the window", "the pillow on the bed, nearest the lamp", "the lamp
+  // on the table is next to the bed".
   void parseConditions(QueryPlan& plan) {
     if (!plan.relation) return;
-    for (;;) {
-      std::size_t j = pos_;
-      const bool comma = commaAt(j);
-      while (commaAt(j)) ++j;
-      const bool joined = is(j, "and");
-      if (joined) ++j;
-      if (!comma && !joined) return;
-      const auto m = matchClauseRelation(j);
-      if (!m) return;
-      pos_ = j;
-      parseCondition(plan, *m);
+    while (parseCondition(plan)) {
     }
   }
 
-  // One further relation of the target, matched at pos_.
-  void parseCondition(QueryPlan& plan, const RelationMatch& m) {
+  // One further relation of the target at pos_; false, with nothing consumed, when none starts
+  // there.
+  bool parseCondition(QueryPlan& plan) {
+    std::size_t j = pos_;
+    const bool comma = commaAt(j);
+    while (commaAt(j)) ++j;
+    const bool joined = is(j, "and");
+    if (joined) {
+      ++j;
+      // "and it is in front of the window", "and the one closest to the window"
+      if ((is(j, "it") || is(j, "this")) && in(j + 1, kClauseWords)) ++j;
+      if (is(j, "the") && is(j + 1, "one")) j += 2;
+      else if (is(j, "one")) ++j;
+      rejectUnsupported(j);  // "and not near the door"
+    } else if (!comma && !in(j, kFiniteVerbs)) {
+      return false;
+    }
+    QueryPlan condition = targetPlan(plan.target);
+    const std::size_t before = pos_;
+    pos_ = j;
+    // "and with a pillow on it", "and that has a lamp on it"
+    if (joined && parseWithClause(condition, 0, true)) {
+      addCondition(plan, std::move(condition));
+      return true;
+    }
+    const auto m = matchClauseRelation(j);
+    if (!m) {
+      pos_ = before;
+      return false;
+    }
+    // ", which is next to the bed" after an anchor may describe the anchor or the target
+    if (comma && !joined && (is(j, "which") || is(j, "who")))
+      throw Fail{quote(joinTokens(j, j + m->length)) + " after a comma may describe " +
+                 quote(lastNoun(plan)) + " or " + quote(nounText(plan)) + ": say 'and " +
+                 m->phrase + "' for " + quote(nounText(plan)) + ", or drop the comma for " +
+                 quote(lastNoun(plan))};
+    parseRelation(condition, *m, 0);
+    addCondition(plan, std::move(condition));
+    return true;
+  }
+
+  // `condition`'s relation and anchors as a further condition of the target.
+  void addCondition(QueryPlan& plan, QueryPlan condition) const {
     if (plan.conditions.size() >= static_cast<std::size_t>(kMaxConditions))
       throw Fail{"too many relations for " + quote(nounText(plan)) + " (at most " +
-                 std::to_string(kMaxConditions + 1) + " joined by 'and')"};
-    QueryPlan condition = targetPlan(plan.target);
-    parseRelation(condition, m, 0);
+                 std::to_string(kMaxConditions + 1) + " per object)"};
     plan.conditions.push_back({*condition.relation, std::move(condition.anchors)});
   }
 
@@ -1187,7 +1228,9 @@ class Parse {
     QueryPlan a = first.pronoun.empty()
                       ? makeNoun(first)
                       : viewpointRef(quote(first.pronoun) + " has nothing to refer to");
-    if (!first.pronoun.empty() || !(first.count_two || isPlural(first)) || is(pos_, "and")) {
+    // "between the two beds and near the door": the "and" joins a further relation
+    const bool and_anchor = is(pos_, "and") && !matchClauseRelation(pos_ + 1);
+    if (!first.pronoun.empty() || !(first.count_two || isPlural(first)) || and_anchor) {
       if (!is(pos_, "and")) {
         if (matchClauseRelation(pos_)) {
           throw Fail{"the first anchor of " + phrase + " (" + quote(first.text()) +
@@ -1218,10 +1261,14 @@ class Parse {
     const std::string last = lastNoun(plan);
     rejectUnsupported(pos_);
     if (w == "and") {
+      rejectUnsupported(pos_ + 1);
+      if (contains(kOtherPrepositions, word(pos_ + 1)))
+        return "unsupported relation word " + quote(word(pos_ + 1)) + " after 'and'";
       if (matchClauseRelation(pos_ + 1))
         return "'and' joins a relation to another one: " + quote(last) +
                " has none before it ('the X on the Y and near the Z')";
-      return "'and' can only join the two anchors of 'between' (found after " + quote(last) + ")";
+      return "'and' can only join two relations of one object or the two anchors of 'between' "
+             "(found after " + quote(last) + ")";
     }
     if (pos_ > 0 && commaAt(pos_ - 1)) {
       // A further sentence about the target: a second relation, or no relation at all.
@@ -1272,9 +1319,10 @@ class Parse {
     return "unexpected " + quote(joinTokens(begin, begin + 1)) + " after " + quote(last);
   }
 
+  // The noun the utterance named last: the last anchor of the last relation, depth first.
   static std::string lastNoun(const QueryPlan& plan) {
-    if (!plan.anchors.empty() && plan.anchors.back().target != kViewpointRef)
-      return lastNoun(plan.anchors.back());
+    const auto& anchors = plan.conditions.empty() ? plan.anchors : plan.conditions.back().anchors;
+    if (!anchors.empty() && anchors.back().target != kViewpointRef) return lastNoun(anchors.back());
     return nounText(plan);
   }
 

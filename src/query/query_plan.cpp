@@ -96,8 +96,9 @@ std::optional<std::string> validateNode(const QueryPlan& plan, const std::string
   } else {
     if (auto reason = validateAnchors(*plan.relation, plan.anchors, path)) return reason;
     if (plan.conditions.size() > static_cast<std::size_t>(kMaxConditions)) {
-      return at(path, std::to_string(plan.conditions.size()) + " 'and' conditions, at most " +
-                          std::to_string(kMaxConditions) + " are allowed");
+      return at((path.empty() ? "" : path + ".") + "and",
+                std::to_string(plan.conditions.size()) + " conditions, at most " +
+                    std::to_string(kMaxConditions) + " are allowed");
     }
     for (std::size_t c = 0; c < plan.conditions.size(); ++c) {
       const QueryCondition& cond = plan.conditions[c];
@@ -143,7 +144,7 @@ std::vector<QueryPlan> anchorsFromJson(const nlohmann::json& json, const std::st
   return out;
 }
 
-std::optional<QueryRelation> relationFromJson(const nlohmann::json& json, const std::string& path) {
+QueryRelation relationFromJson(const nlohmann::json& json, const std::string& path) {
   if (!json.is_string()) throw InvalidPlan(at(path, "must be a string"));
   const auto name = json.get<std::string>();
   const auto relation = relationFromName(name);
@@ -151,7 +152,7 @@ std::optional<QueryRelation> relationFromJson(const nlohmann::json& json, const 
     throw InvalidPlan(
         at(path, "unknown relation '" + name + "' (known: " + knownRelationNames() + ")"));
   }
-  return relation;
+  return *relation;
 }
 
 QueryCondition conditionFromJson(const nlohmann::json& json, const std::string& path) {
@@ -163,7 +164,7 @@ QueryCondition conditionFromJson(const nlohmann::json& json, const std::string& 
   auto rel = json.find("relation");
   if (rel == json.end()) throw InvalidPlan(at(path, "missing 'relation'"));
   QueryCondition cond;
-  cond.relation = *relationFromJson(*rel, join(path, "relation"));
+  cond.relation = relationFromJson(*rel, join(path, "relation"));
   if (auto anchors = json.find("anchors"); anchors != json.end())
     cond.anchors = anchorsFromJson(*anchors, join(path, "anchors"));
   return cond;

@@ -431,8 +431,10 @@ struct Retriever::Impl {
     return p;
   }
 
-  // "file cabinet" names a kind of "cabinet": the noun's words end the label's.
+  // "file cabinet" names a kind of "cabinet": the noun's words end the label's head phrase
+  // (before "of": a "case of water bottles" is a case, not a bottle).
   static bool namesKindOf(std::string_view label, std::string_view noun) {
+    if (const auto of = label.find(" of "); of != std::string_view::npos) label = label.substr(0, of);
     return label.size() > noun.size() && label.ends_with(noun) &&
            label[label.size() - noun.size() - 1] == ' ';
   }
@@ -460,14 +462,17 @@ struct Retriever::Impl {
     };
     if (!set.nodes.empty()) {
       std::sort(set.nodes.begin(), set.nodes.end(), byScore);
-      set.how = fmt::format("{} node{} labelled '{}'", set.nodes.size(),
-                            set.nodes.size() == 1 ? "" : "s", plan.target);
-      // the labels that matched as synonyms or kinds of the noun
-      std::string others;
-      for (std::size_t l = 0; l < match.size(); ++l)
-        if (match[l] && r.label_norm_[l] != noun)
-          others += fmt::format("{}'{}'", others.empty() ? "" : ", ", r.label_norm_[l]);
-      if (!others.empty()) set.how += " (as " + others + ")";
+      // the labels that matched: the noun's, its synonyms', its kinds'
+      std::string labels;
+      bool own = false;
+      for (std::size_t l = 0; l < match.size(); ++l) {
+        if (!match[l]) continue;
+        own = own || r.label_norm_[l] == noun;
+        labels += fmt::format("{}'{}'", labels.empty() ? "" : " or ", r.label_norm_[l]);
+      }
+      set.how = fmt::format("{} node{} labelled {}", set.nodes.size(),
+                            set.nodes.size() == 1 ? "" : "s", labels);
+      if (!own) set.how += fmt::format(" (for '{}')", plan.target);
       return set;
     }
     std::vector<Candidate> all;
@@ -523,7 +528,9 @@ struct Retriever::Impl {
     const float best = list.front().node.score;
     for (const Scored& s : list) {
       if (out.size() >= static_cast<std::size_t>(r.config_.anchor_candidates)) break;
-      out.push_back({s.node.index, best > 0 ? s.node.score / best : 1.0f, s.node.semantic, true});
+      // at most 1: the list is in answer order, which with conditions is not the score order
+      out.push_back({s.node.index, best > 0 ? std::min(1.0f, s.node.score / best) : 1.0f,
+                     s.node.semantic, true});
     }
     return out;
   }
@@ -888,7 +895,7 @@ struct Retriever::Impl {
     for (std::size_t c = 0; c < plan.conditions.size(); ++c)
       conds.push_back({plan.conditions[c].relation,
                        resolveAnchors(plan.conditions[c].anchors,
-                                      where + fmt::format("and {} ", c + 1)),
+                                      where + fmt::format("and {}: ", c + 1)),
                        {}});
     Frame fr;
     if (hasDirectional(plan)) fr = frame(plan, where);
@@ -902,7 +909,8 @@ struct Retriever::Impl {
         for (std::size_t k = 0; k < targets.size(); ++k) admitted[k] &= cond.evals[k].holds;
     std::vector<std::size_t> pool, rest;
     for (std::size_t k = 0; k < targets.size(); ++k) (admitted[k] ? pool : rest).push_back(k);
-    if (pool.empty()) std::swap(pool, rest);
+    const bool swapped = pool.empty();  // none satisfies every predicate: rank them all
+    if (swapped) std::swap(pool, rest);
     for (Condition& cond : conds) {
       if (!ranksCandidates(cond.rel)) continue;
       cond.evals = evaluate(cond.rel, cond.anchors, fr, targets, pool);
@@ -913,18 +921,29 @@ struct Retriever::Impl {
         cond.evals[k].holds = false;  // it ranks the targets that failed a predicate
       }
     }
+    // Scores: a pool member's from its ranking conditions (or, with none, its predicates) in
+    // [0.5, 1] × weight; the others' from every condition below 0.5 × weight, so that a pool
+    // member outranks them as an answer and as an anchor.
+    const bool any_ranking = std::any_of(conds.begin(), conds.end(), [](const Condition& cond) {
+      return ranksCandidates(cond.rel);
+    });
+    std::vector<char> in_pool(targets.size(), 0);
+    if (!swapped)
+      for (const std::size_t k : pool) in_pool[k] = 1;
     for (std::size_t k = 0; k < targets.size(); ++k) {
       RankedNode& t = targets[k].node;
-      float value = 1;
+      float predicates = 1, ranking = 1;
       t.fit = 1;
       t.holds = true;
       for (const Condition& cond : conds) {
         const Eval& e = cond.evals[k];
-        value *= std::max(0.0f, e.value);
+        (ranksCandidates(cond.rel) ? ranking : predicates) *= std::max(0.0f, e.value);
         t.fit *= e.fit;
         t.holds = t.holds && e.holds;
         t.anchors.insert(t.anchors.end(), e.anchors.begin(), e.anchors.end());
       }
+      const float value = in_pool[k] ? 0.5f + 0.5f * (any_ranking ? ranking : predicates)
+                                     : 0.5f * predicates * ranking;
       t.score = targets[k].weight * value;
     }
     // the targets that satisfy every predicate first, each part by score
@@ -938,7 +957,9 @@ struct Retriever::Impl {
     targets = std::move(ordered);
 
     std::string line = fmt::format("{}{} {}", where, noun, relationList(plan, false));
-    if (!rest.empty())
+    if (swapped)
+      line += " (none satisfies every predicate)";
+    else if (!rest.empty())
       line += fmt::format(" ({} of {} satisfy every predicate; the others follow)", pool.size(),
                           targets.size());
     answer.steps.push_back(rankLine(line + ":", targets));

@@ -247,7 +247,7 @@ INSTANTIATE_TEST_SUITE_P(
         InvalidCase{R"({"target":"lamp","relation":"on","anchors":["desk"],"and":[
                       {"relation":"near","anchors":["a"]},{"relation":"near","anchors":["b"]},
                       {"relation":"near","anchors":["c"]},{"relation":"near","anchors":["d"]}]})",
-                    "4 'and' conditions, at most 3 are allowed"},
+                    "and: 4 conditions, at most 3 are allowed"},
         InvalidCase{R"({"target":"lamp","relation":"on","anchors":["desk"],
                       "and":[{"relation":"near","anchors":["bed"]}],"frame":{"facing":"bed"}})",
                     "a facing frame applies only to left/right/front/behind, not 'on', 'near'"},

@@ -142,13 +142,53 @@ TEST_F(StudyTest, ConditionsJoinedByAndMustAllHold) {
   EXPECT_EQ(j.best().id, 15u);
   // Each condition's anchors are resolved and explained on their own.
   EXPECT_THAT(a.steps[1], HasSubstr("anchor 'door': 1 node labelled 'door'"));
-  EXPECT_THAT(a.steps[2], HasSubstr("and 1 anchor 'desk': 1 node labelled 'desk'"));
+  EXPECT_THAT(a.steps[2], HasSubstr("and 1: anchor 'desk': 1 node labelled 'desk'"));
   // No cup is on a bookshelf: the best partial fit, with a note naming both relations.
   const Answer none = r.query("the cup on the bookshelf and closest to the door").answer();
   ASSERT_FALSE(none.empty());
   EXPECT_FALSE(none.best().holds);
   ASSERT_EQ(none.notes.size(), 1u);
   EXPECT_THAT(none.notes[0], HasSubstr("no 'cup' candidate satisfies 'on' and 'closest'"));
+}
+
+// Chair 2 touches the table, chair 3 stands 0.45 m from it but 0.29 m nearer the door, chair 4
+// is nearest the door and away from the table; pillows lie on chairs 2 and 3.
+TEST(Retrieval, TheClosestOfTheCandidatesThatSatisfyThePredicatesWins) {
+  using V = Eigen::Vector3f;
+  const std::vector<retrieval_test::StagedObject> objects{
+      {1, "table", V(0, 0, 0), V(1, 1, 0.75f)},
+      {2, "chair", V(1.0f, 0.3f, 0), V(1.45f, 0.75f, 0.9f)},
+      {3, "chair", V(0.3f, 1.45f, 0), V(0.75f, 1.9f, 0.9f)},
+      {4, "chair", V(4, 4, 0), V(4.45f, 4.45f, 0.9f)},
+      {5, "door", V(5.95f, 5.95f, 0), V(6.05f, 6.05f, 2)},
+      {6, "pillow", V(1.1f, 0.4f, 0.9f), V(1.35f, 0.65f, 1.0f)},
+      {7, "pillow", V(0.4f, 1.55f, 0.9f), V(0.65f, 1.8f, 1.0f)},
+  };
+  HashTextEncoder enc;
+  const OctreeGraph g = buildOctreeGraph(labelledInputs(objects, enc));
+  const Retriever r(g, enc);
+  // Chair 2 fits "next to the table" better, chair 3 "closest to the door" among those next to
+  // it: a product of the two fits would pick chair 2.
+  const Answer a = r.query("the chair next to the table and closest to the door").answer();
+  ASSERT_EQ(a.ranked.size(), 3u);
+  EXPECT_EQ(a.ranked[0].id, 3u);
+  EXPECT_TRUE(a.ranked[0].holds);
+  EXPECT_EQ(a.ranked[1].id, 2u);
+  EXPECT_EQ(a.ranked[2].id, 4u);  // not next to the table: after the pool
+  EXPECT_TRUE(a.notes.empty());
+  EXPECT_GE(a.ranked[1].score, 0.5f);
+  EXPECT_LT(a.ranked[2].score, 0.5f);
+  EXPECT_EQ(r.query("the chair closest to the door").answer().best().id, 4u);
+  // As a nested anchor the pool's best is the anchor that counts, weights at most 1.
+  const Answer nested = r.execute(planFromJson(nlohmann::json::parse(
+      R"({"target":"pillow","relation":"on","anchors":[{"target":"chair","relation":"near",
+          "anchors":["table"],"and":[{"relation":"closest","anchors":["door"]}]}]})")));
+  EXPECT_EQ(nested.best().id, 7u);
+  for (const RankedNode& n : nested.ranked) EXPECT_LE(n.score, 1.0f) << n.id;
+  // No chair is on the table: none satisfies every predicate, and the explanation says so.
+  const Answer none = r.query("the chair on the table and closest to the door").answer();
+  EXPECT_FALSE(none.best().holds);
+  EXPECT_THAT(none.steps.back(), HasSubstr("(none satisfies every predicate)"));
 }
 
 TEST_F(StudyTest, LabelHeadsMatchKindsOfTheNounWhenAsked) {
@@ -159,7 +199,7 @@ TEST_F(StudyTest, LabelHeadsMatchKindsOfTheNounWhenAsked) {
   const Retriever heads(*graph_, *encoder_, config);
   // A ceiling light is a light: both are candidates by label, weight 1.
   const Answer a = heads.execute(targetPlan("light"));
-  EXPECT_THAT(a.steps[0], HasSubstr("'light': 2 nodes labelled 'light' (as 'ceiling light')"));
+  EXPECT_THAT(a.steps[0], HasSubstr("'light': 2 nodes labelled 'ceiling light' (for 'light')"));
   ASSERT_GE(a.ranked.size(), 2u);
   EXPECT_EQ(a.ranked[0].label, "ceiling light");
   EXPECT_EQ(a.ranked[1].label, "ceiling light");
@@ -589,7 +629,7 @@ TEST(Retrieval, ClipTableSynonymsMatchLabels) {
   // "sofa" is the table's alias of "couch": both couches are candidates by label.
   const Answer a = r.query("the sofa closest to the television").answer();
   EXPECT_EQ(a.best().id, 2u);
-  EXPECT_THAT(a.steps[0], HasSubstr("2 nodes labelled 'sofa'"));
+  EXPECT_THAT(a.steps[0], HasSubstr("2 nodes labelled 'couch' (for 'sofa')"));
   const QueryOutcome unknown = r.query("the banana next to the tv");
   ASSERT_FALSE(unknown.ok());
   EXPECT_THAT(unknown.failure().reason, HasSubstr("banana"));

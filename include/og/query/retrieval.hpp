@@ -87,7 +87,9 @@ struct RankedNode {
   /// The relation holds by the stored edges / geometry (and, with a size, this is the extreme).
   bool holds = true;
   bool candidate = true;  ///< in the noun's candidate set (Query(target) lists the rest too)
-  std::vector<std::uint32_t> anchors;     ///< node indices it was related to (2 for between)
+  /// Node indices it was related to: per relation, then per `and` condition, the anchor
+  /// node(s) of its best fit (2 for between; none when a relation had no anchor candidate).
+  std::vector<std::uint32_t> anchors;
   std::vector<std::uint32_t> anchor_ids;  ///< their ids
 };
 
