@@ -120,6 +120,12 @@ void BM_RelationalChain(benchmark::State& state) {
 }
 BENCHMARK(BM_RelationalChain)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
 
+// Two conditions on one target: a predicate, then closest among the chairs it holds for.
+void BM_RelationalConditions(benchmark::State& state) {
+  runPlan(state, "the chair next to the table and closest to the door");
+}
+BENCHMARK(BM_RelationalConditions)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
+
 // Parse + encode + execute.
 void BM_QueryEndToEnd(benchmark::State& state) {
   const Scene& s = scene(static_cast<int>(state.range(0)));
