@@ -49,13 +49,23 @@ constexpr std::array<const char*, 24> kTemplates{
     "pick the {X} that is located inside the {Y}",
     "the {X}"};
 
+// Several relations of one target ("and" conditions).
+constexpr std::array<const char*, 6> kConditionTemplates{
+    "the {X} next to the {Y} and closest to the {Z}",
+    "the {X} on the {Y}, nearest the {Z}",
+    "the {X} on the {Y} is next to the {Z}",
+    "this is a {X}. it is next to the {Y}. it is in front of the {Z}.",
+    "the {X} between the two {P} and near the {Y}",
+    "facing the {Y}, the {X} under the {Z} and to the left of the {Y}"};
+
 std::string fill(std::string text, const std::string& key, const std::string& value) {
   for (auto at = text.find(key); at != std::string::npos; at = text.find(key, at + value.size()))
     text.replace(at, key.size(), value);
   return text;
 }
 
-std::vector<std::string> utterances() {
+template <std::size_t N>
+std::vector<std::string> utterances(const std::array<const char*, N>& templates) {
   std::vector<std::string> out;
   std::uint32_t state = 12345;
   auto next = [&state](std::size_t n) {
@@ -63,7 +73,7 @@ std::vector<std::string> utterances() {
     return static_cast<std::size_t>(state >> 8) % n;
   };
   for (std::size_t i = 0; out.size() < 1000; ++i) {
-    std::string u = kTemplates[i % kTemplates.size()];
+    std::string u = templates[i % templates.size()];
     u = fill(u, "{X}", kClasses[next(kClasses.size())]);
     u = fill(u, "{Y}", kClasses[next(kClasses.size())]);
     u = fill(u, "{Z}", kClasses[next(kClasses.size())]);
@@ -73,8 +83,8 @@ std::vector<std::string> utterances() {
   return out;
 }
 
-void run(benchmark::State& state, const og::QueryParser& parser) {
-  const std::vector<std::string> list = utterances();
+void run(benchmark::State& state, const og::QueryParser& parser,
+         const std::vector<std::string>& list = utterances(kTemplates)) {
   std::size_t understood = 0;
   for (auto _ : state) {
     understood = 0;
@@ -97,6 +107,11 @@ void BM_ParseWithVocabulary(benchmark::State& state) {
   run(state, og::QueryParser(vocabulary));
 }
 BENCHMARK(BM_ParseWithVocabulary)->Unit(benchmark::kMillisecond);
+
+void BM_ParseConditions(benchmark::State& state) {
+  run(state, og::QueryParser{}, utterances(kConditionTemplates));
+}
+BENCHMARK(BM_ParseConditions)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
