@@ -382,9 +382,7 @@ class Parse {
     }
     if (atEnd()) throw Fail{"empty target"};
     QueryPlan plan = parseChain(0, Role::Target);
-    parseConditions(plan);
-    while (parseSecondSentence(plan)) {
-    }
+    parseFurtherRelations(plan);
 
     // Trailing viewpoint: "..., facing it" / "when facing the bed".
     std::size_t save = pos_;
@@ -410,18 +408,15 @@ class Parse {
     } else {
       pos_ = save;
     }
-    parseConditions(plan);  // "the chair left of the desk, facing the bed, and closest to the door"
-    while (parseSecondSentence(plan)) {  // "this is a lamp, facing the bed. it is on the left"
-    }
+    // "the chair left of the desk, facing the bed, and closest to the door"; "this is a lamp,
+    // facing the bed. it is on the left"
+    parseFurtherRelations(plan);
     skipTrailing();
     if (!atEnd()) throw Fail{leftoverReason(plan)};
 
     if (viewpoint) {
       if (!firstDirectional(plan)) {
-        std::string what = plan.relation ? "'" + std::string(relationName(*plan.relation)) + "'"
-                                         : "no relation";
-        for (const QueryCondition& cond : plan.conditions)
-          what += " and '" + std::string(relationName(cond.relation)) + "'";
+        const std::string what = plan.relation ? relationList(plan, true) : "no relation";
         throw Fail{"'facing the " + viewpoint_text +
                    "' sets the viewpoint of left/right/front/behind, but the utterance has " +
                    what};
@@ -1042,8 +1037,9 @@ class Parse {
     if (j == subject) return false;
     // A sentence after the first relation adds a condition ("it is next to the table. it is in
     // front of the window").
+    const bool as_condition = plan.relation.has_value();
     QueryPlan condition = targetPlan(plan.target);
-    QueryPlan& into = plan.relation ? condition : plan;
+    QueryPlan& into = as_condition ? condition : plan;
     pos_ = j;
     if (auto m = matchClauseRelation(j)) {
       parseRelation(into, *m, 0);
@@ -1052,7 +1048,7 @@ class Parse {
       return false;
     }
     takeSubjectSize(plan, subject, j);
-    if (plan.relation && &into == &condition) addCondition(plan, std::move(condition));
+    if (as_condition) addCondition(plan, std::move(condition));
     parseConditions(plan);
     return true;
   }
@@ -1094,6 +1090,13 @@ class Parse {
     if ((is(j, "this") || is(j, "that") || is(j, "the")) && is(j + 1, "one")) return j + 2;
     if (is(j, "it") || is(j, "this") || is(j, "that")) return j + 1;
     return i;
+  }
+
+  // The target's relations after its first: conditions, then each further sentence's.
+  void parseFurtherRelations(QueryPlan& plan) {
+    parseConditions(plan);
+    while (parseSecondSentence(plan)) {
+    }
   }
 
   // Further relations of the target, each after "and", a comma or a finite verb: "the chair next

@@ -422,6 +422,17 @@ std::optional<std::string> validatePlanJson(const nlohmann::json& json, int max_
   return std::nullopt;
 }
 
+std::string relationList(const QueryPlan& plan, bool quoted) {
+  if (!plan.relation) return {};
+  const auto one = [&](QueryRelation relation) {
+    const std::string name(relationName(relation));
+    return quoted ? "'" + name + "'" : name;
+  };
+  std::string out = one(*plan.relation);
+  for (const QueryCondition& cond : plan.conditions) out += " and " + one(cond.relation);
+  return out;
+}
+
 std::string formatPlan(const QueryPlan& plan) {
   const std::string target =
       quoted(nounText(plan)) + (plan.size ? ", size=" + std::string(sizeOrderName(*plan.size)) : "");

@@ -862,13 +862,10 @@ struct Retriever::Impl {
     return line;
   }
 
-  // "near and closest" (or "'near' and 'closest'"): the plan's relation and its conditions'.
-  static std::string relationList(const QueryPlan& plan, bool quoted) {
-    const auto one = [&](QueryRelation rel) {
-      return quoted ? fmt::format("'{}'", relationName(rel)) : std::string(relationName(rel));
-    };
-    std::string out = one(*plan.relation);
-    for (const QueryCondition& cond : plan.conditions) out += " and " + one(cond.relation);
+  // 0, 1, …, n − 1: every target as a pool.
+  static std::vector<std::size_t> indices(std::size_t n) {
+    std::vector<std::size_t> out(n);
+    std::iota(out.begin(), out.end(), std::size_t{0});
     return out;
   }
 
@@ -880,9 +877,9 @@ struct Retriever::Impl {
   // The relation and the further conditions of a plan with some ("the chair next to the desk
   // and closest to the window"). The conditions that are predicates (on, near, left, …) are
   // taken over every target; those that rank targets against each other (closest, farthest,
-  // between) over the targets that satisfy every predicate, when some do. The targets that
-  // satisfy every predicate rank first; a target's score is its weight × the product of its
-  // condition values, its fit the product of fits, and it holds when every condition holds.
+  // between) over the targets that satisfy every predicate (the pool), when some do. The pool
+  // ranks first (scores below); a target's fit is the product of fits, and it holds when every
+  // condition holds.
   void applyConditions(const QueryPlan& plan, std::vector<Scored>& targets,
                        const std::string& where, const std::string& noun) {
     struct Condition {
@@ -899,8 +896,7 @@ struct Retriever::Impl {
                        {}});
     Frame fr;
     if (hasDirectional(plan)) fr = frame(plan, where);
-    std::vector<std::size_t> all(targets.size());
-    std::iota(all.begin(), all.end(), std::size_t{0});
+    const std::vector<std::size_t> all = indices(targets.size());
     for (Condition& cond : conds)
       if (!ranksCandidates(cond.rel)) cond.evals = evaluate(cond.rel, cond.anchors, fr, targets, all);
     std::vector<char> admitted(targets.size(), 1);
@@ -927,9 +923,6 @@ struct Retriever::Impl {
     const bool any_ranking = std::any_of(conds.begin(), conds.end(), [](const Condition& cond) {
       return ranksCandidates(cond.rel);
     });
-    std::vector<char> in_pool(targets.size(), 0);
-    if (!swapped)
-      for (const std::size_t k : pool) in_pool[k] = 1;
     for (std::size_t k = 0; k < targets.size(); ++k) {
       RankedNode& t = targets[k].node;
       float predicates = 1, ranking = 1;
@@ -942,8 +935,8 @@ struct Retriever::Impl {
         t.holds = t.holds && e.holds;
         t.anchors.insert(t.anchors.end(), e.anchors.begin(), e.anchors.end());
       }
-      const float value = in_pool[k] ? 0.5f + 0.5f * (any_ranking ? ranking : predicates)
-                                     : 0.5f * predicates * ranking;
+      const float value = admitted[k] ? 0.5f + 0.5f * (any_ranking ? ranking : predicates)
+                                      : 0.5f * predicates * ranking;
       t.score = targets[k].weight * value;
     }
     // the targets that satisfy every predicate first, each part by score
@@ -992,9 +985,7 @@ struct Retriever::Impl {
       const std::vector<std::vector<Candidate>> anchors = resolveAnchors(plan.anchors, where);
       Frame fr;
       if (isDirectional(rel)) fr = frame(plan, where);
-      std::vector<std::size_t> all(targets.size());
-      std::iota(all.begin(), all.end(), std::size_t{0});
-      std::vector<Eval> evals = evaluate(rel, anchors, fr, targets, all);
+      std::vector<Eval> evals = evaluate(rel, anchors, fr, targets, indices(targets.size()));
       for (std::size_t k = 0; k < targets.size(); ++k) {
         RankedNode& t = targets[k].node;
         t.fit = evals[k].fit;

@@ -188,6 +188,10 @@ QueryPlan loadQueryPlan(const std::filesystem::path& file, int max_depth = kMaxP
 std::optional<std::string> validatePlanJson(const nlohmann::json& json,
                                             int max_depth = kMaxPlanDepth);
 
+/// The plan's relation and its conditions' ("near and closest", quoted: "'near' and
+/// 'closest'"); empty without a relation.
+std::string relationList(const QueryPlan& plan, bool quoted = false);
+
 /// One line in the paper's notation, e.g.
 /// Query(Query(Query("bed"), closest, "nightstand"), on, "lamp").
 std::string formatPlan(const QueryPlan& plan);
