@@ -48,6 +48,16 @@ const WordSet kReferringPronouns{"it", "its", "them", "their"};
 const WordSet kPartWords{"top", "bottom", "edge", "corner", "back", "front", "side", "end",
                          "middle", "center", "centre", "foot", "head"};
 const WordSet kEmptyNouns{"one", "ones", "thing", "things", "something", "anything", "stuff"};
+// Politeness at the end of an utterance.
+const std::vector<std::vector<std::string_view>> kTrailingPhrases{
+    {"please"}, {"thanks"}, {"thank", "you"}, {"for", "me"}, {"now"}};
+// Components and looks of an object, not objects of their own: "the chair with four legs", "the
+// lamp with a white shade" say nothing about where the object is.
+const WordSet kComponentWords{"leg",    "wheel",  "arm",     "armrest", "backrest", "seat",
+                              "handle", "knob",   "drawer",  "lid",     "shade",    "screen",
+                              "frame",  "panel",  "button",  "cord",    "pattern",  "design",
+                              "stripe", "print",  "logo",    "color",   "colour",   "texture",
+                              "finish", "surface", "writing", "cover",  "base",     "rim"};
 // Words that start something other than an object's noun after a direction or "at": a
 // viewpoint, a direction, a trailing word, another part ("on the left as you enter", "on the
 // left now", "at the other end of", "at the base of").
@@ -511,11 +521,9 @@ class Parse {
 
   // "please", "thanks", "for me" at the end.
   void skipTrailing() {
-    static const std::vector<std::vector<std::string_view>> kTrailing{
-        {"please"}, {"thanks"}, {"thank", "you"}, {"for", "me"}, {"now"}};
     for (;;) {
       skipCommas();
-      const std::size_t n = matchPhrases(pos_, kTrailing);
+      const std::size_t n = matchPhrases(pos_, kTrailingPhrases);
       if (n == 0) return;
       pos_ += n;
     }
@@ -1189,6 +1197,20 @@ class Parse {
     pos_ = j;
     NounPhrase y = parseNoun(Role::Anchor);
     const auto m = y.words.empty() ? std::nullopt : matchRelation(pos_);
+    const bool ends = !m && !y.words.empty() && withClauseEndsAt(pos_);
+    if (!y.words.empty()) {
+      const std::string head = singularize(y.words.back());
+      if (contains(kComponentWords, head) || (ends && contains(kPartWords, head)))
+        throw Fail{quote(y.text()) + " is a part of " + quote(nounText(plan)) +
+                   ": not supported (say where it is: 'next to the Y', 'with a Y on it')"};
+    }
+    if (ends) {
+      // "the table with a lamp", "the couch that has a pillow": Y stands on or next to X
+      checkDepth(depth);
+      plan.relation = QueryRelation::Near;
+      plan.anchors.push_back(makeNoun(y));
+      return true;
+    }
     const auto relation = m ? inverseRelation(m->relation) : std::nullopt;
     if (!relation) {
       pos_ = begin;
@@ -1202,6 +1224,12 @@ class Parse {
     plan.relation = *relation;
     plan.anchors.push_back(makeNoun(y));
     return true;
+  }
+
+  // Does a "with a Y" clause end before token i (the utterance, a sentence, a further relation)?
+  bool withClauseEndsAt(std::size_t i) const {
+    return atEnd(i) || commaAt(i) || is(i, "and") || in(i, kFiniteVerbs) ||
+           matchPhrases(i, kTrailingPhrases) > 0;
   }
 
   static std::string directionPhrase(QueryRelation relation, const std::string& anchor) {

@@ -80,7 +80,30 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"the box with a ball inside it",
              R"({"target":"box","relation":"contains","anchors":["ball"]})"},
         Case{"the chair with the desk next to it",
-             R"({"target":"chair","relation":"near","anchors":["desk"]})"}));
+             R"({"target":"chair","relation":"near","anchors":["desk"]})"},
+        // "with a Y" and "has a Y" alone: Y stands on or next to the target.
+        Case{"the table with a lamp",
+             R"({"target":"table","relation":"near","anchors":["lamp"]})"},
+        Case{"the bed with two pillows",
+             R"({"target":"bed","relation":"near","anchors":["pillow"]})"},
+        Case{"the couch that has a pillow",
+             R"({"target":"couch","relation":"near","anchors":["pillow"]})"},
+        Case{"the desk with the monitor please",
+             R"({"target":"desk","relation":"near","anchors":["monitor"]})"},
+        Case{"this is a table. it has a lamp.",
+             R"({"target":"table","relation":"near","anchors":["lamp"]})"},
+        Case{"the lamp on the desk with a monitor",
+             R"({"target":"lamp","relation":"on","anchors":[{"target":"desk","relation":"near",)"
+             R"("anchors":["monitor"]}]})"},
+        Case{"the table with a lamp, closest to the door",
+             R"({"target":"table","relation":"near","anchors":["lamp"],)"
+             R"("and":[{"relation":"closest","anchors":["door"]}]})"},
+        Case{"the table with a lamp is next to the bed",
+             R"({"target":"table","relation":"near","anchors":["lamp"],)"
+             R"("and":[{"relation":"near","anchors":["bed"]}]})"},
+        Case{"the table next to the bed and with a lamp",
+             R"({"target":"table","relation":"near","anchors":["bed"],)"
+             R"("and":[{"relation":"near","anchors":["lamp"]}]})"}));
 
 // --- one case per relation synonym ---------------------------------------------------------
 
@@ -632,11 +655,24 @@ INSTANTIATE_TEST_SUITE_P(
         FailureCase{"the tallest lamp. the shortest lamp is on the desk",
                     "two size words for 'lamp' ('tallest' and 'shortest')"},
         FailureCase{"this is a brown chair. it has four legs.",
-                    "the sentence 'it has four legs' gives 'brown chair' no spatial relation: say "
-                    "where it is ('it is next to the Y')"},
+                    "'four legs' is a part of 'brown chair': not supported (say where it is: "
+                    "'next to the Y', 'with a Y on it')"},
         FailureCase{"the chair next to the table. it is not near the door.",
                     "negation ('not') is not supported"},
-        FailureCase{"the lamp with the shade", "unsupported relation word 'with' after 'lamp'"},
+        FailureCase{"this is a brown chair. it is brown.",
+                    "the sentence 'it is brown' gives 'brown chair' no spatial relation: say "
+                    "where it is ('it is next to the Y')"},
+        FailureCase{"the lamp with the shade",
+                    "'shade' is a part of 'lamp': not supported (say where it is: 'next to the Y', "
+                    "'with a Y on it')"},
+        FailureCase{"the table with a glass top",
+                    "'glass top' is a part of 'table': not supported (say where it is: 'next to "
+                    "the Y', 'with a Y on it')"},
+        FailureCase{"the chair with wheels next to the desk",
+                    "'wheels' is a part of 'chair': not supported (say where it is: 'next to the "
+                    "Y', 'with a Y on it')"},
+        FailureCase{"the table with a lamp that is next to the bed",
+                    "unsupported relation word 'with' after 'table'"},
         FailureCase{"the lamp on the left near the bed",
                     "a second relation ('near') after 'lamp': join the relations of one object "
                     "with 'and' ('the X on the Y and near the Z')"},

@@ -102,6 +102,10 @@ TEST_F(StudyTest, EveryRelationHasItsKnownAnswer) {
   EXPECT_EQ(bestId(r, "the cup next to the laptop"), 13u);
   EXPECT_EQ(bestId(r, "the book inside the bookshelf"), 9u);
   EXPECT_EQ(bestId(r, "the bookshelf that contains the book"), 7u);
+  // "with a Y" alone is near: the object Y stands on or in is at surface distance 0
+  EXPECT_EQ(bestId(r, "the table with the laptop"), 11u);
+  EXPECT_EQ(bestId(r, "the table that has a cup"), 11u);
+  EXPECT_EQ(bestId(r, "the bookshelf with a book"), 7u);
 }
 
 TEST_F(StudyTest, ChainsResolveTheAnchorFirst) {
