@@ -1,6 +1,7 @@
 // Retrieval latency on generated 100- and 1000-node graphs (hash-512 features = label
 // embedding + noise; 19 classes, one door per 100 nodes): text encoding alone, a target query
-// and relational queries with pre-encoded text, and parse + encode + execute end to end.
+// and relational queries with pre-encoded text, a place in the room (on the same graphs with four
+// walls around them), and parse + encode + execute end to end.
 #include <benchmark/benchmark.h>
 
 #include <array>
@@ -53,10 +54,11 @@ struct Scene {
   std::unique_ptr<og::Retriever> retriever;
 };
 
-// Objects on a grid of 1.5 m cells (one per cell, random size and height, z up).
-const Scene& scene(int n) {
+// Objects on a grid of 1.5 m cells (one per cell, random size and height, z up); with
+// `walls`, four more nodes: walls 2.5 m tall around the grid.
+const Scene& scene(int n, bool walls = false) {
   static std::map<int, std::unique_ptr<Scene>> cache;
-  auto& s = cache[n];
+  auto& s = cache[2 * n + (walls ? 1 : 0)];
   if (s) return *s;
   s = std::make_unique<Scene>();
   std::uint64_t seed = 7;
@@ -75,6 +77,22 @@ const Scene& scene(int n) {
     for (auto& x : in.visual_feature) x += 0.02f * (uniform(seed) - 0.5f);
     inputs.push_back(std::move(in));
   }
+  const float far = 1.5f * float(side) + 0.5f;
+  const std::array<std::pair<Eigen::Vector3f, Eigen::Vector3f>, 4> sides{{
+      {{-0.6f, -0.6f, 0}, {far, -0.5f, 2.5f}},
+      {{-0.6f, far, 0}, {far, far + 0.1f, 2.5f}},
+      {{-0.6f, -0.5f, 0}, {-0.5f, far, 2.5f}},
+      {{far, -0.5f, 0}, {far + 0.1f, far, 2.5f}},
+  }};
+  for (std::size_t k = 0; walls && k < sides.size(); ++k) {
+    og::NodeInput in;
+    in.label = "wall";
+    in.points = boxPoints(sides[k].first, sides[k].second);
+    const og::FeatureMatrix f = s->encoder.encode({in.label});
+    in.visual_feature.assign(f.row(0).begin(), f.row(0).end());
+    in.caption_feature = in.visual_feature;
+    inputs.push_back(std::move(in));
+  }
   s->graph = og::buildOctreeGraph(std::move(inputs));
   s->retriever = std::make_unique<og::Retriever>(s->graph, s->encoder);
   return *s;
@@ -86,8 +104,8 @@ void BM_EncodeText(benchmark::State& state) {
 }
 BENCHMARK(BM_EncodeText)->Unit(benchmark::kMicrosecond);
 
-void runPlan(benchmark::State& state, const std::string& utterance) {
-  const Scene& s = scene(static_cast<int>(state.range(0)));
+void runPlan(benchmark::State& state, const std::string& utterance, bool walls = false) {
+  const Scene& s = scene(static_cast<int>(state.range(0)), walls);
   const og::QueryPlan plan = s.retriever->parser().parse(utterance).plan();
   const og::TextFeatures features = s.retriever->encodeNouns(plan);
   std::size_t answers = 0;
@@ -125,6 +143,11 @@ void BM_RelationalConditions(benchmark::State& state) {
   runPlan(state, "the chair next to the table and closest to the door");
 }
 BENCHMARK(BM_RelationalConditions)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
+
+// A place in the room: the walls' leaves seen from above (gathered per query), then the corner
+// distance of every chair.
+void BM_RoomCorner(benchmark::State& state) { runPlan(state, "the chair in the corner", true); }
+BENCHMARK(BM_RoomCorner)->Arg(100)->Arg(1000)->Unit(benchmark::kMicrosecond);
 
 // Parse + encode + execute.
 void BM_QueryEndToEnd(benchmark::State& state) {

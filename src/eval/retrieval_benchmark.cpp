@@ -11,6 +11,7 @@
 #include <set>
 
 #include "og/core/error.hpp"
+#include "og/query/room_walls.hpp"
 
 namespace og {
 
@@ -78,6 +79,11 @@ const std::vector<std::string>& templates(QueryRelation r) {
         "choose the {T} that is near the {A}"}},
       {QueryRelation::Inside, {"the {T} inside the {A}"}},
       {QueryRelation::Contains, {"the {T} that contains the {A}"}},
+      {QueryRelation::Corner,
+       {"the {T} in the corner", "find the {T} that is in the corner of the room",
+        "choose the {T} closest to the corner"}},
+      {QueryRelation::Middle,
+       {"the {T} in the middle of the room", "select the {T} that is in the center of the room"}},
   };
   return k.at(r);
 }
@@ -96,6 +102,7 @@ void clearUnknown(QueryPlan& plan) {
 struct Generator {
   const GroundTruthScene& scene;
   const QueryGeneratorConfig& c;
+  RoomWalls walls;  // the ground truth's walls, for corner and middle
 
   bool supports(const GroundTruthObject& top, const GroundTruthObject& base) const {
     if (scene.has_support) return top.supported_by == base.id;
@@ -189,6 +196,18 @@ struct Generator {
       case QueryRelation::Contains:
         return t.bbox.contains(a.bbox) &&
                none([&](const GroundTruthObject& d) { return d.bbox.contains(a.bbox); });
+      case QueryRelation::Corner: {
+        const float ct = walls.cornerDistance(t.bbox);
+        return ct <= c.near_distance && none([&](const GroundTruthObject& d) {
+                 return walls.cornerDistance(d.bbox) < ct + m;
+               });
+      }
+      case QueryRelation::Middle: {
+        const float mt = walls.wallDistance(t.bbox);
+        return std::isfinite(mt) && none([&](const GroundTruthObject& d) {
+                 return walls.wallDistance(d.bbox) + m > mt;
+               });
+      }
     }
     return false;
   }
@@ -246,7 +265,10 @@ std::vector<BenchmarkQuery> generateQueries(const GroundTruthScene& scene,
     if (n == 1) anchors.push_back(o);
   }
 
-  const Generator gen{scene, config};
+  std::vector<Box3f> wall_boxes;
+  for (const auto& o : scene.objects)
+    if (canonicalNoun(o.label) == "wall" && !o.bbox.isEmpty()) wall_boxes.push_back(o.bbox);
+  const Generator gen{scene, config, RoomWalls::fromBoxes(wall_boxes)};
   std::vector<std::vector<BenchmarkQuery>> per_relation;
   for (std::size_t ri = 0; ri < config.relations.size(); ++ri) {
     const QueryRelation rel = *relationFromName(config.relations[ri]);
@@ -260,8 +282,11 @@ std::vector<BenchmarkQuery> generateQueries(const GroundTruthScene& scene,
         BenchmarkQuery q;
         q.relation = rel;
         q.target_id = t->id;
-        q.anchor_ids.push_back(a->id);
-        std::vector<QueryPlan> anchor_plans{targetPlan(a->label)};
+        std::vector<QueryPlan> anchor_plans;
+        if (a) {
+          q.anchor_ids.push_back(a->id);
+          anchor_plans.push_back(targetPlan(a->label));
+        }
         if (b) {
           q.anchor_ids.push_back(b->id);
           anchor_plans.push_back(targetPlan(b->label));
@@ -270,6 +295,10 @@ std::vector<BenchmarkQuery> generateQueries(const GroundTruthScene& scene,
         q.plan = relationPlan(t->label, rel, std::move(anchor_plans));
         found.push_back(std::move(q));
       };
+      if (isRoomRelation(rel)) {  // the walls are the reference
+        if (gen.valid(rel, *t, ds, *t, nullptr)) add(nullptr, nullptr);
+        continue;
+      }
       for (std::size_t i = 0; i < anchors.size(); ++i) {
         const auto* a = anchors[i];
         if (rel == QueryRelation::Between) {
@@ -287,7 +316,7 @@ std::vector<BenchmarkQuery> generateQueries(const GroundTruthScene& scene,
     const auto& forms = templates(rel);
     for (auto& q : found) {
       std::string u = fill(forms[rng.below(forms.size())], "{T}", q.plan.target);
-      u = fill(u, "{A}", q.plan.anchors[0].target);
+      if (!q.plan.anchors.empty()) u = fill(u, "{A}", q.plan.anchors[0].target);
       if (q.plan.anchors.size() > 1) u = fill(u, "{B}", q.plan.anchors[1].target);
       q.utterance = std::move(u);
     }

@@ -25,6 +25,12 @@ std::string_view relationMeaning(QueryRelation relation) {
     case QueryRelation::Near: return "next to or beside the anchor";
     case QueryRelation::Inside: return "within the anchor's volume (\"in\", \"inside\")";
     case QueryRelation::Contains: return "holds the anchor inside it (the inverse of inside)";
+    case QueryRelation::Corner:
+      return "in a corner of the room (\"in the corner\", \"closest to the corner\"); no "
+             "anchors: the room's walls are the reference";
+    case QueryRelation::Middle:
+      return "in the middle of the room (\"in the center of the room\"), farthest from every "
+             "wall; no anchors";
   }
   return "";
 }
@@ -57,6 +63,8 @@ std::vector<Example> examples() {
       {"that red pillow lying on the couch", std::move(pillow)},
       {"the taller of the lamps on the desk", std::move(lamp)},
       {"the chair next to the desk, the one nearest the window", std::move(chair)},
+      {"the armchair tucked into the corner of the room",
+       relationPlan("armchair", QueryRelation::Corner, {})},
   };
 }
 
@@ -228,15 +236,16 @@ std::string llmSystemPrompt(const std::vector<std::string>& vocabulary, int max_
        "\"the biggest chair\", \"the shorter lamp\": among the target's candidates (those the "
        "relation holds for, when there is one), the one with the largest or smallest box volume "
        "or height.\n"
-       "- \"anchors\" (array, required exactly when there is a relation): the reference "
-       "objects, exactly 2 for \"between\" and exactly 1 for every other relation. An anchor is "
+       "- \"anchors\" (array, required exactly when there is a relation other than "
+       "\"corner\" and \"middle\", which take none): the reference objects, exactly 2 for "
+       "\"between\" and exactly 1 for every other relation. An anchor is "
        "a class name string (short for {\"target\": \"<class>\"}) or a nested plan object, "
        "which is how chains are written.\n"
        "- \"and\" (array, optional, only with a relation): at most " +
            std::to_string(kMaxConditions) +
            " further relations the same target must satisfy too, each {\"relation\": "
-           "\"<name>\", \"anchors\": [<reference>, ...]}, for \"the chair next to the desk and "
-           "closest to the window\".\n"
+           "\"<name>\", \"anchors\": [<reference>, ...]} (no anchors for corner and middle), "
+           "for \"the chair next to the desk and closest to the window\".\n"
        "- \"frame\" (optional, only when the relation or a condition is left, right, front or "
        "behind): \"world\" (the default) "
        "or {\"facing\": <anchor>} when the request says the viewer faces the front of an "

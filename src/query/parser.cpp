@@ -340,6 +340,7 @@ enum class AnchorMode {
   Pronoun,     // "to its left": the viewpoint object
   Possessive,  // "to the bed's left": the noun phrase came before the direction word
   Implied,     // "on the left": no anchor given; the viewpoint object
+  Room,        // "in the corner", "in the middle of the room": the room itself, no anchor
 };
 
 struct RelationMatch {
@@ -685,7 +686,39 @@ class Parse {
     return m;
   }
 
+  // "in the corner (of the room)", "closest to the corner", "in the middle / center of the
+  // room": a place in the room; the phrase must end there ("in the corner of the desk" names a
+  // part of the desk, "in the middle of the bed and the door" is between).
+  std::optional<RelationMatch> matchRoomPlace(std::size_t i) const {
+    static const std::vector<std::vector<std::string_view>> kCornerLead{
+        {"in"},     {"at"},         {"into"},       {"near"},    {"next", "to"},
+        {"by"},     {"beside"},     {"close", "to"}, {"closest", "to"}, {"nearest", "to"},
+        {"nearest"}, {"closest"},   {"closer", "to"}};
+    static const std::vector<std::vector<std::string_view>> kMiddleLead{{"in"}, {"at"}};
+    static const WordSet kMiddleWords{"middle", "center", "centre"};
+    static const WordSet kRoomWords{"room", "floor", "space", "area"};
+    for (const bool corner : {true, false}) {
+      const std::size_t lead = matchPhrases(i, corner ? kCornerLead : kMiddleLead);
+      if (lead == 0) continue;
+      std::size_t j = i + lead;
+      if (!(is(j, "the") || (corner && is(j, "a")))) continue;
+      ++j;
+      if (corner ? !(is(j, "corner") && !t_[j].possessive) : !in(j, kMiddleWords)) continue;
+      ++j;
+      if (is(j, "of") && (is(j + 1, "the") || is(j + 1, "this")) && in(j + 2, kRoomWords)) j += 3;
+      if (is(j, "of") || !phraseBoundary(j)) continue;
+      RelationMatch m;
+      m.relation = corner ? QueryRelation::Corner : QueryRelation::Middle;
+      m.length = j - i;
+      m.mode = AnchorMode::Room;
+      m.phrase = joinTokens(i, j);
+      return m;
+    }
+    return std::nullopt;
+  }
+
   std::optional<RelationMatch> matchCore(std::size_t i) const {
+    if (auto room = matchRoomPlace(i)) return room;
     std::optional<RelationMatch> best = matchDirectional(i);
     if (atEnd(i) || commaAt(i)) return best;
     const auto& index = patternIndex();
@@ -1001,6 +1034,7 @@ class Parse {
     plan.relation = m.relation;
     const std::string phrase = quote(m.phrase);
 
+    if (m.mode == AnchorMode::Room) return;  // the walls are the reference
     if (m.relation == QueryRelation::Between) {
       parseBetween(plan, depth, phrase);
       return;
@@ -1130,7 +1164,8 @@ class Parse {
       if (is(j, "the") && is(j + 1, "one")) j += 2;
       else if (is(j, "one")) ++j;
       rejectUnsupported(j);  // "and not near the door"
-    } else if (!comma && !in(j, kFiniteVerbs)) {
+    } else if (!comma && !in(j, kFiniteVerbs) && !endsWithRoomRelation(plan)) {
+      // a relation right after an anchor describes the anchor; a room place has none
       return false;
     }
     QueryPlan condition = targetPlan(plan.target);
@@ -1155,6 +1190,13 @@ class Parse {
     parseRelation(condition, *m, 0);
     addCondition(plan, std::move(condition));
     return true;
+  }
+
+  // Is the plan's last relation a place in the room ("the chair in the corner next to the
+  // window": no anchor that "next to" could describe)?
+  static bool endsWithRoomRelation(const QueryPlan& plan) {
+    if (!plan.relation) return false;
+    return isRoomRelation(plan.conditions.empty() ? *plan.relation : plan.conditions.back().relation);
   }
 
   // `condition`'s relation and anchors as a further condition of the target.

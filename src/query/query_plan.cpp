@@ -15,7 +15,7 @@ struct RelationInfo {
   std::string_view name;
 };
 
-constexpr std::array<RelationInfo, 14> kRelations{{
+constexpr std::array<RelationInfo, 16> kRelations{{
     {QueryRelation::Closest, "closest"},
     {QueryRelation::Farthest, "farthest"},
     {QueryRelation::Between, "between"},
@@ -30,6 +30,8 @@ constexpr std::array<RelationInfo, 14> kRelations{{
     {QueryRelation::Near, "near"},
     {QueryRelation::Inside, "inside"},
     {QueryRelation::Contains, "contains"},
+    {QueryRelation::Corner, "corner"},
+    {QueryRelation::Middle, "middle"},
 }};
 
 constexpr std::array<std::pair<SizeOrder, std::string_view>, 4> kSizeOrders{{
@@ -70,8 +72,12 @@ std::optional<std::string> validateAnchors(QueryRelation relation,
                                            const std::string& path) {
   const int need = anchorCount(relation);
   if (static_cast<int>(anchors.size()) != need) {
-    return at(path, "'" + std::string(relationName(relation)) + "' needs " +
-                        std::to_string(need) + (need == 1 ? " anchor" : " anchors") + ", got " +
+    const std::string name = "'" + std::string(relationName(relation)) + "'";
+    if (need == 0)
+      return at(path, name + " is a place in the room and takes no anchors, got " +
+                          std::to_string(anchors.size()));
+    return at(path, name + " needs " + std::to_string(need) +
+                        (need == 1 ? " anchor" : " anchors") + ", got " +
                         std::to_string(anchors.size()));
   }
   for (std::size_t i = 0; i < anchors.size(); ++i) {
@@ -332,7 +338,14 @@ bool isDirectional(QueryRelation relation) {
          relation == QueryRelation::Front || relation == QueryRelation::Behind;
 }
 
-int anchorCount(QueryRelation relation) { return relation == QueryRelation::Between ? 2 : 1; }
+bool isRoomRelation(QueryRelation relation) {
+  return relation == QueryRelation::Corner || relation == QueryRelation::Middle;
+}
+
+int anchorCount(QueryRelation relation) {
+  if (relation == QueryRelation::Between) return 2;
+  return isRoomRelation(relation) ? 0 : 1;
+}
 
 QueryPlan targetPlan(std::string target) {
   QueryPlan plan;
@@ -397,9 +410,11 @@ nlohmann::json toJson(const QueryPlan& plan) {
   if (!plan.anchors.empty()) json["anchors"] = anchors(plan.anchors);
   if (!plan.conditions.empty()) {
     nlohmann::json more = nlohmann::json::array();
-    for (const auto& cond : plan.conditions)
-      more.push_back({{"relation", std::string(relationName(cond.relation))},
-                      {"anchors", anchors(cond.anchors)}});
+    for (const auto& cond : plan.conditions) {
+      nlohmann::json one = {{"relation", std::string(relationName(cond.relation))}};
+      if (!cond.anchors.empty()) one["anchors"] = anchors(cond.anchors);
+      more.push_back(std::move(one));
+    }
     json["and"] = std::move(more);
   }
   if (plan.facing) json["frame"] = {{"facing", anchorJson(*plan.facing)}};
@@ -438,6 +453,7 @@ std::string formatPlan(const QueryPlan& plan) {
       quoted(nounText(plan)) + (plan.size ? ", size=" + std::string(sizeOrderName(*plan.size)) : "");
   if (!plan.relation) return "Query(" + target + ")";
   auto reference = [](const std::vector<QueryPlan>& anchors) {
+    if (anchors.empty()) return std::string("Room");  // corner, middle
     if (anchors.size() == 1) return formatPlan(anchors[0]);
     std::string out = "[";
     for (std::size_t i = 0; i < anchors.size(); ++i)
@@ -446,8 +462,10 @@ std::string formatPlan(const QueryPlan& plan) {
   };
   std::string out = "Query(" + reference(plan.anchors) + ", " +
                     std::string(relationName(*plan.relation)) + ", " + target;
-  for (const QueryCondition& cond : plan.conditions)
-    out += ", and " + std::string(relationName(cond.relation)) + " " + reference(cond.anchors);
+  for (const QueryCondition& cond : plan.conditions) {
+    out += ", and " + std::string(relationName(cond.relation));
+    if (!cond.anchors.empty()) out += " " + reference(cond.anchors);
+  }
   if (plan.facing) out += ", facing=" + formatPlan(*plan.facing);
   return out + ")";
 }

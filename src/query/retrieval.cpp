@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <numeric>
 #include <set>
 #include <span>
@@ -14,6 +15,7 @@
 #include <stdexcept>
 
 #include "og/core/error.hpp"
+#include "og/query/room_walls.hpp"
 
 namespace og {
 
@@ -201,8 +203,15 @@ std::string canonicalNoun(std::string_view text) {
 // ---------------------------------------------------------------------------------------------
 // Construction
 
+struct Retriever::RoomCache {
+  std::once_flag once;
+  std::vector<std::uint32_t> nodes;  // the wall nodes
+  RoomWalls walls;
+};
+
 Retriever::Retriever(const OctreeGraph& graph, const TextEncoder& encoder, RetrievalConfig config)
-    : graph_(&graph), encoder_(&encoder), config_(std::move(config)) {
+    : graph_(&graph), encoder_(&encoder), config_(std::move(config)),
+      room_(std::make_shared<RoomCache>()) {
   try {
     config_.validate();
   } catch (const ConfigError& e) {
@@ -743,10 +752,39 @@ struct Retriever::Impl {
         e.value = v;
         e.fit = fit;
         e.holds = holds;
-        e.anchors.assign(1, a1);
+        e.anchors.clear();
+        if (a1 != kNone) e.anchors.push_back(a1);
         if (a2 != kNone) e.anchors.push_back(a2);
       }
     };
+
+    if (isRoomRelation(rel)) {
+      // corner: the distance to the farther of two walls that meet; middle: the distance to
+      // the nearest wall, the larger the better. The pool's best holds (a corner within the
+      // graph's near distance of both walls).
+      const RoomWalls& w = walls();
+      constexpr float kNoCorner = 10.0f;  // no two walls meet within reach
+      std::vector<float> cost(targets.size(), 0.0f);
+      float best = kInf;
+      for (const std::size_t k : pool) {
+        const Box3f& box = node(targets[k].node.index).bbox;
+        float v = 0;
+        if (!w.empty()) {
+          v = rel == QueryRelation::Corner ? w.cornerDistance(box) : -w.wallDistance(box);
+          if (!std::isfinite(v)) v = kNoCorner;
+        }
+        cost[k] = v;
+        best = std::min(best, v);
+      }
+      const float reach = static_cast<float>(r.relations_.near_distance);
+      for (const std::size_t k : pool) {
+        const float fit = static_cast<float>(std::exp(-(cost[k] - best) / c.distance_scale));
+        const bool holds = !w.empty() && cost[k] == best &&
+                           (rel == QueryRelation::Middle || cost[k] <= reach);
+        offer(k, fit, fit, holds, kNone, kNone);
+      }
+      return out;
+    }
 
     if (rel == QueryRelation::Between || rel == QueryRelation::Closest ||
         rel == QueryRelation::Farthest || rel == QueryRelation::Near) {
@@ -848,14 +886,16 @@ struct Retriever::Impl {
   }
 
   // One step line: the first targets in their order, with score, fit, anchors, holds.
-  std::string rankLine(std::string line, const std::vector<Scored>& targets) const {
+  std::string rankLine(std::string line, const std::vector<Scored>& targets,
+                       bool room = false) const {
     for (std::size_t k = 0; k < targets.size() && k < 6; ++k) {
       const RankedNode& t = targets[k].node;
       std::string with;
       for (std::size_t m = 0; m < t.anchors.size(); ++m)
         with += (m ? " and " : "") + name(t.anchors[m]);
       line += fmt::format(" {}{} score {} (fit {} to {}{})", k ? "; " : "", name(t.index),
-                          fmtScore(t.score), fmtScore(t.fit), with.empty() ? "nothing" : with,
+                          fmtScore(t.score), fmtScore(t.fit),
+                          with.empty() ? (room ? "the walls" : "nothing") : with,
                           t.holds ? ", holds" : "");
     }
     if (targets.size() > 6) line += fmt::format("; … {} more", targets.size() - 6);
@@ -871,8 +911,52 @@ struct Retriever::Impl {
 
   static bool ranksCandidates(QueryRelation rel) {
     return rel == QueryRelation::Closest || rel == QueryRelation::Farthest ||
-           rel == QueryRelation::Between;
+           rel == QueryRelation::Between || isRoomRelation(rel);
   }
+
+  // The room's walls, for corner and middle: the leaves of the nodes labelled 'wall' (as
+  // candidates() matches labels), gathered by the first query that needs them and kept by the
+  // Retriever; each query's steps say which.
+  const RoomWalls& walls() {
+    Retriever::RoomCache& cache = *r.room_;
+    std::call_once(cache.once, [&] {
+      std::vector<Box3f> leaves;
+      std::vector<std::uint32_t> leaf_wall;
+      try {
+        const NodeSet set = candidates(targetPlan("wall"), semantic("wall"));
+        for (const Candidate& c : set.nodes) {
+          if (c.alternative) continue;  // a guess at what a wall is is no wall
+          cache.nodes.push_back(c.node);
+          std::vector<Box3f> l = node(c.node).octree.leafBoxes();
+          if (l.empty()) l.push_back(node(c.node).bbox);
+          leaves.insert(leaves.end(), l.begin(), l.end());
+          leaf_wall.insert(leaf_wall.end(), l.size(), c.node);
+        }
+      } catch (const InputError&) {
+        cache.nodes.clear();  // the encoder cannot encode 'wall': no node can be matched as one
+        leaves.clear();
+        leaf_wall.clear();
+      }
+      cache.walls = RoomWalls::fromLeaves(leaves, leaf_wall);
+    });
+    if (walls_said) return cache.walls;
+    walls_said = true;
+    const std::vector<std::uint32_t>& nodes = cache.nodes;
+    if (nodes.empty()) {
+      answer.steps.push_back("walls: no node is labelled 'wall'");
+      answer.notes.push_back(
+          "no node is labelled 'wall': 'corner' and 'middle' need the room's walls, so every "
+          "candidate fits them alike");
+    } else {
+      std::string line = fmt::format("walls: {} node{} labelled 'wall' ({} pieces seen from above):",
+                                     nodes.size(), nodes.size() == 1 ? "" : "s", cache.walls.size());
+      for (std::size_t k = 0; k < nodes.size() && k < 6; ++k) line += " " + name(nodes[k]);
+      if (nodes.size() > 6) line += fmt::format(" … {} more", nodes.size() - 6);
+      answer.steps.push_back(line);
+    }
+    return cache.walls;
+  }
+  bool walls_said = false;  // this query's steps name the walls once
 
   // The relation and the further conditions of a plan with some ("the chair next to the desk
   // and closest to the window"). The conditions that are predicates (on, near, left, …) are
@@ -955,7 +1039,7 @@ struct Retriever::Impl {
     else if (!rest.empty())
       line += fmt::format(" ({} of {} satisfy every predicate; the others follow)", pool.size(),
                           targets.size());
-    answer.steps.push_back(rankLine(line + ":", targets));
+    answer.steps.push_back(rankLine(line + ":", targets, isRoomRelation(*plan.relation)));
   }
 
   // Resolves one plan node: its ranked candidates (best first).
@@ -994,14 +1078,18 @@ struct Retriever::Impl {
         t.score = targets[k].weight * std::max(0.0f, evals[k].value);
       }
       std::stable_sort(targets.begin(), targets.end(), better);
-      answer.steps.push_back(rankLine(fmt::format("{}{} {}:", where, noun, relationName(rel)), targets));
+      answer.steps.push_back(rankLine(fmt::format("{}{} {}:", where, noun, relationName(rel)),
+                                      targets, isRoomRelation(rel)));
     }
     if (plan.size) applySize(*plan.size, true, targets, where, noun);
     if (!targets.empty() && !targets.front().node.holds && where.empty()) {
+      const bool room_only =
+          isRoomRelation(*plan.relation) &&
+          std::all_of(plan.conditions.begin(), plan.conditions.end(),
+                      [](const QueryCondition& c) { return isRoomRelation(c.relation); });
       answer.notes.push_back(fmt::format(
-          "no {} candidate satisfies {} with the anchor candidates; the answer is the best "
-          "partial fit",
-          noun, relationList(plan, true)));
+          "no {} candidate satisfies {}{}; the answer is the best partial fit", noun,
+          relationList(plan, true), room_only ? "" : " with the anchor candidates"));
     }
     return targets;
   }
@@ -1014,7 +1102,7 @@ Answer Retriever::execute(const QueryPlan& plan, const TextFeatures& features) c
   Answer answer;
   answer.plan = plan;
   answer.features = feature_source_;
-  Impl impl{*this, features, {}, answer, {}};
+  Impl impl{*this, features, {}, answer, {}, false};
   std::vector<Scored> list = impl.resolve(plan, "");
   answer.ranked.reserve(plan.relation ? list.size() : graph_->nodes.size());
   for (Scored& s : list) {

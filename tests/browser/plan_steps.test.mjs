@@ -43,6 +43,20 @@ test('each "and" condition is a step of its own, after every anchor', () => {
                'chair near desk, closest window near door, between bed and tv');
 });
 
+test('corner and middle are places in the room, with no anchor to find', () => {
+  const plan = { target: 'chair', relation: 'corner', and: [{ relation: 'near', anchors: ['window'] }] };
+  assert.deepEqual(planSteps(plan), [
+    { find: 'window' },
+    { find: 'chair', relation: 'in a corner of', anchors: ['the room'] },
+    { find: 'chair', relation: 'near', anchors: ['window'] },
+  ]);
+  const lamp = { target: 'lamp', relation: 'on', anchors: [{ target: 'table', relation: 'middle' }] };
+  assert.deepEqual(planSteps(lamp), [
+    { find: 'table', relation: 'in the middle of', anchors: ['the room'] },
+    { find: 'lamp', relation: 'on', anchors: ['table in the middle of the room'] },
+  ]);
+});
+
 test('explanation steps are shown as they are', () => {
   assert.deepEqual(planSteps({ steps: ['a', { k: 1 }] }), [{ text: 'a' }, { text: '{"k":1}' }]);
   assert.deepEqual(planSteps({ plan: { target: 'x' } }), [{ find: 'x' }]);

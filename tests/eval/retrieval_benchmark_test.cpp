@@ -57,7 +57,7 @@ void expectValid(const GroundTruthScene& scene, const std::vector<BenchmarkQuery
       if (o.id != target.id && canonicalNoun(o.label) == canonicalNoun(target.label))
         expected.insert(o.id);
     EXPECT_EQ(std::set<std::uint32_t>(q.distractor_ids.begin(), q.distractor_ids.end()), expected);
-    ASSERT_EQ(q.anchor_ids.size(), q.relation == QueryRelation::Between ? 2u : 1u);
+    ASSERT_EQ(q.anchor_ids.size(), static_cast<std::size_t>(anchorCount(q.relation)));
     for (std::size_t k = 0; k < q.anchor_ids.size(); ++k) {
       const auto& a = objectById(scene, q.anchor_ids[k]);
       EXPECT_EQ(counts.at(canonicalNoun(a.label)), 1);
@@ -113,6 +113,39 @@ TEST(QueryGenerator, RelationsTakeTurnsAndCapsApply) {
   config = {};
   config.relations = {"sideways"};
   EXPECT_THROW(generateQueries(scene, config), InputError);
+}
+
+// A 5 × 4 m room: chair 5 in a corner, chair 6 in the middle, chair 7 against the back wall.
+TEST(QueryGenerator, CornerAndMiddleQueriesComeFromTheWalls) {
+  using V = Eigen::Vector3f;
+  std::vector<StagedObject> objects = retrieval_test::roomWalls();
+  objects.insert(objects.end(), {{5, "chair", V(0.05f, 0.05f, 0), V(0.5f, 0.5f, 0.9f)},
+                                 {6, "chair", V(2.3f, 1.8f, 0), V(2.75f, 2.25f, 0.9f)},
+                                 {7, "chair", V(2.3f, 3.5f, 0), V(2.75f, 3.95f, 0.9f)}});
+  const GroundTruthScene scene = groundTruthOf(objects);
+  QueryGeneratorConfig config;
+  config.relations = {"corner", "middle"};
+  const auto queries = generateQueries(scene, config);
+  ASSERT_EQ(queries.size(), 2u);
+  EXPECT_EQ(queries[0].relation, QueryRelation::Corner);
+  EXPECT_EQ(queries[0].target_id, 5u);
+  EXPECT_EQ(queries[1].relation, QueryRelation::Middle);
+  EXPECT_EQ(queries[1].target_id, 6u);
+  expectValid(scene, queries);
+  // The default set has neither: the figures of the Sr3D relations stay as they were.
+  for (const auto& q : generateQueries(scene, QueryGeneratorConfig{}))
+    EXPECT_FALSE(isRoomRelation(q.relation)) << q.utterance;
+  // A chair 0.2 m nearer the corner than chair 5 is within the margin: no corner query.
+  std::vector<StagedObject> close = objects;
+  close.push_back({8, "chair", V(4.3f, 0.05f, 0), V(4.75f, 0.5f, 0.9f)});
+  const auto fewer = generateQueries(groundTruthOf(close), config);
+  ASSERT_EQ(fewer.size(), 1u);
+  EXPECT_EQ(fewer[0].relation, QueryRelation::Middle);
+  // On the graph of the ground truth both are answered.
+  HashTextEncoder enc;
+  const OctreeGraph graph = buildOctreeGraph(labelledInputs(objects, enc));
+  const RetrievalEvaluation ev = evaluateRetrieval(Retriever(graph, enc), scene, queries);
+  EXPECT_EQ(ev.overall.hits_025, 2u);
 }
 
 TEST(QueryGenerator, SeedsChangeTheSelection) {

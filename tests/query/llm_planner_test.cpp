@@ -457,6 +457,7 @@ TEST(LlmPlanner, SystemPromptDescribesThePlanSchema) {
                           "\"understood\": false"})
     EXPECT_TRUE(contains(prompt, key)) << key;
   EXPECT_TRUE(contains(prompt, "at most 3 relation levels"));
+  EXPECT_TRUE(contains(prompt, "other than \"corner\" and \"middle\", which take none"));
   EXPECT_TRUE(contains(prompt,
                        "Object classes known in this scene; use one of these names for a "
                        "target or anchor when it fits, otherwise the noun from the "
@@ -476,7 +477,7 @@ TEST(LlmPlanner, SystemPromptDescribesThePlanSchema) {
     }
     at = end;
   }
-  EXPECT_EQ(examples, 8);
+  EXPECT_EQ(examples, 9);
 
   std::vector<std::string> many;
   for (std::size_t i = 0; i < kMaxPromptVocabulary + 7; ++i)

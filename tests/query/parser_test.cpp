@@ -293,6 +293,38 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"this is a table. the smaller table has a lamp on it",
              R"({"target":"table","size":"smallest","relation":"under","anchors":["lamp"]})"}));
 
+// A place in the room: the corner or the middle; no anchor object.
+class RoomPlaces : public ::testing::TestWithParam<Case> {};
+TEST_P(RoomPlaces, TakeNoAnchor) { expectPlan(QueryParser{}, GetParam()); }
+INSTANTIATE_TEST_SUITE_P(
+    Descriptions, RoomPlaces,
+    ::testing::Values(
+        Case{"the chair in the corner", R"({"target":"chair","relation":"corner"})"},
+        Case{"the chair in the corner of the room", R"({"target":"chair","relation":"corner"})"},
+        Case{"find the lamp that is in a corner", R"({"target":"lamp","relation":"corner"})"},
+        Case{"the plant closest to the corner", R"({"target":"plant","relation":"corner"})"},
+        Case{"the chair near the corner of the room", R"({"target":"chair","relation":"corner"})"},
+        Case{"the table in the middle of the room", R"({"target":"table","relation":"middle"})"},
+        Case{"the table in the center", R"({"target":"table","relation":"middle"})"},
+        Case{"the rug in the centre of the room", R"({"target":"rug","relation":"middle"})"},
+        Case{"the tallest lamp in the corner",
+             R"({"target":"lamp","size":"tallest","relation":"corner"})"},
+        Case{"this is a brown chair. it is in the corner of the room.",
+             R"({"target":"brown chair","relation":"corner"})"},
+        // a relation right after a place describes the target: the place has no anchor
+        Case{"the chair in the corner next to the window",
+             R"({"target":"chair","relation":"corner","and":[{"relation":"near","anchors":["window"]}]})"},
+        Case{"the chair in the corner and closest to the door",
+             R"({"target":"chair","relation":"corner","and":[{"relation":"closest","anchors":["door"]}]})"},
+        // after an anchor it describes the anchor, as any relation does
+        Case{"the lamp on the table in the corner",
+             R"({"target":"lamp","relation":"on","anchors":[{"target":"table","relation":"corner"}]})"},
+        // "in the middle of" two objects is between; the corner of an object is a part of it
+        Case{"the chair in the middle of the desk and the bed",
+             R"({"target":"chair","relation":"between","anchors":["desk","bed"]})"},
+        Case{"the lamp in the corner of the desk",
+             R"({"target":"lamp","relation":"inside","anchors":["corner of desk"]})"}));
+
 // Several relations of one target, joined by "and", a comma or a further sentence.
 class Conjunctions : public ::testing::TestWithParam<Case> {};
 TEST_P(Conjunctions, EachRelationIsACondition) { expectPlan(QueryParser{}, GetParam()); }
@@ -592,8 +624,8 @@ INSTANTIATE_TEST_SUITE_P(
         FailureCase{"the nearest chair", "'nearest' needs an anchor ('the nearest chair to' what?)"},
         FailureCase{"the lamp between the bed",
                     "'between' needs two anchors joined by 'and', got only 'bed'"},
-        FailureCase{"the table in the middle of the room",
-                    "'in the middle of' needs two anchors joined by 'and', got only 'room'"},
+        FailureCase{"the table in the middle of the bed",
+                    "'in the middle of' needs two anchors joined by 'and', got only 'bed'"},
         FailureCase{"the lamp between", "'between' needs two anchors ('between the Y and the Z')"},
         FailureCase{"the lamp between the bed and", "'between' needs a second anchor after 'and'"},
         FailureCase{"the lamp between the bed near the door and the sofa",

@@ -21,7 +21,7 @@ QueryPlan conditionPlan() {
 }
 
 TEST(QueryRelation, NamesRoundTripAndAreUnique) {
-  ASSERT_EQ(allRelations().size(), 14u);
+  ASSERT_EQ(allRelations().size(), 16u);
   for (QueryRelation r : allRelations()) {
     const auto name = relationName(r);
     ASSERT_EQ(relationFromName(name), r) << name;
@@ -32,6 +32,13 @@ TEST(QueryRelation, NamesRoundTripAndAreUnique) {
   EXPECT_FALSE(relationFromName("besides"));
   EXPECT_EQ(anchorCount(QueryRelation::Between), 2);
   EXPECT_EQ(anchorCount(QueryRelation::Near), 1);
+  EXPECT_EQ(anchorCount(QueryRelation::Corner), 0);
+  EXPECT_EQ(anchorCount(QueryRelation::Middle), 0);
+  int room = 0;
+  for (QueryRelation r : allRelations()) room += isRoomRelation(r);
+  EXPECT_EQ(room, 2);
+  EXPECT_EQ(relationFromName("corner"), QueryRelation::Corner);
+  EXPECT_EQ(relationFromName("middle"), QueryRelation::Middle);
   int directional = 0;
   for (QueryRelation r : allRelations()) directional += isDirectional(r);
   EXPECT_EQ(directional, 4);
@@ -75,8 +82,13 @@ TEST(QueryPlan, JsonRoundTripIsExact) {
   sized.anchors[0].size = SizeOrder::Largest;
   QueryPlan joined = conditionPlan();
   joined.conditions.push_back({QueryRelation::Between, {targetPlan("bed"), targetPlan("door")}});
-  for (const QueryPlan& plan :
-       {targetPlan("sofa"), chainPlan(), between, facing, unknown, sized, joined}) {
+  QueryPlan corner = relationPlan("chair", QueryRelation::Corner, {});
+  corner.conditions.push_back({QueryRelation::Near, {targetPlan("window")}});
+  QueryPlan middle = relationPlan("lamp", QueryRelation::On,
+                                  {relationPlan("table", QueryRelation::Middle, {})});
+  middle.conditions.push_back({QueryRelation::Corner, {}});
+  for (const QueryPlan& plan : {targetPlan("sofa"), chainPlan(), between, facing, unknown, sized,
+                                joined, corner, middle}) {
     const json j = toJson(plan);
     const QueryPlan back = planFromJson(j);
     EXPECT_EQ(back, plan) << j.dump();
@@ -119,6 +131,24 @@ TEST(QueryPlan, ConditionsAreAnArrayOfRelationsWithAnchors) {
   deep.conditions[0].anchors[0].anchors[0].unknown = true;
   EXPECT_EQ(planDepth(deep), 2);
   EXPECT_EQ(unknownNouns(deep), std::vector<std::string>{"gizmo"});
+}
+
+TEST(QueryPlan, RoomRelationsTakeNoAnchors) {
+  QueryPlan plan = relationPlan("chair", QueryRelation::Corner, {});
+  plan.conditions.push_back({QueryRelation::Near, {targetPlan("window")}});
+  plan.conditions.push_back({QueryRelation::Middle, {}});
+  EXPECT_EQ(toJson(plan), json::parse(R"({"target":"chair","relation":"corner",
+              "and":[{"relation":"near","anchors":["window"]},{"relation":"middle"}]})"));
+  EXPECT_EQ(formatPlan(plan),
+            R"(Query(Room, corner, "chair", and near Query("window"), and middle))");
+  EXPECT_EQ(describePlan(plan),
+            "target: chair\n"
+            "  relation: corner\n"
+            "  and: near\n"
+            "  anchor: window\n"
+            "  and: middle\n");
+  EXPECT_EQ(planDepth(plan), 1);
+  EXPECT_FALSE(validatePlan(plan));
 }
 
 TEST(QueryPlan, AcceptsObjectAnchorsAndWorldFrame) {
@@ -199,7 +229,8 @@ INSTANTIATE_TEST_SUITE_P(
                     "size: must be \"largest\", \"smallest\", \"tallest\" or \"shortest\""},
         InvalidCase{R"({"target":"lamp","relation":"besides","anchors":["bed"]})",
                     "relation: unknown relation 'besides' (known: closest, farthest, between, on, "
-                    "under, above, below, left, right, front, behind, near, inside, contains)"},
+                    "under, above, below, left, right, front, behind, near, inside, contains, corner, "
+                    "middle)"},
         InvalidCase{R"({"target":"lamp","relation":7,"anchors":["bed"]})",
                     "relation: must be a string"},
         InvalidCase{R"({"target":"lamp","relation":"between","anchors":["bed"]})",
@@ -207,6 +238,11 @@ INSTANTIATE_TEST_SUITE_P(
         InvalidCase{R"({"target":"lamp","relation":"closest","anchors":["bed","door"]})",
                     "'closest' needs 1 anchor, got 2"},
         InvalidCase{R"({"target":"lamp","relation":"on"})", "'on' needs 1 anchor, got 0"},
+        InvalidCase{R"({"target":"lamp","relation":"corner","anchors":["bed"]})",
+                    "'corner' is a place in the room and takes no anchors, got 1"},
+        InvalidCase{R"({"target":"lamp","relation":"on","anchors":["bed"],)"
+                    R"("and":[{"relation":"middle","anchors":["door"]}]})",
+                    "and[0]: 'middle' is a place in the room and takes no anchors, got 1"},
         InvalidCase{R"({"target":"lamp","anchors":["bed"]})",
                     "1 anchor(s) given without a relation"},
         InvalidCase{R"({"target":"lamp","relation":"on","anchors":[""]})",
@@ -237,7 +273,7 @@ INSTANTIATE_TEST_SUITE_P(
                       "and":[{"relation":"beside","anchors":["bed"]}]})",
                     "and[0].relation: unknown relation 'beside' (known: closest, farthest, "
                     "between, on, under, above, below, left, right, front, behind, near, inside, "
-                    "contains)"},
+                    "contains, corner, middle)"},
         InvalidCase{R"({"target":"lamp","relation":"on","anchors":["desk"],
                       "and":[{"relation":"between","anchors":["bed"]}]})",
                     "and[0]: 'between' needs 2 anchors, got 1"},

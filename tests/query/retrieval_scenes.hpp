@@ -30,6 +30,15 @@ inline std::vector<NodeInput> labelledInputs(const std::vector<StagedObject>& ob
   return inputs;
 }
 
+/// The four walls (ids 1–4, 0.1 m thick, 2.5 m tall) of a 5 × 4 m room from (0, 0) to (5, 4).
+inline std::vector<StagedObject> roomWalls() {
+  using V = Eigen::Vector3f;
+  return {{1, "wall", V(-0.1f, -0.1f, 0), V(5.1f, 0, 2.5f)},
+          {2, "wall", V(-0.1f, 4, 0), V(5.1f, 4.1f, 2.5f)},
+          {3, "wall", V(-0.1f, 0, 0), V(0, 4, 2.5f)},
+          {4, "wall", V(5, 0, 0), V(5.1f, 4, 2.5f)}};
+}
+
 /// A study: a desk with a chair on each side, a door, two bookshelves (one holding a book), a
 /// table with a cup and a laptop, a second table, two ceiling lights (one over the desk).
 /// Ids are the comments' numbers; the world frame is relations.hpp's (+x right, +y behind).

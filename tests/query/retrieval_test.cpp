@@ -313,6 +313,53 @@ TEST_F(StudyTest, PreEncodedFeaturesGiveTheSameAnswer) {
   EXPECT_EQ(j["answers"][0]["bbox"]["min"][2], 0.75);
 }
 
+// A 5 × 4 m room: chair 5 in the corner at (0, 0), chair 6 in the middle, chair 7 against the
+// middle of the back wall, chair 8 in the corner at (5, 4) beside the window.
+TEST(Retrieval, CornerAndMiddleAreMeasuredFromTheWalls) {
+  using V = Eigen::Vector3f;
+  const auto bestId = [](const Retriever& r, const std::string& utterance) -> std::uint32_t {
+    const QueryOutcome o = r.query(utterance);
+    EXPECT_TRUE(o.ok()) << utterance;
+    return o.ok() && !o.answer().empty() ? o.answer().best().id : 0;
+  };
+  std::vector<retrieval_test::StagedObject> objects = retrieval_test::roomWalls();
+  objects.insert(objects.end(), {{5, "chair", V(0.05f, 0.05f, 0), V(0.5f, 0.5f, 0.9f)},
+                                 {6, "chair", V(2.3f, 1.8f, 0), V(2.75f, 2.25f, 0.9f)},
+                                 {7, "chair", V(2.3f, 3.5f, 0), V(2.75f, 3.95f, 0.9f)},
+                                 {8, "chair", V(4.45f, 3.45f, 0), V(4.9f, 3.9f, 0.9f)},
+                                 {9, "window", V(4.95f, 2.8f, 1), V(5, 3.8f, 2)}});
+  HashTextEncoder enc;
+  const OctreeGraph g = buildOctreeGraph(labelledInputs(objects, enc));
+  const Retriever r(g, enc);
+  const Answer corner = r.query("the chair in the corner").answer();
+  ASSERT_EQ(corner.ranked.size(), 4u);
+  EXPECT_EQ(corner.best().id, 5u);
+  EXPECT_TRUE(corner.best().holds);
+  EXPECT_TRUE(corner.best().anchors.empty());
+  EXPECT_EQ(corner.ranked[1].id, 8u);  // in the other corner, 0.05 m farther from its walls
+  EXPECT_FALSE(corner.ranked[1].holds);
+  EXPECT_TRUE(corner.notes.empty());
+  EXPECT_THAT(corner.steps[1], HasSubstr("walls: 4 nodes labelled 'wall'"));
+  EXPECT_THAT(corner.steps[2], HasSubstr("fit 1.000 to the walls, holds"));
+  EXPECT_EQ(bestId(r, "the chair in the middle of the room"), 6u);
+  // the corner by the window: the pool of chairs in a corner's reach, the nearest the window
+  EXPECT_EQ(bestId(r, "the chair in the corner next to the window"), 8u);
+  EXPECT_EQ(bestId(r, "the chair closest to the window"), 8u);
+  // the walls are gathered once; every query that uses them names them
+  EXPECT_THAT(r.query("the chair in the corner").answer().steps[1],
+              HasSubstr("walls: 4 nodes labelled 'wall'"));
+  // Without walls every chair fits alike, and a note says why.
+  std::vector<retrieval_test::StagedObject> bare(objects.begin() + 4, objects.end());
+  const OctreeGraph no_walls = buildOctreeGraph(labelledInputs(bare, enc));
+  const Retriever nr(no_walls, enc);
+  const Answer a = nr.query("the chair in the corner").answer();
+  ASSERT_EQ(a.ranked.size(), 4u);
+  EXPECT_FALSE(a.best().holds);
+  for (const RankedNode& n : a.ranked) EXPECT_FLOAT_EQ(n.fit, 1.0f) << n.id;
+  ASSERT_FALSE(a.notes.empty());
+  EXPECT_THAT(a.notes[0], HasSubstr("no node is labelled 'wall'"));
+}
+
 TEST(Retrieval, CaptionWeightAndVisualOnly) {
   HashTextEncoder enc;
   auto feature = [&](const std::string& t) {

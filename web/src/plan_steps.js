@@ -7,14 +7,24 @@ function noun(p) {
   return typeof p.size === 'string' ? `${p.size} ${target}` : target;
 }
 
+// The relations to the room itself, which take no anchors: how a step names them.
+const ROOM = { corner: 'in a corner of', middle: 'in the middle of' };
+
+// One relation as {relation, anchors}, or null; a room relation reads "in a corner of" the room.
+function relation(name, anchors) {
+  if (!name) return null;
+  if (ROOM[name]) return { relation: ROOM[name], anchors: ['the room'], room: true };
+  return Array.isArray(anchors) && anchors.length ? { relation: name, anchors } : null;
+}
+
 // The plan's relations: its own, then its "and" conditions, each {relation, anchors}.
 function relations(p) {
   const out = [];
-  const anchors = Array.isArray(p.anchors) ? p.anchors : [];
-  if (p.relation && anchors.length) out.push({ relation: p.relation, anchors });
+  const own = relation(p.relation, p.anchors);
+  if (own) out.push(own);
   for (const c of Array.isArray(p.and) ? p.and : []) {
-    if (c && typeof c === 'object' && c.relation && Array.isArray(c.anchors) && c.anchors.length)
-      out.push({ relation: c.relation, anchors: c.anchors });
+    const more = c && typeof c === 'object' ? relation(c.relation, c.anchors) : null;
+    if (more) out.push(more);
   }
   return out;
 }
@@ -42,7 +52,7 @@ export function planSteps(plan) {
       return;
     }
     const rels = relations(p);
-    for (const r of rels) r.anchors.forEach(visit);
+    for (const r of rels) if (!r.room) r.anchors.forEach(visit);
     for (const r of rels) steps.push({ find: noun(p), relation: r.relation, anchors: r.anchors.map(phrase) });
     if (rels.length === 0) steps.push({ find: noun(p) });
   };

@@ -29,6 +29,8 @@ enum class QueryRelation {
   Near,      ///< next to / beside the anchor
   Inside,    ///< within the anchor's volume
   Contains,  ///< holds the anchor inside its volume (the inverse of inside)
+  Corner,    ///< in a corner of the room: near two walls that meet (no anchor)
+  Middle,    ///< in the middle of the room: the farthest from every wall (no anchor)
 };
 
 /// A size superlative on the target ("the largest chair"): among the target's candidates (those
@@ -53,7 +55,9 @@ std::string_view relationName(QueryRelation relation);
 std::optional<QueryRelation> relationFromName(std::string_view name);
 /// True for left/right/front/behind, the relations whose meaning depends on a viewpoint.
 bool isDirectional(QueryRelation relation);
-/// Anchors the relation needs: 2 for Between, else 1.
+/// True for corner and middle, the relations to the room itself (they take no anchor).
+bool isRoomRelation(QueryRelation relation);
+/// Anchors the relation needs: 2 for Between, 0 for the room relations, else 1.
 int anchorCount(QueryRelation relation);
 
 /// An optional value kept on the heap and copied deeply, so a plan can hold a sub-plan.

@@ -2,6 +2,7 @@
 // The retrieval engine (docs/algorithm.md §6): Query(target) and Query(anchors, relation, target)
 // on an Octree-Graph, executing a QueryPlan from the parser or an LLM planner. docs/retrieval.md.
 #include <cstdint>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <span>
@@ -185,6 +186,8 @@ class Retriever {
   std::string feature_source_;
   std::vector<std::string> vocabulary_;
   QueryParser parser_;
+  struct RoomCache;                   // the walls seen from above, gathered by the first query
+  std::shared_ptr<RoomCache> room_;  // that needs them (retrieval.cpp)
 };
 
 /// Normalised text with its last word singular ("Office Chairs" → "office chair").

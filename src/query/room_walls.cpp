@@ -1,0 +1,238 @@
+#include "og/query/room_walls.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+#include <unordered_map>
+
+namespace og {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr float kMinElongation = 3.0f;  // a direction needs this ratio of spreads (or sides)
+constexpr float kMeetCos = 0.5f;        // two walls meet when their directions are ≥ 60° apart
+constexpr float kMinWallHeight = 1.0f;  // a wall piece's leaves span this much height (m)
+constexpr float kMinSupport = 0.4f;     // a direction needs this share of a piece's neighbours
+constexpr float kFacingCos = 0.5f;      // a box faces a wall within 60° of its normal
+
+Eigen::Vector2f xy(const Eigen::Vector3f& v) { return {v.x(), v.y()}; }
+
+// The shortest vector from rectangle a to rectangle b (zero where they overlap on an axis).
+Eigen::Vector2f rectGap(const Eigen::Vector2f& amin, const Eigen::Vector2f& amax,
+                        const Eigen::Vector2f& bmin, const Eigen::Vector2f& bmax) {
+  Eigen::Vector2f v;
+  for (int k = 0; k < 2; ++k)
+    v[k] = bmin[k] > amax[k] ? bmin[k] - amax[k] : (amin[k] > bmax[k] ? bmax[k] - amin[k] : 0.0f);
+  return v;
+}
+
+float rectDistance(const Eigen::Vector2f& amin, const Eigen::Vector2f& amax,
+                   const Eigen::Vector2f& bmin, const Eigen::Vector2f& bmax) {
+  return rectGap(amin, amax, bmin, bmax).norm();
+}
+
+}  // namespace
+
+RoomWalls RoomWalls::fromLeaves(std::span<const Eigen::AlignedBox3f> leaves,
+                                std::span<const std::uint32_t> walls, float neighbourhood) {
+  if (!walls.empty() && walls.size() != leaves.size())
+    throw std::invalid_argument("RoomWalls::fromLeaves: one wall index per leaf");
+  if (!(neighbourhood > 0)) neighbourhood = 0.3f;
+  const auto cellOf = [](const Eigen::Vector2f& p, float size) {
+    return std::array<std::int64_t, 2>{static_cast<std::int64_t>(std::floor(p.x() / size)),
+                                       static_cast<std::int64_t>(std::floor(p.y() / size))};
+  };
+  // A cell and a wall packed without collisions: 21 bits per axis (cells within ±2^20 of
+  // the origin; farther ones share the edge cell) and 22 bits of wall index.
+  const auto key = [](std::int64_t x, std::int64_t y, std::uint64_t wall = 0) {
+    constexpr std::int64_t kHalf = std::int64_t{1} << 20;
+    const auto field = [&](std::int64_t v) {
+      return static_cast<std::uint64_t>(std::clamp(v, -kHalf, kHalf - 1) + kHalf);
+    };
+    return field(x) << 43 | field(y) << 22 | (wall & ((std::uint64_t{1} << 22) - 1));
+  };
+  // A wall's leaves at every height fall on the same spot seen from above: one piece per
+  // kMergeCell cell of leaf centres, the union of their footprints.
+  constexpr float kMergeCell = 0.05f;
+  struct Draft {
+    Eigen::Vector2f min, max, sum{0, 0};
+    std::uint32_t wall = 0;
+    float low = kInf, high = -kInf;  // the heights of the leaves over its centre
+    std::uint32_t count = 0;
+  };
+  std::unordered_map<std::uint64_t, std::uint32_t> merged;
+  std::vector<Draft> drafts;
+  std::vector<const Eigen::AlignedBox3f*> used;
+  for (std::size_t l = 0; l < leaves.size(); ++l) {
+    const auto& leaf = leaves[l];
+    if (leaf.isEmpty()) continue;
+    used.push_back(&leaf);
+    const std::uint32_t wall = walls.empty() ? 0 : walls[l];
+    const auto c = cellOf(xy(leaf.center()), kMergeCell);
+    const auto [it, added] =
+        merged.emplace(key(c[0], c[1], wall), static_cast<std::uint32_t>(drafts.size()));
+    if (added) drafts.push_back({xy(leaf.min()), xy(leaf.max()), {0, 0}, wall});
+    Draft& d = drafts[it->second];
+    d.min = d.min.cwiseMin(xy(leaf.min()));
+    d.max = d.max.cwiseMax(xy(leaf.max()));
+    d.sum += xy(leaf.center());
+    d.low = std::min(d.low, leaf.min().z());
+    d.high = std::max(d.high, leaf.max().z());
+    ++d.count;
+  }
+  std::vector<Eigen::Vector2f> centres(drafts.size());
+  for (std::size_t i = 0; i < drafts.size(); ++i)
+    centres[i] = drafts[i].sum / static_cast<float>(drafts[i].count);
+  // A wall stands: the leaves over a piece's centre (of any size) must span kMinWallHeight.
+  // A strip of ceiling or floor that a wall's node holds lies flat and is dropped.
+  constexpr float kHeightCell = 0.25f;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> by_cell;
+  for (std::size_t i = 0; i < centres.size(); ++i) {
+    const auto c = cellOf(centres[i], kHeightCell);
+    by_cell[key(c[0], c[1])].push_back(static_cast<std::uint32_t>(i));
+  }
+  for (const Eigen::AlignedBox3f* leaf : used) {
+    const auto lo = cellOf(xy(leaf->min()), kHeightCell), hi = cellOf(xy(leaf->max()), kHeightCell);
+    for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
+      for (std::int64_t y = lo[1]; y <= hi[1]; ++y) {
+        const auto it = by_cell.find(key(x, y));
+        if (it == by_cell.end()) continue;
+        for (const std::uint32_t i : it->second) {
+          const Eigen::Vector2f& q = centres[i];
+          constexpr float kSlack = 1e-3f;  // a thin leaf's centre lies on its box's edge
+          if (q.x() < leaf->min().x() - kSlack || q.x() > leaf->max().x() + kSlack ||
+              q.y() < leaf->min().y() - kSlack || q.y() > leaf->max().y() + kSlack)
+            continue;
+          drafts[i].low = std::min(drafts[i].low, leaf->min().z());
+          drafts[i].high = std::max(drafts[i].high, leaf->max().z());
+        }
+      }
+  }
+  RoomWalls out;
+  std::vector<Eigen::Vector2f> kept;
+  std::vector<std::uint32_t> kept_wall;
+  for (std::size_t i = 0; i < drafts.size(); ++i) {
+    if (drafts[i].high - drafts[i].low < kMinWallHeight) continue;
+    out.pieces_.push_back({drafts[i].min, drafts[i].max, {0, 0}});
+    kept.push_back(centres[i]);
+    kept_wall.push_back(drafts[i].wall);
+  }
+  // A piece's neighbourhood spans at least 2.5 pieces: a coarse octree has leaves of 0.4 m.
+  std::vector<float> radius(kept.size());
+  float largest = neighbourhood;
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    radius[i] = std::max(neighbourhood, 2.5f * (out.pieces_[i].max - out.pieces_[i].min).maxCoeff());
+    largest = std::max(largest, radius[i]);
+  }
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    const auto c = cellOf(kept[i], largest);
+    grid[key(c[0], c[1])].push_back(static_cast<std::uint32_t>(i));
+  }
+  // A piece's direction: the most common direction (10° bins over 180°) from it to its wall's
+  // other pieces nearby. Unlike a principal axis, it stays the wall's own next to a corner of
+  // an L-shaped wall, where the other arm's pieces spread over many bins.
+  constexpr int kBins = 18;
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    const float r2 = radius[i] * radius[i];
+    const auto c = cellOf(kept[i], largest);
+    std::array<int, kBins> count{};
+    std::array<Eigen::Vector2f, kBins> sum;
+    sum.fill(Eigen::Vector2f::Zero());
+    int n = 0;
+    for (std::int64_t dx = -1; dx <= 1; ++dx)
+      for (std::int64_t dy = -1; dy <= 1; ++dy) {
+        const auto it = grid.find(key(c[0] + dx, c[1] + dy));
+        if (it == grid.end()) continue;
+        for (const std::uint32_t j : it->second) {
+          if (j == i || kept_wall[j] != kept_wall[i]) continue;
+          Eigen::Vector2f v = kept[j] - kept[i];
+          if (v.squaredNorm() > r2 || v.isZero()) continue;
+          if (v.y() < 0 || (v.y() == 0 && v.x() < 0)) v = -v;  // a direction and its opposite
+          const float angle = std::atan2(v.y(), v.x());           // [0, π]
+          const int bin = std::min(kBins - 1, static_cast<int>(angle / std::numbers::pi_v<float> * kBins));
+          ++count[bin];
+          sum[bin] += v.normalized();
+          ++n;
+        }
+      }
+    int best = -1, support = 0;
+    for (int b = 0; b < kBins; ++b) {
+      const int around = count[b] + count[(b + 1) % kBins] + count[(b + kBins - 1) % kBins];
+      if (around > support) {
+        support = around;
+        best = b;
+      }
+    }
+    if (best < 0 || support < 2 || support < kMinSupport * static_cast<float>(n)) continue;
+    // the mean direction of the best bin and its two neighbours (the wrap at 180° flips one)
+    Eigen::Vector2f dir = Eigen::Vector2f::Zero();
+    for (const int b : {(best + kBins - 1) % kBins, best, (best + 1) % kBins}) {
+      const Eigen::Vector2f v = sum[b];
+      dir += v.dot(sum[best]) >= 0 ? v : Eigen::Vector2f(-v);
+    }
+    if (dir.squaredNorm() > 0) out.pieces_[i].along = dir.normalized();
+  }
+  return out;
+}
+
+RoomWalls RoomWalls::fromBoxes(std::span<const Eigen::AlignedBox3f> walls) {
+  RoomWalls out;
+  for (const auto& box : walls) {
+    if (box.isEmpty()) continue;
+    Piece p{xy(box.min()), xy(box.max()), {0, 0}};
+    const Eigen::Vector2f size = p.max - p.min;
+    if (size.x() >= kMinElongation * size.y()) p.along = {1, 0};
+    else if (size.y() >= kMinElongation * size.x()) p.along = {0, 1};
+    else continue;  // several walls in one box (an L): its footprint is the room's, not a wall's
+    out.pieces_.push_back(p);
+  }
+  return out;
+}
+
+float RoomWalls::wallDistance(const Eigen::AlignedBox3f& box) const {
+  const Eigen::Vector2f bmin = xy(box.min()), bmax = xy(box.max());
+  float best = kInf;
+  for (const Piece& p : pieces_) best = std::min(best, rectDistance(bmin, bmax, p.min, p.max));
+  return best;
+}
+
+float RoomWalls::cornerDistance(const Eigen::AlignedBox3f& box, float reach) const {
+  // The nearest wall piece per direction bin (15° each over 180°), then the best pair of bins
+  // whose pieces meet.
+  constexpr int kBins = 12;
+  std::array<float, kBins> nearest;
+  std::array<Eigen::Vector2f, kBins> along;
+  nearest.fill(kInf);
+  const Eigen::Vector2f bmin = xy(box.min()), bmax = xy(box.max());
+  for (const Piece& p : pieces_) {
+    if (p.along.isZero()) continue;
+    const Eigen::Vector2f gap = rectGap(bmin, bmax, p.min, p.max);
+    const float d = gap.norm();
+    if (d > reach) continue;
+    // A wall counts where the box faces it, not beyond its end: the end of a wall behind
+    // another (a neighbouring room's, met through the wall) makes no corner.
+    if (d > 0 && std::abs(gap.dot(p.along)) > kFacingCos * d) continue;
+    float angle = std::atan2(p.along.y(), p.along.x());  // a direction and its opposite are one
+    if (angle < 0) angle += std::numbers::pi_v<float>;
+    const int bin = std::min(kBins - 1, static_cast<int>(angle / std::numbers::pi_v<float> * kBins));
+    if (d < nearest[bin]) {
+      nearest[bin] = d;
+      along[bin] = p.along;
+    }
+  }
+  float best = kInf;
+  for (int a = 0; a < kBins; ++a)
+    for (int b = a + 1; b < kBins; ++b) {
+      if (nearest[a] == kInf || nearest[b] == kInf) continue;
+      if (std::abs(along[a].dot(along[b])) > kMeetCos) continue;
+      best = std::min(best, std::max(nearest[a], nearest[b]));
+    }
+  return best;
+}
+
+}  // namespace og
