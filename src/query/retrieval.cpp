@@ -950,7 +950,10 @@ struct Retriever::Impl {
     } else {
       std::string line = fmt::format("walls: {} node{} labelled 'wall' ({} pieces seen from above):",
                                      nodes.size(), nodes.size() == 1 ? "" : "s", cache.walls.size());
-      for (std::size_t k = 0; k < nodes.size() && k < 6; ++k) line += " " + name(nodes[k]);
+      for (std::size_t k = 0; k < nodes.size() && k < 6; ++k) {
+        line += ' ';  // not " " + name(): gcc 12 -O3 warns falsely (-Wrestrict) on that
+        line += name(nodes[k]);
+      }
       if (nodes.size() > 6) line += fmt::format(" … {} more", nodes.size() - 6);
       answer.steps.push_back(line);
     }

@@ -12,14 +12,14 @@
 namespace og {
 namespace {
 
-constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr float kUnbounded = std::numeric_limits<float>::infinity();
 constexpr float kMinElongation = 3.0f;  // a direction needs this ratio of spreads (or sides)
 constexpr float kMeetCos = 0.5f;        // two walls meet when their directions are ≥ 60° apart
 constexpr float kMinWallHeight = 1.0f;  // a wall piece's leaves span this much height (m)
 constexpr float kMinSupport = 0.4f;     // a direction needs this share of a piece's neighbours
 constexpr float kFacingCos = 0.5f;      // a box faces a wall within 60° of its normal
 
-Eigen::Vector2f xy(const Eigen::Vector3f& v) { return {v.x(), v.y()}; }
+Eigen::Vector2f planar(const Eigen::Vector3f& v) { return {v.x(), v.y()}; }
 
 // The shortest vector from rectangle a to rectangle b (zero where they overlap on an axis).
 Eigen::Vector2f rectGap(const Eigen::Vector2f& amin, const Eigen::Vector2f& amax,
@@ -61,7 +61,7 @@ RoomWalls RoomWalls::fromLeaves(std::span<const Eigen::AlignedBox3f> leaves,
   struct Draft {
     Eigen::Vector2f min, max, sum{0, 0};
     std::uint32_t wall = 0;
-    float low = kInf, high = -kInf;  // the heights of the leaves over its centre
+    float low = kUnbounded, high = -kUnbounded;  // the heights of the leaves over its centre
     std::uint32_t count = 0;
   };
   std::unordered_map<std::uint64_t, std::uint32_t> merged;
@@ -72,14 +72,14 @@ RoomWalls RoomWalls::fromLeaves(std::span<const Eigen::AlignedBox3f> leaves,
     if (leaf.isEmpty()) continue;
     used.push_back(&leaf);
     const std::uint32_t wall = walls.empty() ? 0 : walls[l];
-    const auto c = cellOf(xy(leaf.center()), kMergeCell);
+    const auto c = cellOf(planar(leaf.center()), kMergeCell);
     const auto [it, added] =
         merged.emplace(key(c[0], c[1], wall), static_cast<std::uint32_t>(drafts.size()));
-    if (added) drafts.push_back({xy(leaf.min()), xy(leaf.max()), {0, 0}, wall});
+    if (added) drafts.push_back({planar(leaf.min()), planar(leaf.max()), {0, 0}, wall});
     Draft& d = drafts[it->second];
-    d.min = d.min.cwiseMin(xy(leaf.min()));
-    d.max = d.max.cwiseMax(xy(leaf.max()));
-    d.sum += xy(leaf.center());
+    d.min = d.min.cwiseMin(planar(leaf.min()));
+    d.max = d.max.cwiseMax(planar(leaf.max()));
+    d.sum += planar(leaf.center());
     d.low = std::min(d.low, leaf.min().z());
     d.high = std::max(d.high, leaf.max().z());
     ++d.count;
@@ -96,7 +96,7 @@ RoomWalls RoomWalls::fromLeaves(std::span<const Eigen::AlignedBox3f> leaves,
     by_cell[key(c[0], c[1])].push_back(static_cast<std::uint32_t>(i));
   }
   for (const Eigen::AlignedBox3f* leaf : used) {
-    const auto lo = cellOf(xy(leaf->min()), kHeightCell), hi = cellOf(xy(leaf->max()), kHeightCell);
+    const auto lo = cellOf(planar(leaf->min()), kHeightCell), hi = cellOf(planar(leaf->max()), kHeightCell);
     for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
       for (std::int64_t y = lo[1]; y <= hi[1]; ++y) {
         const auto it = by_cell.find(key(x, y));
@@ -184,7 +184,7 @@ RoomWalls RoomWalls::fromBoxes(std::span<const Eigen::AlignedBox3f> walls) {
   RoomWalls out;
   for (const auto& box : walls) {
     if (box.isEmpty()) continue;
-    Piece p{xy(box.min()), xy(box.max()), {0, 0}};
+    Piece p{planar(box.min()), planar(box.max()), {0, 0}};
     const Eigen::Vector2f size = p.max - p.min;
     if (size.x() >= kMinElongation * size.y()) p.along = {1, 0};
     else if (size.y() >= kMinElongation * size.x()) p.along = {0, 1};
@@ -195,8 +195,8 @@ RoomWalls RoomWalls::fromBoxes(std::span<const Eigen::AlignedBox3f> walls) {
 }
 
 float RoomWalls::wallDistance(const Eigen::AlignedBox3f& box) const {
-  const Eigen::Vector2f bmin = xy(box.min()), bmax = xy(box.max());
-  float best = kInf;
+  const Eigen::Vector2f bmin = planar(box.min()), bmax = planar(box.max());
+  float best = kUnbounded;
   for (const Piece& p : pieces_) best = std::min(best, rectDistance(bmin, bmax, p.min, p.max));
   return best;
 }
@@ -207,8 +207,8 @@ float RoomWalls::cornerDistance(const Eigen::AlignedBox3f& box, float reach) con
   constexpr int kBins = 12;
   std::array<float, kBins> nearest;
   std::array<Eigen::Vector2f, kBins> along;
-  nearest.fill(kInf);
-  const Eigen::Vector2f bmin = xy(box.min()), bmax = xy(box.max());
+  nearest.fill(kUnbounded);
+  const Eigen::Vector2f bmin = planar(box.min()), bmax = planar(box.max());
   for (const Piece& p : pieces_) {
     if (p.along.isZero()) continue;
     const Eigen::Vector2f gap = rectGap(bmin, bmax, p.min, p.max);
@@ -225,10 +225,10 @@ float RoomWalls::cornerDistance(const Eigen::AlignedBox3f& box, float reach) con
       along[bin] = p.along;
     }
   }
-  float best = kInf;
+  float best = kUnbounded;
   for (int a = 0; a < kBins; ++a)
     for (int b = a + 1; b < kBins; ++b) {
-      if (nearest[a] == kInf || nearest[b] == kInf) continue;
+      if (nearest[a] == kUnbounded || nearest[b] == kUnbounded) continue;
       if (std::abs(along[a].dot(along[b])) > kMeetCos) continue;
       best = std::min(best, std::max(nearest[a], nearest[b]));
     }
