@@ -48,6 +48,15 @@ const WordSet kReferringPronouns{"it", "its", "them", "their"};
 const WordSet kPartWords{"top", "bottom", "edge", "corner", "back", "front", "side", "end",
                          "middle", "center", "centre", "foot", "head"};
 const WordSet kEmptyNouns{"one", "ones", "thing", "things", "something", "anything", "stuff"};
+// Words that count ("the table with the most chairs") and numbers ("with three chairs").
+const WordSet kQuantityWords{"most", "fewest", "least", "more", "fewer", "less", "many", "lots",
+                             "several", "few", "no", "multiple"};
+const WordSet kNumberWords{"one", "two",   "three",  "four", "five", "six",  "seven", "eight",
+                           "nine", "ten", "eleven", "twelve", "2", "3", "4", "5", "6", "7", "8"};
+// How an object is rather than what stands by it: "the toilet with the lid open".
+const WordSet kStateWords{"open", "opened", "closed", "shut", "down", "up", "off", "ajar",
+                          "raised", "lowered", "folded", "unfolded", "drawn", "pulled", "empty",
+                          "full", "on"};
 // Politeness at the end of an utterance.
 const std::vector<std::vector<std::string_view>> kTrailingPhrases{
     {"please"}, {"thanks"}, {"thank", "you"}, {"for", "me"}, {"now"}};
@@ -705,8 +714,14 @@ class Parse {
       ++j;
       if (corner ? !(is(j, "corner") && !t_[j].possessive) : !in(j, kMiddleWords)) continue;
       ++j;
-      if (is(j, "of") && (is(j + 1, "the") || is(j + 1, "this")) && in(j + 2, kRoomWords)) j += 3;
-      if (is(j, "of") || !phraseBoundary(j)) continue;
+      const bool of_room =
+          is(j, "of") && (is(j + 1, "the") || is(j + 1, "this")) && in(j + 2, kRoomWords);
+      if (of_room) j += 3;
+      if (!corner && !of_room) continue;  // "the pillow in the middle": the middle one of them
+      // "in the middle between the bed and the desk", "… of the room and the kitchen": between
+      if (is(j, "of") || is(j, "between") || (is(j, "and") && !matchClauseRelation(j + 1)) ||
+          !phraseBoundary(j))
+        continue;
       RelationMatch m;
       m.relation = corner ? QueryRelation::Corner : QueryRelation::Middle;
       m.length = j - i;
@@ -926,6 +941,14 @@ class Parse {
     const std::size_t head = headIndex(words);
     std::vector<std::string> singular = words;
     singular[head] = singularize(words[head]);
+    // "the far corner", "farthest from the corner", "the corner of the desk", "the pillow in
+    // the middle": places, no objects
+    if (singular[head] == "corner")
+      throw Fail{quote(np.text()) + " is a place, not an object: say 'in the corner' or 'closest "
+                 "to the corner' (of the room), or where it is beside an object"};
+    if (singular[head] == "middle" || singular[head] == "center" || singular[head] == "centre")
+      throw Fail{quote(np.text()) + " is a place, not an object: say 'in the middle of the room' "
+                 "or 'between the Y and the Z'"};
     QueryPlan plan;
     if (!vocabulary_.empty()) {
       for (std::size_t begin = 0; begin < words.size(); ++begin) {
@@ -1182,7 +1205,7 @@ class Parse {
       return false;
     }
     // ", which is next to the bed" after an anchor may describe the anchor or the target
-    if (comma && !joined && (is(j, "which") || is(j, "who")))
+    if (comma && !joined && (is(j, "which") || is(j, "who")) && !endsWithRoomRelation(plan))
       throw Fail{quote(joinTokens(j, j + m->length)) + " after a comma may describe " +
                  quote(lastNoun(plan)) + " or " + quote(nounText(plan)) + ": say 'and " +
                  m->phrase + "' for " + quote(nounText(plan)) + ", or drop the comma for " +
@@ -1239,18 +1262,28 @@ class Parse {
     pos_ = j;
     NounPhrase y = parseNoun(Role::Anchor);
     const auto m = y.words.empty() ? std::nullopt : matchRelation(pos_);
-    const bool ends = !m && !y.words.empty() && withClauseEndsAt(pos_);
-    if (!y.words.empty()) {
+    if (!m && !y.words.empty() && withClauseEndsAt(pos_)) {
+      // "the table with a lamp", "the couch that has a pillow": Y stands on or next to X.
+      // Not "the table with the most chairs" (counting), "the chair with four legs" (a part),
+      // "the toilet with the lid open" (a state).
+      const std::string said = y.text();
+      if (contains(kQuantityWords, y.words.front()))
+        throw Fail{"counting (" + quote(y.words.front()) + ") is not supported"};
+      if (contains(kNumberWords, y.words.front()) && y.words.size() > 1)
+        y.words.erase(y.words.begin());  // "with three chairs": chairs
+      QueryPlan anchor = makeNoun(y);
+      // a name of the vocabulary of several words is an object ("projector screen")
+      const bool named = !vocabulary_.empty() && !anchor.unknown &&
+                         anchor.target.find(' ') != std::string::npos;
       const std::string head = singularize(y.words.back());
-      if (contains(kComponentWords, head) || (ends && contains(kPartWords, head)))
-        throw Fail{quote(y.text()) + " is a part of " + quote(nounText(plan)) +
-                   ": not supported (say where it is: 'next to the Y', 'with a Y on it')"};
-    }
-    if (ends) {
-      // "the table with a lamp", "the couch that has a pillow": Y stands on or next to X
+      if ((!named && (contains(kComponentWords, head) || contains(kPartWords, head))) ||
+          contains(kStateWords, y.words.back()))
+        throw Fail{quote(said) + " is a part or a look of " + quote(nounText(plan)) +
+                   ", not an object beside it: not supported (say where it is: 'next to the "
+                   "Y', 'with a Y on it')"};
       checkDepth(depth);
       plan.relation = QueryRelation::Near;
-      plan.anchors.push_back(makeNoun(y));
+      plan.anchors.push_back(std::move(anchor));
       return true;
     }
     const auto relation = m ? inverseRelation(m->relation) : std::nullopt;
@@ -1382,7 +1415,7 @@ class Parse {
     if (const auto& m = relation_here) {
       return "a second relation (" + quote(m->phrase) + ") after " + quote(last) +
              ": join the relations of one object with 'and' ('the X on the Y and " + m->phrase +
-             " the Z')";
+             (m->mode == AnchorMode::Room ? "" : " the Z") + "')";
     }
     // Another noun phrase: two objects with no relation between them.
     const std::size_t begin = pos_;

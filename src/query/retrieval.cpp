@@ -449,12 +449,14 @@ struct Retriever::Impl {
   }
 
   // The candidate nodes of a noun.
-  NodeSet candidates(const QueryPlan& plan, const std::vector<float>& sem) {
+  // labels_only: the label matches alone, even with use_labels off (the room's walls).
+  NodeSet candidates(const QueryPlan& plan, const std::vector<float>& sem,
+                     bool labels_only = false) {
     NodeSet set;
     const std::size_t n = sem.size();
     const std::string noun = canonicalNoun(plan.target);
     std::vector<char> match(r.label_norm_.size(), 0);
-    if (r.config_.use_labels) {
+    if (r.config_.use_labels || labels_only) {
       const std::vector<float>& target_only = feature(plan.target);
       for (std::size_t l = 0; l < match.size(); ++l) {
         const std::string& label = r.label_norm_[l];
@@ -776,6 +778,20 @@ struct Retriever::Impl {
         cost[k] = v;
         best = std::min(best, v);
       }
+      if (!w.empty()) {  // the distances the fits come from
+        std::vector<std::size_t> order(pool.begin(), pool.end());
+        std::stable_sort(order.begin(), order.end(),
+                         [&](std::size_t a, std::size_t b) { return cost[a] < cost[b]; });
+        std::string line = rel == QueryRelation::Corner ? "corner distances (to the farther of two walls that meet):"
+                                                        : "distances to the nearest wall:";
+        for (std::size_t m = 0; m < order.size() && m < 6; ++m) {
+          const float v = cost[order[m]];
+          line += fmt::format("{} {} ", m ? ";" : "", name(targets[order[m]].node.index));
+          line += v >= kNoCorner ? std::string("none within 3 m") : fmt::format("{:.2f} m", std::abs(v));
+        }
+        if (order.size() > 6) line += fmt::format("; … {} more", order.size() - 6);
+        answer.steps.push_back(line);
+      }
       const float reach = static_cast<float>(r.relations_.near_distance);
       for (const std::size_t k : pool) {
         const float fit = static_cast<float>(std::exp(-(cost[k] - best) / c.distance_scale));
@@ -923,7 +939,7 @@ struct Retriever::Impl {
       std::vector<Box3f> leaves;
       std::vector<std::uint32_t> leaf_wall;
       try {
-        const NodeSet set = candidates(targetPlan("wall"), semantic("wall"));
+        const NodeSet set = candidates(targetPlan("wall"), semantic("wall"), true);
         for (const Candidate& c : set.nodes) {
           if (c.alternative) continue;  // a guess at what a wall is is no wall
           cache.nodes.push_back(c.node);
@@ -956,6 +972,10 @@ struct Retriever::Impl {
       }
       if (nodes.size() > 6) line += fmt::format(" … {} more", nodes.size() - 6);
       answer.steps.push_back(line);
+      if (cache.walls.empty())
+        answer.notes.push_back(
+            "the nodes labelled 'wall' hold no piece that stands 1 m tall: 'corner' and "
+            "'middle' need the room's walls, so every candidate fits them alike");
     }
     return cache.walls;
   }

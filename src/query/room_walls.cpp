@@ -46,14 +46,14 @@ RoomWalls RoomWalls::fromLeaves(std::span<const Eigen::AlignedBox3f> leaves,
     return std::array<std::int64_t, 2>{static_cast<std::int64_t>(std::floor(p.x() / size)),
                                        static_cast<std::int64_t>(std::floor(p.y() / size))};
   };
-  // A cell and a wall packed without collisions: 21 bits per axis (cells within ±2^20 of
-  // the origin; farther ones share the edge cell) and 22 bits of wall index.
+  // A cell and a wall packed without collisions: 24 bits per axis (5 cm cells within 419 km
+  // of the origin; farther ones share the edge cell) and 16 bits of wall index.
   const auto key = [](std::int64_t x, std::int64_t y, std::uint64_t wall = 0) {
-    constexpr std::int64_t kHalf = std::int64_t{1} << 20;
+    constexpr std::int64_t kHalf = std::int64_t{1} << 23;
     const auto field = [&](std::int64_t v) {
       return static_cast<std::uint64_t>(std::clamp(v, -kHalf, kHalf - 1) + kHalf);
     };
-    return field(x) << 43 | field(y) << 22 | (wall & ((std::uint64_t{1} << 22) - 1));
+    return field(x) << 40 | field(y) << 16 | (wall & 0xFFFFu);
   };
   // A wall's leaves at every height fall on the same spot seen from above: one piece per
   // kMergeCell cell of leaf centres, the union of their footprints.
@@ -133,17 +133,30 @@ RoomWalls RoomWalls::fromLeaves(std::span<const Eigen::AlignedBox3f> leaves,
     const auto c = cellOf(kept[i], largest);
     grid[key(c[0], c[1])].push_back(static_cast<std::uint32_t>(i));
   }
-  // A piece's direction: the most common direction (10° bins over 180°) from it to its wall's
-  // other pieces nearby. Unlike a principal axis, it stays the wall's own next to a corner of
-  // an L-shaped wall, where the other arm's pieces spread over many bins.
+  // A piece's direction: its own long side when it is elongated (a coarse octree's leaves of
+  // a straight wall are slabs along it), else the most common direction (10° bins over 180°,
+  // each neighbour weighing its distance) from it to its wall's other pieces nearby. Unlike a
+  // principal axis, that stays the wall's own next to a corner of an L-shaped wall, where the
+  // other arm's pieces spread over many bins; the weights keep the pieces stacked across a
+  // thick wall from outvoting those along it.
   constexpr int kBins = 18;
   for (std::size_t i = 0; i < kept.size(); ++i) {
+    const Eigen::Vector2f size = out.pieces_[i].max - out.pieces_[i].min;
+    if (size.x() >= kMinElongation * size.y()) {
+      out.pieces_[i].along = {1, 0};
+      continue;
+    }
+    if (size.y() >= kMinElongation * size.x()) {
+      out.pieces_[i].along = {0, 1};
+      continue;
+    }
     const float r2 = radius[i] * radius[i];
     const auto c = cellOf(kept[i], largest);
-    std::array<int, kBins> count{};
+    std::array<float, kBins> count{};
     std::array<Eigen::Vector2f, kBins> sum;
     sum.fill(Eigen::Vector2f::Zero());
-    int n = 0;
+    float n = 0;
+    int neighbours = 0;
     for (std::int64_t dx = -1; dx <= 1; ++dx)
       for (std::int64_t dy = -1; dy <= 1; ++dy) {
         const auto it = grid.find(key(c[0] + dx, c[1] + dy));
@@ -155,20 +168,23 @@ RoomWalls RoomWalls::fromLeaves(std::span<const Eigen::AlignedBox3f> leaves,
           if (v.y() < 0 || (v.y() == 0 && v.x() < 0)) v = -v;  // a direction and its opposite
           const float angle = std::atan2(v.y(), v.x());           // [0, π]
           const int bin = std::min(kBins - 1, static_cast<int>(angle / std::numbers::pi_v<float> * kBins));
-          ++count[bin];
-          sum[bin] += v.normalized();
-          ++n;
+          const float weight = v.norm();
+          count[bin] += weight;
+          sum[bin] += v;  // its length is its weight
+          n += weight;
+          ++neighbours;
         }
       }
-    int best = -1, support = 0;
+    int best = -1;
+    float support = 0;
     for (int b = 0; b < kBins; ++b) {
-      const int around = count[b] + count[(b + 1) % kBins] + count[(b + kBins - 1) % kBins];
+      const float around = count[b] + count[(b + 1) % kBins] + count[(b + kBins - 1) % kBins];
       if (around > support) {
         support = around;
         best = b;
       }
     }
-    if (best < 0 || support < 2 || support < kMinSupport * static_cast<float>(n)) continue;
+    if (best < 0 || neighbours < 2 || support < kMinSupport * n) continue;
     // the mean direction of the best bin and its two neighbours (the wrap at 180° flips one)
     Eigen::Vector2f dir = Eigen::Vector2f::Zero();
     for (const int b : {(best + kBins - 1) % kBins, best, (best + 1) % kBins}) {
@@ -202,35 +218,55 @@ float RoomWalls::wallDistance(const Eigen::AlignedBox3f& box) const {
 }
 
 float RoomWalls::cornerDistance(const Eigen::AlignedBox3f& box, float reach) const {
-  // The nearest wall piece per direction bin (15° each over 180°), then the best pair of bins
-  // whose pieces meet.
+  // The nearest pieces per direction bin (15° each over 180°) that the box faces, then the best
+  // pair of pieces of two bins that meet, each on the box's side of the other's wall.
   constexpr int kBins = 12;
-  std::array<float, kBins> nearest;
-  std::array<Eigen::Vector2f, kBins> along;
-  nearest.fill(kUnbounded);
+  constexpr std::size_t kPerBin = 8;
   const Eigen::Vector2f bmin = planar(box.min()), bmax = planar(box.max());
-  for (const Piece& p : pieces_) {
+  const Eigen::Vector2f centre = 0.5f * (bmin + bmax);
+  struct Faced {
+    float d;
+    std::uint32_t piece;
+  };
+  std::array<std::vector<Faced>, kBins> bins;
+  for (std::size_t i = 0; i < pieces_.size(); ++i) {
+    const Piece& p = pieces_[i];
     if (p.along.isZero()) continue;
     const Eigen::Vector2f gap = rectGap(bmin, bmax, p.min, p.max);
     const float d = gap.norm();
     if (d > reach) continue;
-    // A wall counts where the box faces it, not beyond its end: the end of a wall behind
-    // another (a neighbouring room's, met through the wall) makes no corner.
+    // A wall counts where the box faces it, not beyond its end.
     if (d > 0 && std::abs(gap.dot(p.along)) > kFacingCos * d) continue;
     float angle = std::atan2(p.along.y(), p.along.x());  // a direction and its opposite are one
     if (angle < 0) angle += std::numbers::pi_v<float>;
     const int bin = std::min(kBins - 1, static_cast<int>(angle / std::numbers::pi_v<float> * kBins));
-    if (d < nearest[bin]) {
-      nearest[bin] = d;
-      along[bin] = p.along;
-    }
+    bins[static_cast<std::size_t>(bin)].push_back({d, static_cast<std::uint32_t>(i)});
   }
+  for (auto& list : bins) {
+    std::sort(list.begin(), list.end(), [](const Faced& a, const Faced& b) {
+      return a.d != b.d ? a.d < b.d : a.piece < b.piece;
+    });
+    if (list.size() > kPerBin) list.resize(kPerBin);
+  }
+  // Piece b lies on the box's side of piece a's wall (or on its line): the two walls bound the
+  // box's room. A neighbouring room's wall whose end meets this room's wall from behind does not.
+  const auto sameSide = [&](const Piece& a, const Piece& b) {
+    const Eigen::Vector2f normal(-a.along.y(), a.along.x());
+    const Eigen::Vector2f at = 0.5f * (a.min + a.max);
+    const float half = 0.5f * std::abs((a.max - a.min).dot(normal)) + 0.01f;  // the wall's thickness
+    const float box_side = normal.dot(centre - at), b_side = normal.dot(0.5f * (b.min + b.max) - at);
+    return std::abs(b_side) <= half || (box_side > 0) == (b_side > 0);
+  };
   float best = kUnbounded;
   for (int a = 0; a < kBins; ++a)
     for (int b = a + 1; b < kBins; ++b) {
-      if (nearest[a] == kUnbounded || nearest[b] == kUnbounded) continue;
-      if (std::abs(along[a].dot(along[b])) > kMeetCos) continue;
-      best = std::min(best, std::max(nearest[a], nearest[b]));
+      for (const Faced& fa : bins[static_cast<std::size_t>(a)])
+        for (const Faced& fb : bins[static_cast<std::size_t>(b)]) {
+          const Piece &pa = pieces_[fa.piece], &pb = pieces_[fb.piece];
+          if (std::abs(pa.along.dot(pb.along)) > kMeetCos) continue;
+          if (!sameSide(pa, pb) || !sameSide(pb, pa)) continue;
+          best = std::min(best, std::max(fa.d, fb.d));
+        }
     }
   return best;
 }

@@ -245,7 +245,7 @@ TEST(PlanCli, ToAQueryWithTheLlmFallback) {
   const char* odd = "the door with the handle";
   const auto alone = runCli({"plan", ogx, "--from", "1.0,1.0,0", "--to-query", odd});
   EXPECT_EQ(alone.exit_code, 2);
-  EXPECT_TRUE(contains(alone.err, "not understood: 'handle' is a part of 'door'")) << alone.err;
+  EXPECT_TRUE(contains(alone.err, "not understood: 'handle' is a part or a look of 'door'")) << alone.err;
   EXPECT_TRUE(contains(alone.err, "(no LLM configured)")) << alone.err;
   EXPECT_FALSE(contains(alone.err, "not understood: not understood")) << alone.err;
 

@@ -103,7 +103,12 @@ INSTANTIATE_TEST_SUITE_P(
              R"("and":[{"relation":"near","anchors":["bed"]}]})"},
         Case{"the table next to the bed and with a lamp",
              R"({"target":"table","relation":"near","anchors":["bed"],)"
-             R"("and":[{"relation":"near","anchors":["lamp"]}]})"}));
+             R"("and":[{"relation":"near","anchors":["lamp"]}]})"},
+        Case{"the table with three chairs",
+             R"({"target":"table","relation":"near","anchors":["chair"]})"},
+        // a component with a relation after it is an object on the target
+        Case{"the shelf with a picture frame on it",
+             R"({"target":"shelf","relation":"under","anchors":["picture frame"]})"}));
 
 // --- one case per relation synonym ---------------------------------------------------------
 
@@ -305,7 +310,7 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"the plant closest to the corner", R"({"target":"plant","relation":"corner"})"},
         Case{"the chair near the corner of the room", R"({"target":"chair","relation":"corner"})"},
         Case{"the table in the middle of the room", R"({"target":"table","relation":"middle"})"},
-        Case{"the table in the center", R"({"target":"table","relation":"middle"})"},
+        Case{"the table at the center of the room", R"({"target":"table","relation":"middle"})"},
         Case{"the rug in the centre of the room", R"({"target":"rug","relation":"middle"})"},
         Case{"the tallest lamp in the corner",
              R"({"target":"lamp","size":"tallest","relation":"corner"})"},
@@ -319,11 +324,13 @@ INSTANTIATE_TEST_SUITE_P(
         // after an anchor it describes the anchor, as any relation does
         Case{"the lamp on the table in the corner",
              R"({"target":"lamp","relation":"on","anchors":[{"target":"table","relation":"corner"}]})"},
-        // "in the middle of" two objects is between; the corner of an object is a part of it
+        Case{"the chair in the corner, which is next to the window",
+             R"({"target":"chair","relation":"corner","and":[{"relation":"near","anchors":["window"]}]})"},
+        // "in the middle of" or "in the middle between" two objects is between
         Case{"the chair in the middle of the desk and the bed",
              R"({"target":"chair","relation":"between","anchors":["desk","bed"]})"},
-        Case{"the lamp in the corner of the desk",
-             R"({"target":"lamp","relation":"inside","anchors":["corner of desk"]})"}));
+        Case{"the chair in the middle between the bed and the desk",
+             R"({"target":"chair","relation":"between","anchors":["bed","desk"]})"}));
 
 // Several relations of one target, joined by "and", a comma or a further sentence.
 class Conjunctions : public ::testing::TestWithParam<Case> {};
@@ -687,22 +694,40 @@ INSTANTIATE_TEST_SUITE_P(
         FailureCase{"the tallest lamp. the shortest lamp is on the desk",
                     "two size words for 'lamp' ('tallest' and 'shortest')"},
         FailureCase{"this is a brown chair. it has four legs.",
-                    "'four legs' is a part of 'brown chair': not supported (say where it is: "
-                    "'next to the Y', 'with a Y on it')"},
+                    "'four legs' is a part or a look of 'brown chair', not an object beside it: "
+                    "not supported (say where it is: 'next to the Y', 'with a Y on it')"},
         FailureCase{"the chair next to the table. it is not near the door.",
                     "negation ('not') is not supported"},
         FailureCase{"this is a brown chair. it is brown.",
                     "the sentence 'it is brown' gives 'brown chair' no spatial relation: say "
                     "where it is ('it is next to the Y')"},
         FailureCase{"the lamp with the shade",
-                    "'shade' is a part of 'lamp': not supported (say where it is: 'next to the Y', "
-                    "'with a Y on it')"},
+                    "'shade' is a part or a look of 'lamp', not an object beside it: not "
+                    "supported (say where it is: 'next to the Y', 'with a Y on it')"},
         FailureCase{"the table with a glass top",
-                    "'glass top' is a part of 'table': not supported (say where it is: 'next to "
-                    "the Y', 'with a Y on it')"},
+                    "'glass top' is a part or a look of 'table', not an object beside it: not "
+                    "supported (say where it is: 'next to the Y', 'with a Y on it')"},
+        FailureCase{"the toilet with the lid open",
+                    "'lid open' is a part or a look of 'toilet', not an object beside it: not "
+                    "supported (say where it is: 'next to the Y', 'with a Y on it')"},
+        FailureCase{"the table with the most chairs", "counting ('most') is not supported"},
         FailureCase{"the chair with wheels next to the desk",
-                    "'wheels' is a part of 'chair': not supported (say where it is: 'next to the "
-                    "Y', 'with a Y on it')"},
+                    "no relation word found between 'wheel' and 'desk'"},
+        FailureCase{"the chair in the far corner",
+                    "'far corner' is a place, not an object: say 'in the corner' or 'closest to "
+                    "the corner' (of the room), or where it is beside an object"},
+        FailureCase{"the chair farthest from the corner",
+                    "'corner' is a place, not an object: say 'in the corner' or 'closest to the "
+                    "corner' (of the room), or where it is beside an object"},
+        FailureCase{"the lamp in the corner of the desk",
+                    "'corner of desk' is a place, not an object: say 'in the corner' or 'closest "
+                    "to the corner' (of the room), or where it is beside an object"},
+        FailureCase{"the pillow in the middle",
+                    "'middle' is a place, not an object: say 'in the middle of the room' or "
+                    "'between the Y and the Z'"},
+        FailureCase{"the chair on the left in the corner",
+                    "a second relation ('in the corner') after 'chair': join the relations of one "
+                    "object with 'and' ('the X on the Y and in the corner')"},
         FailureCase{"the table with a lamp that is next to the bed",
                     "unsupported relation word 'with' after 'table'"},
         FailureCase{"the lamp on the left near the bed",

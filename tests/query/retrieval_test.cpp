@@ -340,11 +340,18 @@ TEST(Retrieval, CornerAndMiddleAreMeasuredFromTheWalls) {
   EXPECT_FALSE(corner.ranked[1].holds);
   EXPECT_TRUE(corner.notes.empty());
   EXPECT_THAT(corner.steps[1], HasSubstr("walls: 4 nodes labelled 'wall'"));
-  EXPECT_THAT(corner.steps[2], HasSubstr("fit 1.000 to the walls, holds"));
+  EXPECT_THAT(corner.steps[2], HasSubstr("#5 chair 0.05 m; #8 chair 0.10 m; #6 chair 2.25 m"));
+  EXPECT_THAT(corner.steps[3], HasSubstr("fit 1.000 to the walls, holds"));
   EXPECT_EQ(bestId(r, "the chair in the middle of the room"), 6u);
   // the corner by the window: the pool of chairs in a corner's reach, the nearest the window
   EXPECT_EQ(bestId(r, "the chair in the corner next to the window"), 8u);
   EXPECT_EQ(bestId(r, "the chair closest to the window"), 8u);
+  // the walls are the nodes labelled wall even when candidates do not go by labels
+  RetrievalConfig scores_only;
+  scores_only.use_labels = false;
+  const Answer by_score = Retriever(g, enc, scores_only).query("the chair in the corner").answer();
+  EXPECT_THAT(by_score.steps[1], HasSubstr("walls: 4 nodes labelled 'wall'"));
+  EXPECT_TRUE(by_score.notes.empty());
   // the walls are gathered once; every query that uses them names them
   EXPECT_THAT(r.query("the chair in the corner").answer().steps[1],
               HasSubstr("walls: 4 nodes labelled 'wall'"));

@@ -106,6 +106,36 @@ TEST(RoomWalls, AFlatStripInAWallsNodeIsNoWall) {
   EXPECT_NEAR(walls.wallDistance(Box(V(1.75f, 1.25f, 0), V(2.25f, 1.75f, 0.8f))), 1.25f, 1e-5f);
 }
 
+TEST(RoomWalls, ANeighbouringRoomsWallBehindThisOneMakesNoCorner) {
+  // room B's back wall starts behind room A's right wall (x = 4) at y = 1.5: a T seen from A
+  std::vector<Box> walls = roomBoxes();
+  walls.emplace_back(V(4.1f, 1.5f, 0), V(7, 1.6f, 2.5f));
+  const RoomWalls w = RoomWalls::fromBoxes(walls);
+  // against A's right wall below the T, which it faces through the wall (the gap (0.15, 0.3)
+  // is within 60° of B's wall's normal): the corner is A's, at y = 0
+  const Box box(V(3.6f, 1.0f, 0), V(3.95f, 1.2f, 0.8f));
+  EXPECT_NEAR(w.cornerDistance(box), 1.0f, 1e-5f);
+  // seen from room B the same T is a corner
+  EXPECT_NEAR(w.cornerDistance(Box(V(4.15f, 1.65f, 0), V(4.5f, 2, 0.8f))), 0.05f, 1e-5f);
+}
+
+TEST(RoomWalls, SlabsStackedAcrossAThickWallKeepItsDirection) {
+  // a coarse octree's leaves: slabs 0.4 × 0.03 m along a 0.3 m thick wall at y ∈ [-0.3, 0]
+  std::vector<Box> leaves;
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 10; ++j)
+      for (int k = 0; k < 5; ++k)
+        leaves.emplace_back(V(0.4f * i, -0.3f + 0.03f * j, 0.5f * k),
+                            V(0.4f * (i + 1), -0.3f + 0.03f * (j + 1), 0.5f * (k + 1)));
+  for (int j = 0; j < 30; ++j)  // and a wall along y at x = 0
+    for (int k = 0; k < 5; ++k)
+      leaves.emplace_back(V(-0.1f, 0.1f * j, 0.5f * k), V(0, 0.1f * (j + 1), 0.5f * (k + 1)));
+  const RoomWalls w = RoomWalls::fromLeaves(leaves);
+  // by the middle of the thick wall, 2 m from the corner: no corner there
+  EXPECT_NEAR(w.cornerDistance(Box(V(1.9f, 0.05f, 0), V(2.3f, 0.4f, 0.8f))), 1.9f, 1e-5f);
+  EXPECT_NEAR(w.cornerDistance(Box(V(0.1f, 0.1f, 0), V(0.4f, 0.4f, 0.8f))), 0.1f, 1e-5f);
+}
+
 TEST(RoomWalls, TooFewLeavesHaveNoDirection) {
   // two wall columns far apart: distances, but no direction, so no corner
   std::vector<Box> leaves;

@@ -13,7 +13,7 @@ const ROOM = { corner: 'in a corner of', middle: 'in the middle of' };
 // One relation as {relation, anchors}, or null; a room relation reads "in a corner of" the room.
 function relation(name, anchors) {
   if (!name) return null;
-  if (ROOM[name]) return { relation: ROOM[name], anchors: ['the room'], room: true };
+  if (Object.hasOwn(ROOM, name)) return { relation: ROOM[name], anchors: ['the room'], room: true };
   return Array.isArray(anchors) && anchors.length ? { relation: name, anchors } : null;
 }
 
