@@ -703,7 +703,9 @@ class Parse {
         {"in"},     {"at"},         {"into"},       {"near"},    {"next", "to"},
         {"by"},     {"beside"},     {"close", "to"}, {"closest", "to"}, {"nearest", "to"},
         {"nearest"}, {"closest"},   {"closer", "to"}};
-    static const std::vector<std::vector<std::string_view>> kMiddleLead{{"in"}, {"at"}};
+    static const std::vector<std::vector<std::string_view>> kMiddleLead{
+        {"in"},      {"at"},       {"near"},      {"close", "to"}, {"closest", "to"},
+        {"nearest", "to"}, {"nearest"}, {"toward"}, {"towards"}};
     static const WordSet kMiddleWords{"middle", "center", "centre"};
     static const WordSet kRoomWords{"room", "floor", "space", "area"};
     for (const bool corner : {true, false}) {
@@ -719,9 +721,9 @@ class Parse {
       if (of_room) j += 3;
       if (!corner && !of_room) continue;  // "the pillow in the middle": the middle one of them
       // "in the middle between the bed and the desk", "… of the room and the kitchen": between
-      if (is(j, "of") || is(j, "between") || (is(j, "and") && !matchClauseRelation(j + 1)) ||
-          !phraseBoundary(j))
-        continue;
+      const bool second_anchor = !corner && is(j, "and") && (is(j + 1, "the") || is(j + 1, "a")) &&
+                                 !is(j + 2, "one");
+      if (is(j, "of") || is(j, "between") || second_anchor || !phraseBoundary(j)) continue;
       RelationMatch m;
       m.relation = corner ? QueryRelation::Corner : QueryRelation::Middle;
       m.length = j - i;
@@ -1194,8 +1196,8 @@ class Parse {
     QueryPlan condition = targetPlan(plan.target);
     const std::size_t before = pos_;
     pos_ = j;
-    // "and with a pillow on it", "and that has a lamp on it"
-    if (joined && parseWithClause(condition, 0, true)) {
+    // "and with a pillow on it", "and that has a lamp on it", "in the corner with a lamp"
+    if ((joined || endsWithRoomRelation(plan)) && parseWithClause(condition, 0, joined)) {
       addCondition(plan, std::move(condition));
       return true;
     }

@@ -324,6 +324,13 @@ INSTANTIATE_TEST_SUITE_P(
         // after an anchor it describes the anchor, as any relation does
         Case{"the lamp on the table in the corner",
              R"({"target":"lamp","relation":"on","anchors":[{"target":"table","relation":"corner"}]})"},
+        Case{"the chair in the corner with a pillow",
+             R"({"target":"chair","relation":"corner","and":[{"relation":"near","anchors":["pillow"]}]})"},
+        Case{"the chair in the corner and with a pillow on it",
+             R"({"target":"chair","relation":"corner","and":[{"relation":"under","anchors":["pillow"]}]})"},
+        Case{"the lamp closest to the middle of the room", R"({"target":"lamp","relation":"middle"})"},
+        Case{"the table in the middle of the room and the one closest to the door",
+             R"({"target":"table","relation":"middle","and":[{"relation":"closest","anchors":["door"]}]})"},
         Case{"the chair in the corner, which is next to the window",
              R"({"target":"chair","relation":"corner","and":[{"relation":"near","anchors":["window"]}]})"},
         // "in the middle of" or "in the middle between" two objects is between
