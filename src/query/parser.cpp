@@ -57,6 +57,8 @@ const WordSet kNumberWords{"one", "two",   "three",  "four", "five", "six",  "se
 const WordSet kStateWords{"open", "opened", "closed", "shut", "down", "up", "off", "ajar",
                           "raised", "lowered", "folded", "unfolded", "drawn", "pulled", "empty",
                           "full", "on"};
+// The middle of the room ("in the middle / center of the room").
+const WordSet kMiddleWords{"middle", "center", "centre"};
 // Politeness at the end of an utterance.
 const std::vector<std::vector<std::string_view>> kTrailingPhrases{
     {"please"}, {"thanks"}, {"thank", "you"}, {"for", "me"}, {"now"}};
@@ -706,7 +708,6 @@ class Parse {
     static const std::vector<std::vector<std::string_view>> kMiddleLead{
         {"in"},      {"at"},       {"near"},      {"close", "to"}, {"closest", "to"},
         {"nearest", "to"}, {"nearest"}, {"toward"}, {"towards"}};
-    static const WordSet kMiddleWords{"middle", "center", "centre"};
     static const WordSet kRoomWords{"room", "floor", "space", "area"};
     for (const bool corner : {true, false}) {
       const std::size_t lead = matchPhrases(i, corner ? kCornerLead : kMiddleLead);
@@ -948,7 +949,7 @@ class Parse {
     if (singular[head] == "corner")
       throw Fail{quote(np.text()) + " is a place, not an object: say 'in the corner' or 'closest "
                  "to the corner' (of the room), or where it is beside an object"};
-    if (singular[head] == "middle" || singular[head] == "center" || singular[head] == "centre")
+    if (contains(kMiddleWords, singular[head]))
       throw Fail{quote(np.text()) + " is a place, not an object: say 'in the middle of the room' "
                  "or 'between the Y and the Z'"};
     QueryPlan plan;

@@ -448,31 +448,46 @@ struct Retriever::Impl {
            label[label.size() - noun.size() - 1] == ' ';
   }
 
+  // Per unique label: whether it names the noun (itself, a synonym, with match_label_heads a
+  // kind of it).
+  std::vector<char> labelMatches(const std::string& target) {
+    const std::string noun = canonicalNoun(target);
+    std::vector<char> match(r.label_norm_.size(), 0);
+    const std::vector<float>& target_only = feature(target);
+    for (std::size_t l = 0; l < match.size(); ++l) {
+      const std::string& label = r.label_norm_[l];
+      match[l] = !noun.empty() && (label == noun ||
+                                   (r.config_.match_label_heads && namesKindOf(label, noun)));
+      if (!match[l] && !r.label_features_[l].empty())
+        match[l] = dot(r.label_features_[l], target_only) >= r.config_.label_synonym_cosine;
+    }
+    return match;
+  }
+
+  // The nodes whose label `match` holds, best score first.
+  std::vector<Candidate> labelled(const std::vector<char>& match, const std::vector<float>& sem) const {
+    std::vector<Candidate> out;
+    for (std::uint32_t i = 0; i < sem.size(); ++i)
+      if (match[r.label_of_[i]]) out.push_back({i, 1.0f, sem[i]});
+    std::sort(out.begin(), out.end(), bySemantic);
+    return out;
+  }
+
+  static bool bySemantic(const Candidate& a, const Candidate& b) {
+    return a.semantic != b.semantic ? a.semantic > b.semantic : a.node < b.node;
+  }
+
   // The candidate nodes of a noun.
-  // labels_only: the label matches alone, even with use_labels off (the room's walls).
-  NodeSet candidates(const QueryPlan& plan, const std::vector<float>& sem,
-                     bool labels_only = false) {
+  NodeSet candidates(const QueryPlan& plan, const std::vector<float>& sem) {
     NodeSet set;
     const std::size_t n = sem.size();
     const std::string noun = canonicalNoun(plan.target);
     std::vector<char> match(r.label_norm_.size(), 0);
-    if (r.config_.use_labels || labels_only) {
-      const std::vector<float>& target_only = feature(plan.target);
-      for (std::size_t l = 0; l < match.size(); ++l) {
-        const std::string& label = r.label_norm_[l];
-        match[l] = !noun.empty() && (label == noun ||
-                                     (r.config_.match_label_heads && namesKindOf(label, noun)));
-        if (!match[l] && !r.label_features_[l].empty())
-          match[l] = dot(r.label_features_[l], target_only) >= r.config_.label_synonym_cosine;
-      }
-      for (std::uint32_t i = 0; i < n; ++i)
-        if (match[r.label_of_[i]]) set.nodes.push_back({i, 1.0f, sem[i]});
+    if (r.config_.use_labels) {
+      match = labelMatches(plan.target);
+      set.nodes = labelled(match, sem);
     }
-    auto byScore = [](const Candidate& a, const Candidate& b) {
-      return a.semantic != b.semantic ? a.semantic > b.semantic : a.node < b.node;
-    };
     if (!set.nodes.empty()) {
-      std::sort(set.nodes.begin(), set.nodes.end(), byScore);
       // the labels that matched: the noun's, its synonyms', its kinds'
       std::string labels;
       bool own = false;
@@ -488,7 +503,7 @@ struct Retriever::Impl {
     }
     std::vector<Candidate> all;
     for (std::uint32_t i = 0; i < n; ++i) all.push_back({i, 1.0f, sem[i]});
-    std::sort(all.begin(), all.end(), byScore);
+    std::sort(all.begin(), all.end(), bySemantic);
     if (all.empty()) {
       set.how = "the graph has no nodes";
       return set;
@@ -787,7 +802,8 @@ struct Retriever::Impl {
         for (std::size_t m = 0; m < order.size() && m < 6; ++m) {
           const float v = cost[order[m]];
           line += fmt::format("{} {} ", m ? ";" : "", name(targets[order[m]].node.index));
-          line += v >= kNoCorner ? std::string("none within 3 m") : fmt::format("{:.2f} m", std::abs(v));
+          line += v >= kNoCorner ? fmt::format("none within {:g} m", RoomWalls::kCornerReach)
+                                 : fmt::format("{:.2f} m", std::abs(v));
         }
         if (order.size() > 6) line += fmt::format("; … {} more", order.size() - 6);
         answer.steps.push_back(line);
@@ -939,9 +955,8 @@ struct Retriever::Impl {
       std::vector<Box3f> leaves;
       std::vector<std::uint32_t> leaf_wall;
       try {
-        const NodeSet set = candidates(targetPlan("wall"), semantic("wall"), true);
-        for (const Candidate& c : set.nodes) {
-          if (c.alternative) continue;  // a guess at what a wall is is no wall
+        // label matches only, also with use_labels off: a guess at what a wall is is no wall
+        for (const Candidate& c : labelled(labelMatches("wall"), semantic("wall"))) {
           cache.nodes.push_back(c.node);
           std::vector<Box3f> l = node(c.node).octree.leafBoxes();
           if (l.empty()) l.push_back(node(c.node).bbox);
@@ -960,9 +975,6 @@ struct Retriever::Impl {
     const std::vector<std::uint32_t>& nodes = cache.nodes;
     if (nodes.empty()) {
       answer.steps.push_back("walls: no node is labelled 'wall'");
-      answer.notes.push_back(
-          "no node is labelled 'wall': 'corner' and 'middle' need the room's walls, so every "
-          "candidate fits them alike");
     } else {
       std::string line = fmt::format("walls: {} node{} labelled 'wall' ({} pieces seen from above):",
                                      nodes.size(), nodes.size() == 1 ? "" : "s", cache.walls.size());
@@ -972,11 +984,12 @@ struct Retriever::Impl {
       }
       if (nodes.size() > 6) line += fmt::format(" … {} more", nodes.size() - 6);
       answer.steps.push_back(line);
-      if (cache.walls.empty())
-        answer.notes.push_back(
-            "the nodes labelled 'wall' hold no piece that stands 1 m tall: 'corner' and "
-            "'middle' need the room's walls, so every candidate fits them alike");
     }
+    if (cache.walls.empty())
+      answer.notes.push_back(fmt::format(
+          "{}: 'corner' and 'middle' need the room's walls, so every candidate fits them alike",
+          nodes.empty() ? "no node is labelled 'wall'"
+                        : "the nodes labelled 'wall' hold no piece that stands 1 m tall"));
     return cache.walls;
   }
   bool walls_said = false;  // this query's steps name the walls once

@@ -35,6 +35,20 @@ float rectDistance(const Eigen::Vector2f& amin, const Eigen::Vector2f& amax,
   return rectGap(amin, amax, bmin, bmax).norm();
 }
 
+// The long horizontal axis of a footprint of 3 : 1 or more, else (0, 0).
+Eigen::Vector2f longSide(const Eigen::Vector2f& size) {
+  if (size.x() >= kMinElongation * size.y()) return {1, 0};
+  if (size.y() >= kMinElongation * size.x()) return {0, 1};
+  return {0, 0};
+}
+
+// The bin of a direction (a direction and its opposite are one) among `bins` over 180°.
+int directionBin(const Eigen::Vector2f& v, int bins) {
+  float angle = std::atan2(v.y(), v.x());
+  if (angle < 0) angle += std::numbers::pi_v<float>;
+  return std::min(bins - 1, static_cast<int>(angle / std::numbers::pi_v<float> * bins));
+}
+
 }  // namespace
 
 RoomWalls RoomWalls::fromLeaves(std::span<const Eigen::AlignedBox3f> leaves,
@@ -66,11 +80,9 @@ RoomWalls RoomWalls::fromLeaves(std::span<const Eigen::AlignedBox3f> leaves,
   };
   std::unordered_map<std::uint64_t, std::uint32_t> merged;
   std::vector<Draft> drafts;
-  std::vector<const Eigen::AlignedBox3f*> used;
   for (std::size_t l = 0; l < leaves.size(); ++l) {
     const auto& leaf = leaves[l];
     if (leaf.isEmpty()) continue;
-    used.push_back(&leaf);
     const std::uint32_t wall = walls.empty() ? 0 : walls[l];
     const auto c = cellOf(planar(leaf.center()), kMergeCell);
     const auto [it, added] =
@@ -95,8 +107,9 @@ RoomWalls RoomWalls::fromLeaves(std::span<const Eigen::AlignedBox3f> leaves,
     const auto c = cellOf(centres[i], kHeightCell);
     by_cell[key(c[0], c[1])].push_back(static_cast<std::uint32_t>(i));
   }
-  for (const Eigen::AlignedBox3f* leaf : used) {
-    const auto lo = cellOf(planar(leaf->min()), kHeightCell), hi = cellOf(planar(leaf->max()), kHeightCell);
+  for (const Eigen::AlignedBox3f& leaf : leaves) {
+    if (leaf.isEmpty()) continue;
+    const auto lo = cellOf(planar(leaf.min()), kHeightCell), hi = cellOf(planar(leaf.max()), kHeightCell);
     for (std::int64_t x = lo[0]; x <= hi[0]; ++x)
       for (std::int64_t y = lo[1]; y <= hi[1]; ++y) {
         const auto it = by_cell.find(key(x, y));
@@ -104,11 +117,11 @@ RoomWalls RoomWalls::fromLeaves(std::span<const Eigen::AlignedBox3f> leaves,
         for (const std::uint32_t i : it->second) {
           const Eigen::Vector2f& q = centres[i];
           constexpr float kSlack = 1e-3f;  // a thin leaf's centre lies on its box's edge
-          if (q.x() < leaf->min().x() - kSlack || q.x() > leaf->max().x() + kSlack ||
-              q.y() < leaf->min().y() - kSlack || q.y() > leaf->max().y() + kSlack)
+          if (q.x() < leaf.min().x() - kSlack || q.x() > leaf.max().x() + kSlack ||
+              q.y() < leaf.min().y() - kSlack || q.y() > leaf.max().y() + kSlack)
             continue;
-          drafts[i].low = std::min(drafts[i].low, leaf->min().z());
-          drafts[i].high = std::max(drafts[i].high, leaf->max().z());
+          drafts[i].low = std::min(drafts[i].low, leaf.min().z());
+          drafts[i].high = std::max(drafts[i].high, leaf.max().z());
         }
       }
   }
@@ -141,15 +154,8 @@ RoomWalls RoomWalls::fromLeaves(std::span<const Eigen::AlignedBox3f> leaves,
   // thick wall from outvoting those along it.
   constexpr int kBins = 18;
   for (std::size_t i = 0; i < kept.size(); ++i) {
-    const Eigen::Vector2f size = out.pieces_[i].max - out.pieces_[i].min;
-    if (size.x() >= kMinElongation * size.y()) {
-      out.pieces_[i].along = {1, 0};
-      continue;
-    }
-    if (size.y() >= kMinElongation * size.x()) {
-      out.pieces_[i].along = {0, 1};
-      continue;
-    }
+    out.pieces_[i].along = longSide(out.pieces_[i].max - out.pieces_[i].min);
+    if (!out.pieces_[i].along.isZero()) continue;
     const float r2 = radius[i] * radius[i];
     const auto c = cellOf(kept[i], largest);
     std::array<float, kBins> count{};
@@ -166,8 +172,7 @@ RoomWalls RoomWalls::fromLeaves(std::span<const Eigen::AlignedBox3f> leaves,
           Eigen::Vector2f v = kept[j] - kept[i];
           if (v.squaredNorm() > r2 || v.isZero()) continue;
           if (v.y() < 0 || (v.y() == 0 && v.x() < 0)) v = -v;  // a direction and its opposite
-          const float angle = std::atan2(v.y(), v.x());           // [0, π]
-          const int bin = std::min(kBins - 1, static_cast<int>(angle / std::numbers::pi_v<float> * kBins));
+          const int bin = directionBin(v, kBins);
           const float weight = v.norm();
           count[bin] += weight;
           sum[bin] += v;  // its length is its weight
@@ -201,10 +206,8 @@ RoomWalls RoomWalls::fromBoxes(std::span<const Eigen::AlignedBox3f> walls) {
   for (const auto& box : walls) {
     if (box.isEmpty()) continue;
     Piece p{planar(box.min()), planar(box.max()), {0, 0}};
-    const Eigen::Vector2f size = p.max - p.min;
-    if (size.x() >= kMinElongation * size.y()) p.along = {1, 0};
-    else if (size.y() >= kMinElongation * size.x()) p.along = {0, 1};
-    else continue;  // several walls in one box (an L): its footprint is the room's, not a wall's
+    p.along = longSide(p.max - p.min);
+    if (p.along.isZero()) continue;  // several walls in one box (an L): the room's footprint
     out.pieces_.push_back(p);
   }
   return out;
@@ -237,10 +240,7 @@ float RoomWalls::cornerDistance(const Eigen::AlignedBox3f& box, float reach) con
     if (d > reach) continue;
     // A wall counts where the box faces it, not beyond its end.
     if (d > 0 && std::abs(gap.dot(p.along)) > kFacingCos * d) continue;
-    float angle = std::atan2(p.along.y(), p.along.x());  // a direction and its opposite are one
-    if (angle < 0) angle += std::numbers::pi_v<float>;
-    const int bin = std::min(kBins - 1, static_cast<int>(angle / std::numbers::pi_v<float> * kBins));
-    bins[static_cast<std::size_t>(bin)].push_back({d, static_cast<std::uint32_t>(i)});
+    bins[static_cast<std::size_t>(directionBin(p.along, kBins))].push_back({d, static_cast<std::uint32_t>(i)});
   }
   for (auto& list : bins) {
     std::sort(list.begin(), list.end(), [](const Faced& a, const Faced& b) {

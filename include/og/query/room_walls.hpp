@@ -13,6 +13,9 @@ namespace og {
 /// Distances are between footprints (xy), in metres.
 class RoomWalls {
  public:
+  /// How far cornerDistance() looks for walls by default (m).
+  static constexpr float kCornerReach = 3.0f;
+
   RoomWalls() = default;
 
   /// From walls' octree leaves; `walls` gives each leaf's wall (a node index; empty: one wall).
@@ -40,7 +43,7 @@ class RoomWalls {
   /// when no two wall directions within `reach` metres of it meet. A wall counts where the box
   /// faces it (the gap to it within 60° of its normal), not past its end: the end of a neighbouring room's
   /// wall, met through the wall between, makes no corner.
-  float cornerDistance(const Eigen::AlignedBox3f& box, float reach = 3.0f) const;
+  float cornerDistance(const Eigen::AlignedBox3f& box, float reach = kCornerReach) const;
 
  private:
   struct Piece {
